@@ -1,0 +1,2 @@
+//! The `vdamp` command line.
+fn main() {}

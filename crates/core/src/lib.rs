@@ -1,0 +1,32 @@
+//! # vdamp-core
+//!
+//! The engine of vdamp, which tells from one slow drive over a speed bump whether a car's shock absorbers
+//! are worn. It holds the five-mass full-vehicle model and its simulation ([`model`], [`sim`]), the road
+//! ([`road`]), the box's sensor effects ([`sensor`]) and the estimation rules for fleet vehicles
+//! ([`estimate`]).
+//!
+//! The core is pure: no files, no printing, no threads. Set-up allocates; running a simulation does not
+//! allocate inside its steps. Without the default `std` feature it builds as `no_std` + `alloc`.
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(clippy::print_stdout, clippy::print_stderr, clippy::dbg_macro)]
+
+extern crate alloc;
+
+pub mod error;
+pub mod estimate;
+mod math;
+pub mod model;
+pub mod rng;
+pub mod road;
+pub mod sample;
+pub mod sensor;
+pub mod sim;
+pub mod vehicle;
+
+pub use error::{Error, Result};
+pub use math::G;
+pub use road::{Bump, BumpShape};
+pub use sample::{Sample, SAMPLE_RATE_HZ};
+pub use sensor::SensorModel;
+pub use sim::{Scenario, Simulation, Truth};
+pub use vehicle::{Axle, AxleConcept, DamperCurve, SpringCurve, Tire, Vehicle};

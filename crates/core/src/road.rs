@@ -1,0 +1,332 @@
+//! The road: a bump profile, and what a tire makes of it.
+//!
+//! A tire does not follow the road at a point. [`EffectiveRoad`] is the road as the wheel centre sees it:
+//! first the envelope of a rigid ring of the tire's radius rolling over the profile (it bridges the concave
+//! corners at the bump's foot and rounds its top), then an average over the contact patch with a raised-cosine
+//! weight (the tire's flexible belt spreads a short obstacle over its patch, after the tandem-cam idea of
+//! Schmeitz). The result is three times continuously differentiable, so RK4 keeps its order. It is tabulated
+//! once at set-up on a 1 mm grid and read with cubic Hermite interpolation of value and slope.
+
+use alloc::vec::Vec;
+
+use crate::error::{in_range, positive, Error, Result};
+use crate::math::{cos, floor, sqrt};
+
+/// Shape of a bump's cross-section.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum BumpShape {
+    /// Circular segment (the "standard bump").
+    CircularSegment,
+    /// Flat top with linear ramps of the given length on both sides.
+    Trapezoid {
+        /// Length of each ramp, m.
+        ramp_m: f64,
+    },
+    /// Half a cosine wave: `h/2·(1 − cos(2πx/L))`.
+    Cosine,
+    /// User table of `[x, height]` points (m), piecewise linear, starting and ending at height 0.
+    Table {
+        /// Points in increasing x.
+        points: Vec<[f64; 2]>,
+    },
+}
+
+/// A bump across the road.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub struct Bump {
+    /// Cross-section shape.
+    pub shape: BumpShape,
+    /// Height, m (for a table: ignored, the table's own heights count).
+    pub height_m: f64,
+    /// Length across the bump (perpendicular to its crest), m (for a table: ignored).
+    pub length_m: f64,
+}
+
+impl Default for Bump {
+    /// The station's "standard bump": a circular segment 50 mm high and 500 mm long.
+    fn default() -> Self {
+        Self { shape: BumpShape::CircularSegment, height_m: 0.05, length_m: 0.5 }
+    }
+}
+
+impl Bump {
+    /// Checks the geometry.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-physical bump.
+    pub fn validate(&self) -> Result<()> {
+        if let BumpShape::Table { points } = &self.shape {
+            if points.len() < 2 {
+                return Err(Error::InvalidParameter {
+                    name: "bump.points".into(),
+                    value: points.len() as f64,
+                    reason: "a table needs at least two points",
+                });
+            }
+            for w in points.windows(2) {
+                if !(w[1][0] > w[0][0]) || !w[1][1].is_finite() || !w[0][1].is_finite() {
+                    return Err(Error::InvalidParameter {
+                        name: "bump.points".into(),
+                        value: w[1][0],
+                        reason: "x must increase strictly and heights must be finite",
+                    });
+                }
+            }
+            for p in points {
+                in_range("bump.points", p[1], -0.05, 0.3, "heights must be between -0.05 and 0.3 m")?;
+            }
+            return in_range(
+                "bump.points",
+                points[points.len() - 1][0] - points[0][0],
+                0.01,
+                5.0,
+                "the table must span 0.01 to 5 m",
+            );
+        }
+        in_range("bump.height_m", self.height_m, 0.0, 0.3, "must be between 0 and 0.3 m")?;
+        in_range("bump.length_m", self.length_m, 0.01, 5.0, "must be between 0.01 and 5 m")?;
+        if let BumpShape::Trapezoid { ramp_m } = self.shape {
+            positive("bump.ramp_m", ramp_m)?;
+            if 2.0 * ramp_m > self.length_m {
+                return Err(Error::InvalidParameter {
+                    name: "bump.ramp_m".into(),
+                    value: ramp_m,
+                    reason: "two ramps must fit into the bump's length",
+                });
+            }
+        }
+        if self.shape == BumpShape::CircularSegment && self.height_m > self.length_m / 2.0 {
+            return Err(Error::InvalidParameter {
+                name: "bump.height_m".into(),
+                value: self.height_m,
+                reason: "a circular segment is at most half as high as it is long",
+            });
+        }
+        Ok(())
+    }
+
+    /// Length of the bump across its crest, m.
+    pub fn span_m(&self) -> f64 {
+        match &self.shape {
+            BumpShape::Table { points } => points[points.len() - 1][0] - points[0][0],
+            _ => self.length_m,
+        }
+    }
+
+    /// Height of the profile at `x` metres after the bump's leading edge (0 outside).
+    pub fn height_at(&self, x: f64) -> f64 {
+        let l = self.length_m;
+        let h = self.height_m;
+        match &self.shape {
+            BumpShape::CircularSegment => {
+                if x <= 0.0 || x >= l || h <= 0.0 {
+                    return 0.0;
+                }
+                let r = (l * l / 4.0 + h * h) / (2.0 * h);
+                let u = x - l / 2.0;
+                (sqrt(r * r - u * u) - (r - h)).max(0.0)
+            }
+            BumpShape::Trapezoid { ramp_m } => {
+                if x <= 0.0 || x >= l {
+                    0.0
+                } else if x < *ramp_m {
+                    h * x / ramp_m
+                } else if x > l - ramp_m {
+                    h * (l - x) / ramp_m
+                } else {
+                    h
+                }
+            }
+            BumpShape::Cosine => {
+                if x <= 0.0 || x >= l {
+                    0.0
+                } else {
+                    h / 2.0 * (1.0 - cos(2.0 * core::f64::consts::PI * x / l))
+                }
+            }
+            BumpShape::Table { points } => {
+                let x = x + points[0][0];
+                if x <= points[0][0] || x >= points[points.len() - 1][0] {
+                    return 0.0;
+                }
+                let i = points.partition_point(|p| p[0] <= x).clamp(1, points.len() - 1);
+                let (p0, p1) = (points[i - 1], points[i]);
+                p0[1] + (p1[1] - p0[1]) * (x - p0[0]) / (p1[0] - p0[0])
+            }
+        }
+    }
+}
+
+/// Grid spacing of the tabulated effective road, m.
+const GRID_M: f64 = 1.0e-3;
+
+/// The road as one wheel centre sees it, along the vehicle's direction of travel.
+#[derive(Clone, Debug)]
+pub struct EffectiveRoad {
+    /// Road coordinate of the first grid node (relative to the bump's leading edge on the wheel's path), m.
+    start_m: f64,
+    /// Effective height at the nodes, m.
+    height: Vec<f64>,
+    /// Effective slope dz/ds at the nodes.
+    slope: Vec<f64>,
+}
+
+impl EffectiveRoad {
+    /// Tabulates the road seen by a tire of `radius_m` with a contact patch of `contact_length_m` that
+    /// crosses `bump` at `angle_deg` between the vehicle's axis and the bump's crest (90° = square on).
+    pub fn new(bump: &Bump, radius_m: f64, contact_length_m: f64, angle_deg: f64) -> Self {
+        let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
+        let span = bump.span_m() * stretch;
+        // The bump sampled along the path, one point per grid step (0.5 mm below).
+        let fine = GRID_M / 2.0;
+        let n_fine = (span / fine) as usize + 2;
+        let mut profile: Vec<(f64, f64)> = Vec::with_capacity(n_fine);
+        for j in 0..n_fine {
+            let s = j as f64 * fine;
+            let z = bump.height_at(s / stretch);
+            if z != 0.0 {
+                profile.push((s, z));
+            }
+        }
+        let half_patch = (contact_length_m / 2.0).max(GRID_M);
+        let margin = radius_m + half_patch + 4.0 * GRID_M;
+        let start = -margin;
+        let n = ((span + 2.0 * margin) / GRID_M) as usize + 2;
+
+        // Rigid-ring envelope (morphological dilation of the profile by the tire circle).
+        let mut ring = alloc::vec![0.0_f64; n];
+        let mut lo = 0usize;
+        for (i, w) in ring.iter_mut().enumerate() {
+            let x = start + i as f64 * GRID_M;
+            while lo < profile.len() && profile[lo].0 < x - radius_m {
+                lo += 1;
+            }
+            let mut best = 0.0_f64;
+            for &(s, z) in profile[lo..].iter().take_while(|p| p.0 <= x + radius_m) {
+                let u = s - x;
+                let lift = radius_m - sqrt(radius_m * radius_m - u * u);
+                best = best.max(z - lift);
+            }
+            *w = best;
+        }
+
+        // Contact-patch average with a raised-cosine weight.
+        let taps = crate::math::round(half_patch / GRID_M) as usize;
+        let weights: Vec<f64> = (0..=2 * taps)
+            .map(|k| {
+                let u = (k as f64 - taps as f64) / (taps as f64 + 1.0);
+                1.0 + cos(core::f64::consts::PI * u)
+            })
+            .collect();
+        let norm: f64 = weights.iter().sum();
+        let mut height = alloc::vec![0.0_f64; n];
+        for (i, h) in height.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for (k, w) in weights.iter().enumerate() {
+                let j = i as isize + k as isize - taps as isize;
+                if j >= 0 && (j as usize) < n {
+                    acc += w * ring[j as usize];
+                }
+            }
+            *h = acc / norm;
+        }
+        let mut slope = alloc::vec![0.0_f64; n];
+        for i in 1..n - 1 {
+            slope[i] = (height[i + 1] - height[i - 1]) / (2.0 * GRID_M);
+        }
+        Self { start_m: start, height, slope }
+    }
+
+    /// Effective height (m) and slope at road coordinate `s` (m after the bump's leading edge).
+    #[inline]
+    pub fn sample(&self, s: f64) -> (f64, f64) {
+        let u = (s - self.start_m) / GRID_M;
+        if !(u >= 0.0) {
+            return (0.0, 0.0);
+        }
+        let i = floor(u);
+        let idx = i as usize;
+        if idx + 1 >= self.height.len() {
+            return (0.0, 0.0);
+        }
+        let t = u - i;
+        let (h0, h1) = (self.height[idx], self.height[idx + 1]);
+        let (m0, m1) = (self.slope[idx] * GRID_M, self.slope[idx + 1] * GRID_M);
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let z =
+            (2.0 * t3 - 3.0 * t2 + 1.0) * h0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * h1 + (t3 - t2) * m1;
+        let dz = ((6.0 * t2 - 6.0 * t) * h0
+            + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            + (-6.0 * t2 + 6.0 * t) * h1
+            + (3.0 * t2 - 2.0 * t) * m1)
+            / GRID_M;
+        (z, dz)
+    }
+
+    /// Highest effective height, m.
+    pub fn peak_m(&self) -> f64 {
+        self.height.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn standard_bump_profile() {
+        let b = Bump::default();
+        assert!((b.height_at(0.25) - 0.05).abs() < 1e-12);
+        assert_eq!(b.height_at(-0.1), 0.0);
+        assert_eq!(b.height_at(0.6), 0.0);
+        assert!(b.height_at(0.01) > 0.0);
+    }
+
+    #[test]
+    fn envelope_is_lower_than_peak_and_wider_than_bump() {
+        let road = EffectiveRoad::new(&Bump::default(), 0.32, 0.14, 90.0);
+        let peak = road.peak_m();
+        assert!(peak < 0.05 && peak > 0.04, "peak {peak}");
+        // The ring starts to climb before the leading edge.
+        assert!(road.sample(-0.02).0 > 0.0);
+        assert_eq!(road.sample(-0.5).0, 0.0);
+        assert_eq!(road.sample(1.5).0, 0.0);
+    }
+
+    #[test]
+    fn slope_is_the_derivative_of_height() {
+        let road = EffectiveRoad::new(&Bump::default(), 0.32, 0.14, 80.0);
+        for k in 0..200 {
+            let s = -0.3 + k as f64 * 0.00537;
+            let h = 1e-5;
+            let numeric = (road.sample(s + h).0 - road.sample(s - h).0) / (2.0 * h);
+            assert!((numeric - road.sample(s).1).abs() < 1e-3, "s={s}");
+        }
+    }
+
+    #[test]
+    fn oblique_crossing_stretches_the_bump() {
+        let square = EffectiveRoad::new(&Bump::default(), 0.32, 0.14, 90.0);
+        let oblique = EffectiveRoad::new(&Bump::default(), 0.32, 0.14, 60.0);
+        let width = |r: &EffectiveRoad| (0..4000).filter(|k| r.sample(-1.0 + *k as f64 * 1e-3).0 > 0.025).count();
+        assert!(width(&oblique) > width(&square));
+    }
+
+    #[test]
+    fn table_matches_trapezoid() {
+        let trap = Bump { shape: BumpShape::Trapezoid { ramp_m: 0.1 }, height_m: 0.05, length_m: 0.5 };
+        let table = Bump {
+            shape: BumpShape::Table { points: alloc::vec![[1.0, 0.0], [1.1, 0.05], [1.4, 0.05], [1.5, 0.0]] },
+            height_m: 0.0,
+            length_m: 0.0,
+        };
+        table.validate().unwrap();
+        for k in 0..50 {
+            let x = k as f64 * 0.0111;
+            assert!((trap.height_at(x) - table.height_at(x)).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,417 @@
+//! Simulating one slow bump crossing and recording what the box measures.
+//!
+//! Fixed-step classical RK4 on the model's fixed-size state, with no allocation inside a step. The step is
+//! `Scenario::step_s` (default [`DEFAULT_STEP_S`], chosen by the accuracy study in the README). Reversals of a
+//! corner's suspension velocity, where the Dahl friction changes branch, are located inside the step from a
+//! cubic Hermite interpolant of the deflection rate, and the step is split there, so the friction does not
+//! cost RK4 its order.
+
+use alloc::vec::Vec;
+
+use crate::error::{in_range, positive, Error, Result};
+use crate::math::{cos, sin, G};
+use crate::model::{CornerForces, FrictionBranch, Model, RoadInput, DOF, STATE};
+use crate::road::{Bump, EffectiveRoad};
+use crate::sample::{Sample, SAMPLE_RATE_HZ};
+use crate::sensor::{SensorModel, SensorState};
+use crate::vehicle::Vehicle;
+
+/// Default integration step, s (see the accuracy study in the README).
+pub const DEFAULT_STEP_S: f64 = 2.5e-3;
+
+/// A rate below which a sign change of the suspension velocity is numerical noise, not a reversal, m/s.
+const REVERSAL_DEADBAND_MPS: f64 = 1e-7;
+
+/// The manoeuvre: how the vehicle meets the bump.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields, default))]
+pub struct Scenario {
+    /// Constant driving speed, km/h.
+    pub speed_kmh: f64,
+    /// Angle between the vehicle's axis and the bump's crest, degrees (90 = square on). Below 90 the left
+    /// wheels reach the bump first.
+    pub angle_deg: f64,
+    /// The bump.
+    pub bump: Bump,
+    /// Damper state per corner `[FL, FR, RL, RR]`: 1 intact, 0 oil-empty (friction stays), between: partial.
+    pub damper_state: [f64; 4],
+    /// Time from the start of the log to the front axle reaching the bump, s.
+    pub approach_s: f64,
+    /// Log length, s; 0 = automatic (at least 8 s, and 3 s after the rear axle has left the bump).
+    pub duration_s: f64,
+    /// Integration step, s; must divide the 10 ms sample interval.
+    pub step_s: f64,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            speed_kmh: 8.7,
+            angle_deg: 90.0,
+            bump: Bump::default(),
+            damper_state: [1.0; 4],
+            approach_s: 1.5,
+            duration_s: 0.0,
+            step_s: DEFAULT_STEP_S,
+        }
+    }
+}
+
+impl Scenario {
+    /// Checks the ranges.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the offending field.
+    pub fn validate(&self) -> Result<()> {
+        in_range("speed_kmh", self.speed_kmh, 0.5, 60.0, "must be between 0.5 and 60 km/h")?;
+        in_range("angle_deg", self.angle_deg, 30.0, 150.0, "must be between 30 and 150 degrees")?;
+        self.bump.validate()?;
+        in_range("approach_s", self.approach_s, 0.2, 30.0, "must be between 0.2 and 30 s")?;
+        in_range("duration_s", self.duration_s, 0.0, 600.0, "must be between 0 (automatic) and 600 s")?;
+        positive("step_s", self.step_s)?;
+        let per_sample = 1.0 / (SAMPLE_RATE_HZ * self.step_s);
+        if (per_sample - crate::math::round(per_sample)).abs() > 1e-9 || per_sample < 1.0 {
+            return Err(Error::InvalidParameter {
+                name: "step_s".into(),
+                value: self.step_s,
+                reason: "must divide the 10 ms sample interval (e.g. 0.005, 0.0025, 0.001)",
+            });
+        }
+        Ok(())
+    }
+
+    /// Speed, m/s.
+    pub fn speed_mps(&self) -> f64 {
+        self.speed_kmh / 3.6
+    }
+}
+
+/// What really happened, for tests and validation labels.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Truth {
+    /// Time the front wheel centres (mean of left and right) are above the bump's leading edge, s.
+    pub front_axle_at_bump_s: f64,
+    /// The same for the rear axle, s.
+    pub rear_axle_at_bump_s: f64,
+    /// Time the rear wheel centres leave the bump's trailing edge, s.
+    pub rear_axle_off_bump_s: f64,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+}
+
+/// A set-up crossing, ready to run any number of times (each run gives the same result).
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    model: Model,
+    roads: [EffectiveRoad; 2],
+    /// Distance of each wheel centre to the bump's leading edge at t = 0, along the path, m.
+    start_distance: [f64; 4],
+    speed: f64,
+    step: f64,
+    substeps: usize,
+    samples: usize,
+    equilibrium: [f64; STATE],
+    truth: Truth,
+    sensor: SensorModel,
+}
+
+/// The state of the simulation at one output instant, for observers.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// The recorded (possibly distorted) sample.
+    pub sample: Sample,
+    /// The model state.
+    pub state: &'a [f64; STATE],
+    /// Corner forces at this instant.
+    pub forces: &'a CornerForces,
+    /// The friction branches.
+    pub branches: &'a [FrictionBranch; 4],
+}
+
+impl Simulation {
+    /// Sets up a crossing: checks the inputs, tabulates the effective road, solves the static equilibrium.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for bad inputs, [`Error::NoEquilibrium`] if the vehicle cannot stand.
+    pub fn new(vehicle: &Vehicle, scenario: &Scenario, sensor: &SensorModel) -> Result<Self> {
+        scenario.validate()?;
+        sensor.validate()?;
+        let model = Model::new(vehicle, scenario.damper_state)?;
+        let equilibrium = model.equilibrium()?;
+        let angle = scenario.angle_deg;
+        let roads = [
+            EffectiveRoad::new(&scenario.bump, vehicle.front.tire.radius_m, vehicle.front.tire.contact_length_m, angle),
+            EffectiveRoad::new(&scenario.bump, vehicle.rear.tire.radius_m, vehicle.rear.tire.contact_length_m, angle),
+        ];
+        let v = scenario.speed_mps();
+        let cot = cos(angle.to_radians()) / sin(angle.to_radians());
+        let d_front = v * scenario.approach_s;
+        let l = vehicle.wheelbase_m;
+        let start_distance = [
+            d_front - vehicle.front.track_m / 2.0 * cot,
+            d_front + vehicle.front.track_m / 2.0 * cot,
+            d_front + l - vehicle.rear.track_m / 2.0 * cot,
+            d_front + l + vehicle.rear.track_m / 2.0 * cot,
+        ];
+        let span = scenario.bump.span_m() / sin(angle.to_radians());
+        let truth = Truth {
+            front_axle_at_bump_s: scenario.approach_s,
+            rear_axle_at_bump_s: scenario.approach_s + l / v,
+            rear_axle_off_bump_s: scenario.approach_s + (l + span) / v,
+            speed_mps: v,
+        };
+        let duration =
+            if scenario.duration_s > 0.0 { scenario.duration_s } else { (truth.rear_axle_off_bump_s + 3.0).max(8.0) };
+        let samples = crate::math::floor(duration * SAMPLE_RATE_HZ) as usize + 1;
+        let substeps = crate::math::round(1.0 / (SAMPLE_RATE_HZ * scenario.step_s)) as usize;
+        Ok(Self {
+            model,
+            roads,
+            start_distance,
+            speed: v,
+            step: scenario.step_s,
+            substeps,
+            samples,
+            equilibrium,
+            truth,
+            sensor: *sensor,
+        })
+    }
+
+    /// Number of samples a run produces.
+    pub fn len(&self) -> usize {
+        self.samples
+    }
+
+    /// Whether a run produces no samples (never: a run has at least the initial sample).
+    pub fn is_empty(&self) -> bool {
+        self.samples == 0
+    }
+
+    /// When the axles reach and leave the bump.
+    pub fn truth(&self) -> Truth {
+        self.truth
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The static equilibrium state the crossing starts from.
+    pub fn equilibrium(&self) -> &[f64; STATE] {
+        &self.equilibrium
+    }
+
+    /// Runs the crossing into `out` (which must hold [`Simulation::len`] samples); returns the count.
+    ///
+    /// # Errors
+    /// [`Error::BufferTooSmall`], or [`Error::Diverged`] if the state becomes non-finite.
+    pub fn run(&self, out: &mut [Sample]) -> Result<usize> {
+        if out.len() < self.samples {
+            return Err(Error::BufferTooSmall { needed: self.samples, got: out.len() });
+        }
+        let mut k = 0;
+        self.run_observed(self.equilibrium, |o| {
+            out[k] = o.sample;
+            k += 1;
+        })?;
+        Ok(k)
+    }
+
+    /// Runs the crossing and returns the samples in a new vector.
+    ///
+    /// # Errors
+    /// As [`Simulation::run`].
+    pub fn run_to_vec(&self) -> Result<Vec<Sample>> {
+        let mut v = alloc::vec![Sample::default(); self.samples];
+        self.run(&mut v)?;
+        Ok(v)
+    }
+
+    /// Road input at time `t` for every corner.
+    #[inline]
+    fn road(&self, t: f64) -> [RoadInput; 4] {
+        core::array::from_fn(|i| {
+            let s = self.speed * t - self.start_distance[i];
+            let (z, slope) = self.roads[i / 2].sample(s);
+            RoadInput { z, dz: slope * self.speed, slope }
+        })
+    }
+
+    /// Runs from `initial` (normally the equilibrium) and calls `observe` at every output instant.
+    ///
+    /// # Errors
+    /// [`Error::Diverged`] if the state becomes non-finite.
+    pub fn run_observed(&self, initial: [f64; STATE], mut observe: impl FnMut(&Observation<'_>)) -> Result<()> {
+        let model = &self.model;
+        let mut sensor: SensorState = self.sensor.start();
+        let mut y = initial;
+        let (d0, _) = model.deflections(&y);
+        let mut branches: [FrictionBranch; 4] =
+            core::array::from_fn(|i| FrictionBranch { direction: 1.0, d_r: d0[i], zeta_r: 0.0 });
+        let mut t = 0.0;
+        let mut k1 = [0.0; STATE];
+        let mut forces = model.derivative(&y, &self.road(t), &branches, &mut k1);
+        let dt_sample = 1.0 / SAMPLE_RATE_HZ;
+        for n in 0..self.samples {
+            let sample = sensor.apply(&self.measure(n as f64 * dt_sample, &y, &k1));
+            observe(&Observation { sample, state: &y, forces: &forces, branches: &branches });
+            if n + 1 == self.samples {
+                break;
+            }
+            for s in 0..self.substeps {
+                let t_end = n as f64 * dt_sample + (s + 1) as f64 * self.step;
+                forces = self.advance(&mut t, t_end, &mut y, &mut k1, &mut branches);
+                if !y.iter().all(|v| v.is_finite()) {
+                    return Err(Error::Diverged { t });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One RK4 step of length `h` from `(t, y)` with `k1 = f(t, y)` given.
+    #[inline]
+    fn rk4(&self, t: f64, y: &[f64; STATE], h: f64, k1: &[f64; STATE], br: &[FrictionBranch; 4]) -> [f64; STATE] {
+        let model = &self.model;
+        let mut tmp = [0.0; STATE];
+        let mut k2 = [0.0; STATE];
+        let mut k3 = [0.0; STATE];
+        let mut k4 = [0.0; STATE];
+        let mid = self.road(t + 0.5 * h);
+        for i in 0..STATE {
+            tmp[i] = y[i] + 0.5 * h * k1[i];
+        }
+        model.derivative(&tmp, &mid, br, &mut k2);
+        for i in 0..STATE {
+            tmp[i] = y[i] + 0.5 * h * k2[i];
+        }
+        model.derivative(&tmp, &mid, br, &mut k3);
+        for i in 0..STATE {
+            tmp[i] = y[i] + h * k3[i];
+        }
+        model.derivative(&tmp, &self.road(t + h), br, &mut k4);
+        let mut out = [0.0; STATE];
+        for i in 0..STATE {
+            out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        out
+    }
+
+    /// Advances `(t, y)` to `t_end`, splitting at friction reversals; keeps `k1 = f(t, y)` current.
+    fn advance(
+        &self,
+        t: &mut f64,
+        t_end: f64,
+        y: &mut [f64; STATE],
+        k1: &mut [f64; STATE],
+        br: &mut [FrictionBranch; 4],
+    ) -> CornerForces {
+        let model = &self.model;
+        let mut forces = CornerForces::default();
+        for _attempt in 0..16 {
+            let h = t_end - *t;
+            let y1 = self.rk4(*t, y, h, k1, br);
+            let mut k_end = [0.0; STATE];
+            forces = model.derivative(&y1, &self.road(t_end), br, &mut k_end);
+            // Earliest corner whose deflection rate changed sign against its friction branch.
+            let (_, v0) = model.deflections(y);
+            let a0 = model.deflection_acceleration(k1);
+            let v1 = forces.deflection_rate;
+            let a1 = model.deflection_acceleration(&k_end);
+            let mut first: Option<(usize, f64)> = None;
+            for i in 0..4 {
+                let s = br[i].direction;
+                if v1[i] * s < -REVERSAL_DEADBAND_MPS {
+                    let tau = reversal_fraction(v0[i], a0[i] * h, v1[i], a1[i] * h, s);
+                    if first.is_none_or(|(_, f)| tau < f) {
+                        first = Some((i, tau));
+                    }
+                }
+            }
+            let Some((corner, tau)) = first else {
+                *t = t_end;
+                *y = y1;
+                *k1 = k_end;
+                return forces;
+            };
+            if tau * h > 1e-9 {
+                *y = self.rk4(*t, y, tau * h, k1, br);
+                *t += tau * h;
+            }
+            let (d, _) = model.deflections(y);
+            let c = &model.corners[corner];
+            br[corner] = FrictionBranch {
+                direction: -br[corner].direction,
+                d_r: d[corner],
+                zeta_r: br[corner].zeta(d[corner], c.presliding),
+            };
+            model.derivative(y, &self.road(*t), br, k1);
+        }
+        // Pathological chatter: accept the step as it is.
+        let h = t_end - *t;
+        *y = self.rk4(*t, y, h, k1, br);
+        *t = t_end;
+        forces = model.derivative(y, &self.road(*t), br, k1);
+        forces
+    }
+
+    /// What a perfect box at the sensor position measures, from the state and its derivative.
+    fn measure(&self, t: f64, y: &[f64; STATE], dy: &[f64; STATE]) -> Sample {
+        let [rx, ry, rz] = self.model.sensor;
+        let (th, ph) = (y[1], y[2]);
+        let (wth, wph) = (y[DOF + 1], y[DOF + 2]);
+        let (ath, aph) = (dy[DOF + 1], dy[DOF + 2]);
+        let w2 = wth * wth + wph * wph;
+        let wr = wph * rx + wth * ry;
+        // Point acceleration (world axes, small angles): heave + α×r + ω×(ω×r).
+        let ax = ath * rz + wph * wr - rx * w2;
+        let ay = -aph * rz + wth * wr - ry * w2;
+        let az = dy[DOF] + aph * ry - ath * rx - rz * w2;
+        // Specific force in body axes: acceleration minus gravity, gravity rotated exactly.
+        Sample {
+            t,
+            ax: ax - G * sin(th),
+            ay: ay + G * cos(th) * sin(ph),
+            az: az + G * cos(th) * cos(ph),
+            wx: wph,
+            wy: wth,
+            wz: 0.0,
+        }
+    }
+}
+
+/// Fraction of the step at which a cubic Hermite interpolant of the deflection rate (values `v0`, `v1`,
+/// scaled slopes `m0`, `m1`) first crosses zero against direction `s`.
+fn reversal_fraction(v0: f64, m0: f64, v1: f64, m1: f64, s: f64) -> f64 {
+    if v0 * s <= 0.0 {
+        return 0.0;
+    }
+    let p = |u: f64| {
+        let u2 = u * u;
+        let u3 = u2 * u;
+        (2.0 * u3 - 3.0 * u2 + 1.0) * v0 + (u3 - 2.0 * u2 + u) * m0 + (-2.0 * u3 + 3.0 * u2) * v1 + (u3 - u2) * m1
+    };
+    // The interpolant may cross more than once; find the first crossing on a coarse grid, then bisect.
+    let mut lo = 0.0;
+    let mut hi = 1.0;
+    for k in 1..=8 {
+        let u = f64::from(k) / 8.0;
+        if p(u) * s <= 0.0 {
+            hi = u;
+            break;
+        }
+        lo = u;
+    }
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if p(mid) * s > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
