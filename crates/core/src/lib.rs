@@ -14,6 +14,7 @@ extern crate alloc;
 
 pub mod error;
 pub mod estimate;
+pub mod log;
 mod math;
 pub mod model;
 pub mod rng;
@@ -24,6 +25,7 @@ pub mod sim;
 pub mod vehicle;
 
 pub use error::{Error, Result};
+pub use log::{Log, LogMeta};
 pub use math::G;
 pub use road::{Bump, BumpShape};
 pub use sample::{Sample, SAMPLE_RATE_HZ};
