@@ -18,10 +18,6 @@ mod imp {
         x.ln()
     }
     #[inline]
-    pub fn tanh(x: f64) -> f64 {
-        x.tanh()
-    }
-    #[inline]
     pub fn sin(x: f64) -> f64 {
         x.sin()
     }
@@ -36,10 +32,6 @@ mod imp {
     #[inline]
     pub fn round(x: f64) -> f64 {
         x.round()
-    }
-    #[inline]
-    pub fn powi(x: f64, n: i32) -> f64 {
-        x.powi(n)
     }
 }
 
@@ -58,10 +50,6 @@ mod imp {
         libm::log(x)
     }
     #[inline]
-    pub fn tanh(x: f64) -> f64 {
-        libm::tanh(x)
-    }
-    #[inline]
     pub fn sin(x: f64) -> f64 {
         libm::sin(x)
     }
@@ -76,10 +64,6 @@ mod imp {
     #[inline]
     pub fn round(x: f64) -> f64 {
         libm::round(x)
-    }
-    #[inline]
-    pub fn powi(x: f64, n: i32) -> f64 {
-        libm::pow(x, f64::from(n))
     }
 }
 

@@ -17,7 +17,7 @@
 //! The simulator locates reversals inside a step and restarts the branch there.
 
 use crate::error::{Error, Result};
-use crate::math::{exp, sqrt, tanh, G};
+use crate::math::{exp, sqrt, G};
 use crate::vehicle::{Axle, Vehicle};
 
 /// Number of generalised coordinates.
@@ -35,6 +35,7 @@ pub(crate) struct Corner {
     pub x: f64,
     pub y: f64,
     pub m_u: f64,
+    pub inv_m_u: f64,
     pub preload: f64,
     pub k: f64,
     /// `p / (3·d_p²)`.
@@ -49,8 +50,11 @@ pub(crate) struct Corner {
     pub reb_knee: f64,
     pub reb_beta: f64,
     pub reb_gain: f64,
+    pub inv_comp_knee: f64,
+    pub inv_reb_knee: f64,
     pub friction: f64,
     pub presliding: f64,
+    pub inv_presliding: f64,
     pub friction_gain: f64,
     pub k_arb: f64,
     pub k_t: f64,
@@ -74,8 +78,18 @@ impl FrictionBranch {
     /// Normalised friction state at deflection `d`.
     #[inline]
     pub fn zeta(&self, d: f64, presliding: f64) -> f64 {
+        self.zeta_scaled(d, 1.0 / presliding)
+    }
+
+    #[inline(always)]
+    fn zeta_scaled(&self, d: f64, inv_presliding: f64) -> f64 {
         let s = self.direction;
-        let z = s + (self.zeta_r - s) * exp(-s * (d - self.d_r) / presliding);
+        let arg = -s * (d - self.d_r) * inv_presliding;
+        // Far along the branch the state has saturated; exp would return 0 at 1e-16 relative anyway.
+        if arg < -37.0 {
+            return s;
+        }
+        let z = s + (self.zeta_r - s) * exp(arg);
         z.clamp(-1.0, 1.0)
     }
 }
@@ -131,6 +145,9 @@ pub struct Model {
     pub(crate) mass: f64,
     pub(crate) i_pitch: f64,
     pub(crate) i_roll: f64,
+    inv_mass: f64,
+    inv_i_pitch: f64,
+    inv_i_roll: f64,
     /// Box position relative to the laden body's centre of gravity.
     pub(crate) sensor: [f64; 3],
     damper_state: [f64; 4],
@@ -176,15 +193,15 @@ impl Model {
             let y_unladen = if i % 2 == 0 { axle.track_m / 2.0 } else { -axle.track_m / 2.0 };
             let preload = m_body * nominal[i] / 2.0 * G;
             let d = &axle.damper;
-            let shape = |v: f64, knee: f64, beta: f64| knee * tanh(v / knee) * (1.0 - beta) + beta * v;
             let v_ref = d.reference_speed_mps;
-            let norm = (shape(v_ref, d.compression_knee_mps, d.compression_high_speed_ratio)
-                + d.rebound_gain * shape(v_ref, d.rebound_knee_mps, d.rebound_high_speed_ratio))
+            let norm = (degressive(v_ref, d.compression_knee_mps, d.compression_high_speed_ratio)
+                + d.rebound_gain * degressive(v_ref, d.rebound_knee_mps, d.rebound_high_speed_ratio))
                 / (2.0 * v_ref);
             *c = Corner {
                 x: x_unladen - shift_x,
                 y: y_unladen - shift_y,
                 m_u: axle.unsprung_mass_kg,
+                inv_m_u: 1.0 / axle.unsprung_mass_kg,
                 preload,
                 k: axle.spring_rate_n_per_m,
                 prog: axle.spring.progression
@@ -198,8 +215,11 @@ impl Model {
                 reb_knee: d.rebound_knee_mps,
                 reb_beta: d.rebound_high_speed_ratio,
                 reb_gain: d.rebound_gain,
+                inv_comp_knee: 1.0 / d.compression_knee_mps,
+                inv_reb_knee: 1.0 / d.rebound_knee_mps,
                 friction: axle.friction_n,
                 presliding: axle.friction_presliding_m,
+                inv_presliding: 1.0 / axle.friction_presliding_m,
                 friction_gain: axle.friction_horizontal_gain,
                 k_arb: axle.anti_roll_bar_n_per_m,
                 k_t: axle.tire.vertical_stiffness_n_per_m,
@@ -208,7 +228,17 @@ impl Model {
             };
         }
         let [sx, sy, sz] = vehicle.sensor_position_m;
-        Ok(Self { corners, mass, i_pitch, i_roll, sensor: [sx - shift_x, sy - shift_y, sz], damper_state })
+        Ok(Self {
+            corners,
+            mass,
+            i_pitch,
+            i_roll,
+            inv_mass: 1.0 / mass,
+            inv_i_pitch: 1.0 / i_pitch,
+            inv_i_roll: 1.0 / i_roll,
+            sensor: [sx - shift_x, sy - shift_y, sz],
+            damper_state,
+        })
     }
 
     /// Laden body mass (body + driver), kg.
@@ -274,9 +304,9 @@ impl Model {
     #[inline]
     fn damper(c: &Corner, state: f64, v: f64) -> f64 {
         if v >= 0.0 {
-            state * c.c0 * (c.comp_knee * tanh(v / c.comp_knee) * (1.0 - c.comp_beta) + c.comp_beta * v)
+            state * c.c0 * degressive_fast(v, c.comp_knee, c.inv_comp_knee, c.comp_beta)
         } else {
-            state * c.c0 * c.reb_gain * (c.reb_knee * tanh(v / c.reb_knee) * (1.0 - c.reb_beta) + c.reb_beta * v)
+            state * c.c0 * c.reb_gain * degressive_fast(v, c.reb_knee, c.inv_reb_knee, c.reb_beta)
         }
     }
 
@@ -292,9 +322,35 @@ impl Model {
         branch: &[FrictionBranch; 4],
         dy: &mut [f64; STATE],
     ) -> CornerForces {
+        let mut out = CornerForces::default();
+        self.eval::<true>(y, road, branch, dy, &mut out);
+        out
+    }
+
+    /// [`Model::derivative`] without the force record: the integrator's inner loop.
+    #[inline]
+    pub(crate) fn derivative_only(
+        &self,
+        y: &[f64; STATE],
+        road: &[RoadInput; 4],
+        branch: &[FrictionBranch; 4],
+        dy: &mut [f64; STATE],
+    ) {
+        let mut unused = CornerForces::default();
+        self.eval::<false>(y, road, branch, dy, &mut unused);
+    }
+
+    #[inline(always)]
+    fn eval<const RECORD: bool>(
+        &self,
+        y: &[f64; STATE],
+        road: &[RoadInput; 4],
+        branch: &[FrictionBranch; 4],
+        dy: &mut [f64; STATE],
+        out: &mut CornerForces,
+    ) {
         let (z, th, ph) = (y[0], y[1], y[2]);
         let (vz, vth, vph) = (y[DOF], y[DOF + 1], y[DOF + 2]);
-        let mut out = CornerForces::default();
         let mut defl = [0.0; 4];
         let mut rate = [0.0; 4];
         for i in 0..4 {
@@ -309,31 +365,36 @@ impl Model {
             let c = &self.corners[i];
             let pen = c.tire_preload_deflection + road[i].z - y[3 + i];
             let tire = if pen > 0.0 { (c.k_t * pen + c.c_t * (road[i].dz - y[DOF + 3 + i])).max(0.0) } else { 0.0 };
-            // Horizontal wheel force of a tire on a slope, smoothed at the crest (|slope| → √(s²+ε²) − ε).
-            let horizontal = tire * (sqrt(road[i].slope * road[i].slope + 1e-6) - 1e-3);
-            let level = c.friction + c.friction_gain * horizontal;
-            let friction = level * branch[i].zeta(defl[i], c.presliding);
-            let other = i ^ 1;
-            let arb = c.k_arb * (defl[i] - defl[other]);
+            let mut level = c.friction;
+            if c.friction_gain != 0.0 {
+                // Horizontal wheel force of a tire on a slope, smoothed at the crest (|s| → √(s²+ε²) − ε).
+                let slope = road[i].slope;
+                level += c.friction_gain * tire * (sqrt(slope * slope + 1e-6) - 1e-3);
+            }
+            let friction = level * branch[i].zeta_scaled(defl[i], c.inv_presliding);
+            let arb = c.k_arb * (defl[i] - defl[i ^ 1]);
             let f = Self::spring(c, defl[i]) + Self::damper(c, self.damper_state[i], rate[i]) + friction + arb;
             heave += f;
             pitch -= c.x * f;
             roll += c.y * f;
             dy[3 + i] = y[DOF + 3 + i];
-            dy[DOF + 3 + i] = (tire - f) / c.m_u - G;
-            out.tire[i] = tire;
-            out.suspension[i] = f;
-            out.friction[i] = friction;
+            dy[DOF + 3 + i] = (tire - f) * c.inv_m_u - G;
+            if RECORD {
+                out.tire[i] = tire;
+                out.suspension[i] = f;
+                out.friction[i] = friction;
+            }
         }
         dy[0] = vz;
         dy[1] = vth;
         dy[2] = vph;
-        dy[DOF] = heave / self.mass - G;
-        dy[DOF + 1] = pitch / self.i_pitch;
-        dy[DOF + 2] = roll / self.i_roll;
-        out.deflection = defl;
-        out.deflection_rate = rate;
-        out
+        dy[DOF] = heave * self.inv_mass - G;
+        dy[DOF + 1] = pitch * self.inv_i_pitch;
+        dy[DOF + 2] = roll * self.inv_i_roll;
+        if RECORD {
+            out.deflection = defl;
+            out.deflection_rate = rate;
+        }
     }
 
     /// Suspension deflection acceleration of every corner from a state derivative.
@@ -453,6 +514,7 @@ impl Corner {
             x: 0.0,
             y: 0.0,
             m_u: 0.0,
+            inv_m_u: 0.0,
             preload: 0.0,
             k: 0.0,
             prog: 0.0,
@@ -465,8 +527,11 @@ impl Corner {
             reb_knee: 1.0,
             reb_beta: 0.0,
             reb_gain: 1.0,
+            inv_comp_knee: 1.0,
+            inv_reb_knee: 1.0,
             friction: 0.0,
             presliding: 1.0,
+            inv_presliding: 1.0,
             friction_gain: 0.0,
             k_arb: 0.0,
             k_t: 0.0,
@@ -474,6 +539,19 @@ impl Corner {
             tire_preload_deflection: 0.0,
         }
     }
+}
+
+/// The degressive reference shape of one damper direction: unit slope at zero, slope `beta` far above the
+/// knee `knee`, with the algebraic sigmoid `u/√(1+u²)` (smooth like `tanh`, a third of its cost).
+#[inline]
+pub(crate) fn degressive(v: f64, knee: f64, beta: f64) -> f64 {
+    degressive_fast(v, knee, 1.0 / knee, beta)
+}
+
+#[inline(always)]
+fn degressive_fast(v: f64, knee: f64, inv_knee: f64, beta: f64) -> f64 {
+    let u = v * inv_knee;
+    knee * u / sqrt(1.0 + u * u) * (1.0 - beta) + beta * v
 }
 
 /// Gaussian elimination with partial pivoting on a small dense system.

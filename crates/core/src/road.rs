@@ -10,7 +10,7 @@
 use alloc::vec::Vec;
 
 use crate::error::{in_range, positive, Error, Result};
-use crate::math::{cos, floor, sqrt};
+use crate::math::{cos, sqrt};
 
 /// Shape of a bump's cross-section.
 #[derive(Clone, Debug, PartialEq)]
@@ -240,14 +240,15 @@ impl EffectiveRoad {
     }
 
     /// Effective height (m) and slope at road coordinate `s` (m after the bump's leading edge).
-    #[inline]
+    #[inline(always)]
     pub fn sample(&self, s: f64) -> (f64, f64) {
         let u = (s - self.start_m) / GRID_M;
         if !(u >= 0.0) {
             return (0.0, 0.0);
         }
-        let i = floor(u);
-        let idx = i as usize;
+        // u >= 0 here, so truncation is floor (and avoids a libm call without SSE4.1).
+        let idx = u as usize;
+        let i = idx as f64;
         if idx + 1 >= self.height.len() {
             return (0.0, 0.0);
         }

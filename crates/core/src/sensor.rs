@@ -107,7 +107,7 @@ impl SensorModel {
             [cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr],
         ];
         let phase = Rng::fork(self.seed, 0xF1B).range(0.0, 2.0 * core::f64::consts::PI);
-        SensorState { model: *self, rot, rng: Rng::fork(self.seed, 0x401_5E), phase }
+        SensorState { model: *self, rot, rng: Rng::fork(self.seed, 0x0004_015E), phase }
     }
 }
 
@@ -133,11 +133,16 @@ impl SensorState {
         a[0] += 0.3 * vib;
         a[2] += vib;
         for v in &mut a {
-            *v += m.accel_noise_m_s2 * self.rng.normal();
+            if m.accel_noise_m_s2 > 0.0 {
+                *v += m.accel_noise_m_s2 * self.rng.normal();
+            }
             *v = quantise(*v, m.accel_range_m_s2, m.bits);
         }
         for (i, v) in w.iter_mut().enumerate() {
-            *v += m.gyro_bias_rad_s[i] + m.gyro_noise_rad_s * self.rng.normal();
+            *v += m.gyro_bias_rad_s[i];
+            if m.gyro_noise_rad_s > 0.0 {
+                *v += m.gyro_noise_rad_s * self.rng.normal();
+            }
             *v = quantise(*v, m.gyro_range_rad_s, m.bits);
         }
         Sample { t: s.t, ax: a[0], ay: a[1], az: a[2], wx: w[0], wy: w[1], wz: w[2] }
@@ -150,7 +155,7 @@ fn quantise(v: f64, range: f64, bits: u32) -> f64 {
     if bits == 0 {
         return v;
     }
-    let lsb = 2.0 * range / f64::from(1u32 << (bits.min(31) - 1)) / 2.0;
+    let lsb = 2.0 * range / (1u64 << bits.min(32)) as f64;
     crate::math::round(v / lsb) * lsb
 }
 

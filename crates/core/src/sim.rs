@@ -17,10 +17,12 @@ use crate::sensor::{SensorModel, SensorState};
 use crate::vehicle::Vehicle;
 
 /// Default integration step, s (see the accuracy study in the README).
-pub const DEFAULT_STEP_S: f64 = 2.5e-3;
+pub const DEFAULT_STEP_S: f64 = 5.0e-3;
 
-/// A rate below which a sign change of the suspension velocity is numerical noise, not a reversal, m/s.
-const REVERSAL_DEADBAND_MPS: f64 = 1e-7;
+/// A deflection rate below which a sign change is not treated as a reversal, m/s. Below it the suspension
+/// moves by micrometres per step, three orders below the pre-sliding displacement, so staying on the branch
+/// is indistinguishable; it spares the integrator hundreds of step splits in the decaying tail.
+const REVERSAL_DEADBAND_MPS: f64 = 1e-6;
 
 /// The manoeuvre: how the vehicle meets the bump.
 #[derive(Clone, Debug, PartialEq)]
@@ -233,11 +235,12 @@ impl Simulation {
     /// Road input at time `t` for every corner.
     #[inline]
     fn road(&self, t: f64) -> [RoadInput; 4] {
-        core::array::from_fn(|i| {
-            let s = self.speed * t - self.start_distance[i];
-            let (z, slope) = self.roads[i / 2].sample(s);
-            RoadInput { z, dz: slope * self.speed, slope }
-        })
+        let mut input = [RoadInput::default(); 4];
+        for (i, r) in input.iter_mut().enumerate() {
+            let (z, slope) = self.roads[i / 2].sample(self.speed * t - self.start_distance[i]);
+            *r = RoadInput { z, dz: slope * self.speed, slope };
+        }
+        input
     }
 
     /// Runs from `initial` (normally the equilibrium) and calls `observe` at every output instant.
@@ -284,15 +287,15 @@ impl Simulation {
         for i in 0..STATE {
             tmp[i] = y[i] + 0.5 * h * k1[i];
         }
-        model.derivative(&tmp, &mid, br, &mut k2);
+        model.derivative_only(&tmp, &mid, br, &mut k2);
         for i in 0..STATE {
             tmp[i] = y[i] + 0.5 * h * k2[i];
         }
-        model.derivative(&tmp, &mid, br, &mut k3);
+        model.derivative_only(&tmp, &mid, br, &mut k3);
         for i in 0..STATE {
             tmp[i] = y[i] + h * k3[i];
         }
-        model.derivative(&tmp, &self.road(t + h), br, &mut k4);
+        model.derivative_only(&tmp, &self.road(t + h), br, &mut k4);
         let mut out = [0.0; STATE];
         for i in 0..STATE {
             out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
@@ -310,12 +313,11 @@ impl Simulation {
         br: &mut [FrictionBranch; 4],
     ) -> CornerForces {
         let model = &self.model;
-        let mut forces = CornerForces::default();
         for _attempt in 0..16 {
             let h = t_end - *t;
             let y1 = self.rk4(*t, y, h, k1, br);
             let mut k_end = [0.0; STATE];
-            forces = model.derivative(&y1, &self.road(t_end), br, &mut k_end);
+            let forces = model.derivative(&y1, &self.road(t_end), br, &mut k_end);
             // Earliest corner whose deflection rate changed sign against its friction branch.
             let (_, v0) = model.deflections(y);
             let a0 = model.deflection_acceleration(k1);
@@ -338,6 +340,8 @@ impl Simulation {
                 return forces;
             };
             if tau * h > 1e-9 {
+                // Re-integrate up to the reversal on the old branch: interpolating the rejected step instead
+                // would carry the wrong branch's force beyond the reversal and cost a whole order.
                 *y = self.rk4(*t, y, tau * h, k1, br);
                 *t += tau * h;
             }
@@ -348,14 +352,13 @@ impl Simulation {
                 d_r: d[corner],
                 zeta_r: br[corner].zeta(d[corner], c.presliding),
             };
-            model.derivative(y, &self.road(*t), br, k1);
+            model.derivative_only(y, &self.road(*t), br, k1);
         }
         // Pathological chatter: accept the step as it is.
         let h = t_end - *t;
         *y = self.rk4(*t, y, h, k1, br);
         *t = t_end;
-        forces = model.derivative(y, &self.road(*t), br, k1);
-        forces
+        model.derivative(y, &self.road(*t), br, k1)
     }
 
     /// What a perfect box at the sensor position measures, from the state and its derivative.
@@ -383,6 +386,14 @@ impl Simulation {
     }
 }
 
+/// Cubic Hermite basis at fraction `u`: weights of `v0`, `h·a0`, `v1`, `h·a1`.
+#[inline]
+fn hermite_weights(u: f64) -> (f64, f64, f64, f64) {
+    let u2 = u * u;
+    let u3 = u2 * u;
+    (2.0 * u3 - 3.0 * u2 + 1.0, u3 - 2.0 * u2 + u, -2.0 * u3 + 3.0 * u2, u3 - u2)
+}
+
 /// Fraction of the step at which a cubic Hermite interpolant of the deflection rate (values `v0`, `v1`,
 /// scaled slopes `m0`, `m1`) first crosses zero against direction `s`.
 fn reversal_fraction(v0: f64, m0: f64, v1: f64, m1: f64, s: f64) -> f64 {
@@ -390,9 +401,8 @@ fn reversal_fraction(v0: f64, m0: f64, v1: f64, m1: f64, s: f64) -> f64 {
         return 0.0;
     }
     let p = |u: f64| {
-        let u2 = u * u;
-        let u3 = u2 * u;
-        (2.0 * u3 - 3.0 * u2 + 1.0) * v0 + (u3 - 2.0 * u2 + u) * m0 + (-2.0 * u3 + 3.0 * u2) * v1 + (u3 - u2) * m1
+        let (w0, w1, w2, w3) = hermite_weights(u);
+        w0 * v0 + w1 * m0 + w2 * v1 + w3 * m1
     };
     // The interpolant may cross more than once; find the first crossing on a coarse grid, then bisect.
     let mut lo = 0.0;

@@ -1,0 +1,2 @@
+//! Integration tests of vdamp-core (one binary; one module per area).
+mod model;
