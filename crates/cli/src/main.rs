@@ -1,2 +1,55 @@
-//! The `vdamp` command line.
-fn main() {}
+//! The `vdamp` command line: simulate bump crossings, check logs for worn dampers, explore the fleet.
+//!
+//! Data goes to stdout, messages to stderr. Exit codes: see [`error`].
+
+mod error;
+mod simulate;
+
+use std::io::Write as _;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// vdamp tells from one slow drive over a speed bump whether a car's shock absorbers are worn.
+///
+/// Exit codes: 0 success (check: every axle passes), 1 check: an axle fails, 2 bad input or a log that
+/// cannot be judged, 3 output could not be written.
+#[derive(Debug, Parser)]
+#[command(name = "vdamp", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    /// No messages on stderr (errors excepted).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate one bump crossing with the five-mass model and write the box's log (vdamp-log-1).
+    Simulate(simulate::SimulateArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { error::EXIT_INPUT } else { error::EXIT_OK };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let result = match &cli.command {
+        Command::Simulate(args) => simulate::run(args, &mut out).map(|()| ExitCode::SUCCESS),
+    };
+    let _ = out.flush();
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    }
+}

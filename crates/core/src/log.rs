@@ -1,4 +1,4 @@
-//! The `vdamp-log-1` log format: types, writer and (in [`read`]) the reader.
+//! The `vdamp-log-1` log format: types and writer (the reader sits beside them).
 //!
 //! CSV, UTF-8. Optional leading comment lines `# key: value` (known keys: `format`, `sample_rate_hz`,
 //! `wheelbase_m`, `vehicle`; unknown keys are kept). Then a header naming at least `t` and `wy`; the full set
