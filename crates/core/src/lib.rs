@@ -12,6 +12,7 @@
 
 extern crate alloc;
 
+pub mod criterion;
 pub mod error;
 pub mod estimate;
 pub mod log;
@@ -21,6 +22,7 @@ pub mod rng;
 pub mod road;
 pub mod sample;
 pub mod sensor;
+pub mod signal;
 pub mod sim;
 pub mod vehicle;
 

@@ -1,0 +1,795 @@
+//! The pitch-ESD damper criterion: detection of the two axle crossings, the four ranges, their energy
+//! spectral densities, the criterion per axle and the verdict; in batch ([`Evaluator::evaluate`]) and
+//! streaming ([`StreamingEvaluator::push`]) form.
+//!
+//! Method (the paper's, with the gaps filled and documented):
+//! 1. Gyro bias and noise from the quiet approach (the first `quiet_s` of the log).
+//! 2. Front axle: the first sustained nose-up excursion of the (5-sample smoothed, bias-free) pitch rate
+//!    locates it; the instant is the kick of the floor's vertical jerk (smoothed `az`) at that excursion.
+//! 3. Rear axle: in the window the wheelbase allows (from the front wheels' swing off the bump to the
+//!    slowest accepted speed), the first kick of the floor that comes with a nose-down rise of the pitch
+//!    rate and reaches 40 % of the window's strongest. Logs without `az` fall back to tangent onsets of the
+//!    pitch rate (less precise).
+//! 4. Speed = wheelbase / time between the onsets; both instants are moved by
+//!    `onset_lead_m / speed − onset_delay_s` to the moment the wheel centres are above the bump's leading
+//!    edge (calibrated on simulated standard-bump crossings; see [`CriterionConfig::onset_lead_m`]).
+//! 5. Ranges: front excitation `[t_f, t_f + D/v)`, front oscillation `[t_f + D/v, t_r)`, rear excitation
+//!    `[t_r, t_r + D/v)`, rear oscillation `[t_r + D/v, t_r + D/v + T)` with `D = excitation_distance_m`,
+//!    `T = rear_oscillation_s`. Each is zero-padded to `padded_samples` (512 = 5.12 s at 100 Hz).
+//! 6. ESD `|Δt·X(f)|²`, maxima up to `max_frequency_hz`; `K = max ESD(oscillation) / max ESD(excitation) ·
+//!    (l / 1 m)⁴` per axle, compared with the axle's limit.
+//!
+//! Everything after [`Evaluator::new`] runs in buffers allocated there: no heap allocation on the
+//! evaluation path.
+
+use alloc::vec::Vec;
+
+use crate::sample::{Sample, SAMPLE_RATE_HZ};
+use crate::signal::EsdPlan;
+
+/// Why a log cannot be judged. Refusing is always better than guessing.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Refusal {
+    /// Fewer samples than a crossing needs.
+    #[error("the log is too short ({got_s:.2} s) to hold a crossing")]
+    TooShort {
+        /// Length of the log, s.
+        got_s: f64,
+    },
+    /// More samples than the evaluator was set up for.
+    #[error("the log has {samples} samples, more than the {max} this evaluator holds")]
+    TooLong {
+        /// Samples in the log.
+        samples: usize,
+        /// Capacity.
+        max: usize,
+    },
+    /// The wheelbase is missing or not physical.
+    #[error("the wheelbase {wheelbase_m} m is outside 1.5–4.5 m")]
+    BadWheelbase {
+        /// Wheelbase given, m.
+        wheelbase_m: f64,
+    },
+    /// The pitch rate moves before the crossing: no quiet approach to take the bias from.
+    #[error("no quiet approach: pitch-rate noise {noise_rad_s:.3} rad/s in the first {window_s} s (needs < 0.05)")]
+    NoisyApproach {
+        /// Standard deviation of the pitch rate in the approach window, rad/s.
+        noise_rad_s: f64,
+        /// Length of that window, s.
+        window_s: f64,
+    },
+    /// No front-axle crossing found.
+    #[error("no crossing found: the pitch rate never shows the nose-up excursion of a front axle climbing a bump")]
+    NoCrossing,
+    /// The first excursion is nose-down: axes inverted, or the car reversed over the bump.
+    #[error("the first pitch excursion is nose-down: is the box's pitch axis inverted, or did the car reverse?")]
+    WrongDirection,
+    /// The front axle was found but not the rear axle.
+    #[error("only one axle found: no rear-axle crossing within the wheelbase's time window")]
+    OnlyOneAxle,
+    /// The crossing speed is outside the method's range.
+    #[error("speed {speed_kmh:.1} km/h is outside the method's {min_kmh}–{max_kmh} km/h")]
+    SpeedOutOfRange {
+        /// Detected speed, km/h.
+        speed_kmh: f64,
+        /// Lower bound, km/h.
+        min_kmh: f64,
+        /// Upper bound, km/h.
+        max_kmh: f64,
+    },
+    /// The log ends before the rear axle's oscillation range does.
+    #[error(
+        "truncated: the rear axle's oscillation range needs the log to run to {needed_s:.2} s, it ends at {got_s:.2} s"
+    )]
+    Truncated {
+        /// Time the log would need to reach, s.
+        needed_s: f64,
+        /// Time it reaches, s.
+        got_s: f64,
+    },
+}
+
+/// Settings of the method. The defaults are the documented method; change them only for research.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields, default))]
+pub struct CriterionConfig {
+    /// Distance travelled from an axle's arrival that counts as its excitation, m (standard bump 0.5 m plus
+    /// the tire's enveloping reach on both sides).
+    pub excitation_distance_m: f64,
+    /// Length of the rear oscillation range, s.
+    pub rear_oscillation_s: f64,
+    /// Upper end of the band searched for ESD maxima, Hz.
+    pub max_frequency_hz: f64,
+    /// Zero-padded range length, samples (power of two).
+    pub padded_samples: usize,
+    /// Slowest crossing the method accepts, km/h.
+    pub min_speed_kmh: f64,
+    /// Fastest crossing the method accepts, km/h.
+    pub max_speed_kmh: f64,
+    /// Quiet approach window for bias and noise, s.
+    pub quiet_s: f64,
+    /// Distance before the wheel centre reaches the bump's leading edge at which the detected kick happens
+    /// (the tire reaches ahead of its centre), m.
+    pub onset_lead_m: f64,
+    /// Delay of the detected kick behind the physical one (smoothing and differencing), s.
+    pub onset_delay_s: f64,
+}
+
+impl Default for CriterionConfig {
+    fn default() -> Self {
+        Self {
+            excitation_distance_m: 0.75,
+            rear_oscillation_s: 2.5,
+            max_frequency_hz: 5.0,
+            padded_samples: 512,
+            min_speed_kmh: 5.0,
+            max_speed_kmh: 12.0,
+            quiet_s: 0.5,
+            // Calibrated by least squares on simulated standard-bump crossings of the example car at
+            // 5.3–11.7 km/h (crates/core/examples/detection_study.rs): residual within ±1 sample.
+            onset_lead_m: 0.058,
+            onset_delay_s: 0.025,
+        }
+    }
+}
+
+/// Limit values of the criterion, one per axle: an axle fails when its K exceeds its limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Limits {
+    /// Front-axle limit of K.
+    pub front: f64,
+    /// Rear-axle limit of K.
+    pub rear: f64,
+}
+
+/// The verdict on the dampers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum Condition {
+    /// Both axles pass.
+    Intact,
+    /// The front axle fails.
+    FrontDegraded,
+    /// The rear axle fails.
+    RearDegraded,
+    /// Both axles fail.
+    BothDegraded,
+}
+
+impl Condition {
+    /// The snake_case name used in JSON and labels.
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Intact => "intact",
+            Condition::FrontDegraded => "front_degraded",
+            Condition::RearDegraded => "rear_degraded",
+            Condition::BothDegraded => "both_degraded",
+        }
+    }
+}
+
+/// The result for one axle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct AxleResult {
+    /// Criterion value K.
+    pub k: f64,
+    /// Its limit.
+    pub limit: f64,
+    /// `k <= limit`.
+    pub pass: bool,
+    /// ESD maximum of the excitation range, (rad/s)²·s².
+    pub excitation_esd_max: f64,
+    /// Frequency of that maximum, Hz.
+    pub excitation_peak_hz: f64,
+    /// ESD maximum of the oscillation range.
+    pub oscillation_esd_max: f64,
+    /// Frequency of that maximum, Hz.
+    pub oscillation_peak_hz: f64,
+}
+
+/// A time range `[start_s, end_s)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Range {
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s.
+    pub end_s: f64,
+}
+
+/// Detected instants and the four ranges.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Instants {
+    /// Front axle reaches the bump, s.
+    pub front_axle_s: f64,
+    /// Rear axle reaches the bump, s.
+    pub rear_axle_s: f64,
+    /// Front excitation range.
+    pub front_excitation: Range,
+    /// Front oscillation range.
+    pub front_oscillation: Range,
+    /// Rear excitation range.
+    pub rear_excitation: Range,
+    /// Rear oscillation range.
+    pub rear_oscillation: Range,
+}
+
+/// Non-fatal observations about a crossing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Warnings {
+    /// Speed outside the nominal 7–9 km/h (but inside the accepted range).
+    pub speed_outside_nominal: bool,
+    /// The gyro bias is larger than a healthy box's ±0.01 rad/s.
+    pub large_gyro_bias: bool,
+}
+
+impl Warnings {
+    /// Human-readable list.
+    pub fn messages(&self) -> impl Iterator<Item = &'static str> {
+        [
+            (self.speed_outside_nominal, "speed outside the nominal 7-9 km/h"),
+            (self.large_gyro_bias, "gyro bias above 0.01 rad/s: check the box"),
+        ]
+        .into_iter()
+        .filter_map(|(on, m)| on.then_some(m))
+    }
+}
+
+/// The evaluation of one crossing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Evaluation {
+    /// The verdict.
+    pub condition: Condition,
+    /// Front axle.
+    pub front: AxleResult,
+    /// Rear axle.
+    pub rear: AxleResult,
+    /// Detected speed, m/s.
+    pub speed_mps: f64,
+    /// Detected instants and ranges.
+    pub instants: Instants,
+    /// Gyro bias removed from the pitch rate, rad/s.
+    pub gyro_bias_rad_s: f64,
+    /// Pitch-rate noise in the approach, rad/s.
+    pub noise_rad_s: f64,
+    /// Warnings.
+    pub warnings: Warnings,
+}
+
+/// Batch evaluator: planned once, then evaluates any number of logs without allocating.
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    cfg: CriterionConfig,
+    limits: Limits,
+    plan: EsdPlan,
+    capacity: usize,
+    pitch: Vec<f64>,
+    smooth: Vec<f64>,
+    az_smooth: Vec<f64>,
+    jerk: Vec<f64>,
+    corr: Vec<f64>,
+    esd: Vec<f64>,
+    range: Vec<f64>,
+}
+
+const DT: f64 = 1.0 / SAMPLE_RATE_HZ;
+
+impl Evaluator {
+    /// Sets up an evaluator for logs of up to `capacity` samples.
+    pub fn new(cfg: CriterionConfig, limits: Limits, capacity: usize) -> Self {
+        let n = cfg.padded_samples.max(2).next_power_of_two();
+        Self {
+            cfg,
+            limits,
+            plan: EsdPlan::new(n, DT),
+            capacity,
+            pitch: alloc::vec![0.0; capacity],
+            smooth: alloc::vec![0.0; capacity],
+            az_smooth: alloc::vec![0.0; capacity],
+            jerk: alloc::vec![0.0; capacity],
+            corr: alloc::vec![0.0; capacity],
+            esd: alloc::vec![0.0; n / 2 + 1],
+            range: alloc::vec![0.0; n],
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &CriterionConfig {
+        &self.cfg
+    }
+
+    /// The limits.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// Replaces the limits (no allocation).
+    pub fn set_limits(&mut self, limits: Limits) {
+        self.limits = limits;
+    }
+
+    /// Heap bytes held by the evaluator's buffers.
+    pub fn heap_bytes(&self) -> usize {
+        (self.pitch.capacity()
+            + self.smooth.capacity()
+            + self.az_smooth.capacity()
+            + self.jerk.capacity()
+            + self.corr.capacity()
+            + self.esd.capacity()
+            + self.range.capacity())
+            * core::mem::size_of::<f64>()
+            + self.plan.heap_bytes()
+    }
+
+    /// Evaluates one crossing of 100 Hz samples.
+    ///
+    /// # Errors
+    /// A [`Refusal`] when the log cannot be judged.
+    pub fn evaluate(&mut self, samples: &[Sample], wheelbase_m: f64) -> Result<Evaluation, Refusal> {
+        let n = samples.len();
+        if n > self.capacity {
+            return Err(Refusal::TooLong { samples: n, max: self.capacity });
+        }
+        if !(1.5..=4.5).contains(&wheelbase_m) {
+            return Err(Refusal::BadWheelbase { wheelbase_m });
+        }
+        let quiet = (self.cfg.quiet_s * SAMPLE_RATE_HZ) as usize;
+        let needed_min = quiet + (3.0 * SAMPLE_RATE_HZ) as usize;
+        if n < needed_min {
+            return Err(Refusal::TooShort { got_s: n as f64 * DT });
+        }
+        let detection = self.detect(samples, wheelbase_m)?;
+        let cfg = self.cfg;
+        let v = detection.speed_mps;
+        let exc = cfg.excitation_distance_m / v;
+        let t0 = samples[0].t;
+        let (tf, tr) = (detection.front_s, detection.rear_s);
+        let instants = Instants {
+            front_axle_s: tf,
+            rear_axle_s: tr,
+            front_excitation: Range { start_s: tf, end_s: tf + exc },
+            front_oscillation: Range { start_s: tf + exc, end_s: tr },
+            rear_excitation: Range { start_s: tr, end_s: tr + exc },
+            rear_oscillation: Range { start_s: tr + exc, end_s: tr + exc + cfg.rear_oscillation_s },
+        };
+        let last = samples[n - 1].t;
+        if instants.rear_oscillation.end_s > last + 0.5 * DT {
+            return Err(Refusal::Truncated { needed_s: instants.rear_oscillation.end_s, got_s: last });
+        }
+        let spectrum = |this: &mut Self, r: Range| -> (f64, f64) {
+            let i0 = (((r.start_s - t0) / DT) + 0.5).max(0.0) as usize;
+            let i1 = ((((r.end_s - t0) / DT) + 0.5).max(0.0) as usize).min(n);
+            let len = i1.saturating_sub(i0).min(this.range.len());
+            for k in 0..this.range.len() {
+                this.range[k] = if k < len { this.pitch[i0 + k] } else { 0.0 };
+            }
+            this.plan.esd(&this.range, &mut this.esd);
+            this.plan.max_up_to(&this.esd, cfg.max_frequency_hz)
+        };
+        let scale = wheelbase_m * wheelbase_m * wheelbase_m * wheelbase_m;
+        let fe = spectrum(self, instants.front_excitation);
+        let fo = spectrum(self, instants.front_oscillation);
+        let re = spectrum(self, instants.rear_excitation);
+        let ro = spectrum(self, instants.rear_oscillation);
+        let axle = |exc: (f64, f64), osc: (f64, f64), limit: f64| {
+            let k = if exc.0 > 0.0 { osc.0 / exc.0 * scale } else { f64::INFINITY };
+            AxleResult {
+                k,
+                limit,
+                pass: k <= limit,
+                excitation_esd_max: exc.0,
+                excitation_peak_hz: exc.1,
+                oscillation_esd_max: osc.0,
+                oscillation_peak_hz: osc.1,
+            }
+        };
+        let front = axle(fe, fo, self.limits.front);
+        let rear = axle(re, ro, self.limits.rear);
+        let condition = match (front.pass, rear.pass) {
+            (true, true) => Condition::Intact,
+            (false, true) => Condition::FrontDegraded,
+            (true, false) => Condition::RearDegraded,
+            (false, false) => Condition::BothDegraded,
+        };
+        let kmh = v * 3.6;
+        Ok(Evaluation {
+            condition,
+            front,
+            rear,
+            speed_mps: v,
+            instants,
+            gyro_bias_rad_s: detection.bias,
+            noise_rad_s: detection.noise,
+            warnings: Warnings {
+                speed_outside_nominal: !(7.0..=9.0).contains(&kmh),
+                large_gyro_bias: detection.bias.abs() > 0.01,
+            },
+        })
+    }
+
+    /// Finds bias, the two onsets and the speed. Fills `self.pitch` (bias-free) and `self.smooth`.
+    fn detect(&mut self, samples: &[Sample], wheelbase_m: f64) -> Result<Detection, Refusal> {
+        let n = samples.len();
+        let cfg = self.cfg;
+        let quiet = (cfg.quiet_s * SAMPLE_RATE_HZ) as usize;
+        let mut mean = 0.0;
+        for s in &samples[..quiet] {
+            mean += s.wy;
+        }
+        mean /= quiet as f64;
+        let mut var = 0.0;
+        for s in &samples[..quiet] {
+            var += (s.wy - mean) * (s.wy - mean);
+        }
+        let noise = crate::math::sqrt(var / (quiet as f64 - 1.0));
+        if !(noise < 0.05) {
+            return Err(Refusal::NoisyApproach { noise_rad_s: noise, window_s: cfg.quiet_s });
+        }
+        let bias = mean;
+        for (p, s) in self.pitch.iter_mut().zip(samples) {
+            *p = s.wy - bias;
+        }
+        let pitch = &self.pitch[..n];
+        let smooth = &mut self.smooth[..n];
+        moving_average(pitch.iter().copied(), smooth);
+        let smooth = &self.smooth[..n];
+        let threshold = (5.0 * noise).max(0.015);
+
+        // Front axle: the first sustained excursion beyond the threshold must be nose-up.
+        let sustained = |i: usize, sign: f64| (0..3).all(|k| i + k < n && smooth[i + k] * sign > threshold);
+        let mut cross = None;
+        for i in quiet..n {
+            if sustained(i, -1.0) {
+                cross = Some(i);
+                break;
+            }
+            if sustained(i, 1.0) {
+                return Err(Refusal::WrongDirection);
+            }
+        }
+        let cross = cross.ok_or(Refusal::NoCrossing)?;
+        let front_peak = first_extremum(smooth, cross, -1.0, 50);
+        // The rear search starts once the front wheels are off the bump (the pitch rate's swing back after the
+        // nose-up peak) and allows speeds well above the accepted range, so that a too-fast crossing is found
+        // and refused as such instead of being mistaken for a slower one.
+        let front_swing = first_extremum(smooth, front_peak, 1.0, 80);
+        let lag_min = wheelbase_m / (cfg.max_speed_kmh / 3.6 * 1.8);
+        let lag_max = wheelbase_m / (cfg.min_speed_kmh / 3.6 * 0.85);
+        let has_az = samples.iter().all(|s| s.az.is_finite());
+        let (front_onset, rear_onset) = if has_az {
+            // The floor's vertical jerk: an axle hitting the bump kicks the body up within a few samples,
+            // while the free pitch oscillation changes az smoothly. 5-sample smoothing removes engine vibration.
+            let jerk = &mut self.jerk[..n];
+            moving_average(samples.iter().map(|s| s.az), &mut self.az_smooth[..n]);
+            let az = &self.az_smooth[..n];
+            for i in 0..n {
+                jerk[i] = if i >= 1 && i + 2 < n { (az[i + 2] - az[i - 1]) / 3.0 } else { 0.0 };
+            }
+            let mut quiet_jerk = 0.0;
+            for j in &jerk[2..quiet] {
+                quiet_jerk += j * j;
+            }
+            let jerk_noise = crate::math::sqrt(quiet_jerk / (quiet as f64 - 2.0));
+            let front = argmax(jerk, cross.saturating_sub(30).max(quiet / 2), (cross + 10).min(n));
+            let lo = ((front.0 + lag_min / DT) as usize).max(front_swing);
+            let hi = ((front.0 + lag_max / DT) as usize).min(n.saturating_sub(3));
+            // The rear wheels' climb: a kick of the floor (jerk) together with a nose-down rise of the pitch
+            // rate. The first such peak of at least 40 % of the window's strongest is taken, which skips the
+            // kick of the rear wheels landing behind the bump (no nose-down rise) and single kicks of a badly
+            // damped front's free oscillation (weaker, and mostly without the matching pitch rise).
+            let score = &mut self.corr[..n];
+            for i in 0..n {
+                let rise = smooth[(i + 10).min(n - 1)] - smooth[i];
+                score[i] = jerk[i].max(0.0) * rise.max(0.0);
+            }
+            let score = &self.corr[..n];
+            if lo + 1 >= hi {
+                return Err(Refusal::Truncated {
+                    needed_s: samples[0].t + front.0 * DT + lag_max,
+                    got_s: samples[n - 1].t,
+                });
+            }
+            let strongest = argmax(score, lo, hi);
+            let at = strongest.0 as usize;
+            if !(jerk[at] > 6.0 * jerk_noise) || !(strongest.1 > 0.0) {
+                return Err(Refusal::OnlyOneAxle);
+            }
+            let mut first = at;
+            for i in lo.max(1)..hi {
+                if score[i] >= 0.4 * strongest.1 && score[i] >= score[i - 1] && score[i] >= score[i + 1] {
+                    first = i;
+                    break;
+                }
+            }
+            // The kick itself: the jerk maximum near the score peak.
+            let rear = argmax(jerk, first.saturating_sub(3), (first + 4).min(n));
+            (front.0, rear.0)
+        } else {
+            // Pitch rate only: tangent onsets; the rear is the steepest nose-down rise in its window.
+            let front_onset = tangent_onset(smooth, cross.saturating_sub(25).max(quiet / 2), front_peak, -1.0, None);
+            let lo = ((front_onset + lag_min / DT) as usize).max(front_swing);
+            let hi = ((front_onset + lag_max / DT) as usize).min(n.saturating_sub(10));
+            if lo + 1 >= hi {
+                return Err(Refusal::Truncated {
+                    needed_s: samples[0].t + front_onset * DT + lag_max,
+                    got_s: samples[n - 1].t,
+                });
+            }
+            let mut best = (f64::NEG_INFINITY, lo);
+            for i in lo..hi {
+                let d = smooth[(i + 8).min(n - 1)] - smooth[i];
+                if d > best.0 {
+                    best = (d, i);
+                }
+            }
+            if !(best.0 > 2.0 * threshold) {
+                return Err(Refusal::OnlyOneAxle);
+            }
+            let rise_start = best.1;
+            let rear_peak = first_extremum(smooth, rise_start, 1.0, 50);
+            let base_lo = rise_start.saturating_sub(20);
+            let base_hi = rise_start.saturating_sub(6).max(base_lo + 2);
+            let baseline = line_fit(smooth, base_lo, base_hi);
+            (front_onset, tangent_onset(smooth, rise_start.saturating_sub(8), rear_peak, 1.0, Some(baseline)))
+        };
+
+        let lag = (rear_onset - front_onset) * DT;
+        if !(lag > 0.0) {
+            return Err(Refusal::OnlyOneAxle);
+        }
+        let speed = wheelbase_m / lag;
+        let kmh = speed * 3.6;
+        if !(cfg.min_speed_kmh..=cfg.max_speed_kmh).contains(&kmh) {
+            return Err(Refusal::SpeedOutOfRange {
+                speed_kmh: kmh,
+                min_kmh: cfg.min_speed_kmh,
+                max_kmh: cfg.max_speed_kmh,
+            });
+        }
+        let lead = cfg.onset_lead_m / speed - cfg.onset_delay_s;
+        let t0 = samples[0].t;
+        Ok(Detection {
+            front_s: t0 + front_onset * DT + lead,
+            rear_s: t0 + rear_onset * DT + lead,
+            speed_mps: speed,
+            bias,
+            noise,
+        })
+    }
+}
+
+struct Detection {
+    front_s: f64,
+    rear_s: f64,
+    speed_mps: f64,
+    bias: f64,
+    noise: f64,
+}
+
+/// Centred 5-sample moving average of `x` into `out` (shorter windows at the ends).
+fn moving_average(x: impl Iterator<Item = f64> + Clone, out: &mut [f64]) {
+    let n = out.len();
+    let mut window = [0.0; 5];
+    let mut it = x;
+    // Values are read once into a 5-slot ring so the iterator need not be indexable.
+    let mut filled = 0usize;
+    let mut next = |filled: &mut usize, window: &mut [f64; 5]| {
+        if let Some(v) = it.next() {
+            window[*filled % 5] = v;
+            *filled += 1;
+        }
+    };
+    for _ in 0..3.min(n) {
+        next(&mut filled, &mut window);
+    }
+    for i in 0..n {
+        let lo = i.saturating_sub(2);
+        let hi = (i + 3).min(n);
+        let mut acc = 0.0;
+        for k in lo..hi {
+            acc += window[k % 5];
+        }
+        out[i] = acc / (hi - lo) as f64;
+        next(&mut filled, &mut window);
+    }
+}
+
+/// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.
+fn argmax(x: &[f64], lo: usize, hi: usize) -> (f64, f64) {
+    let mut best = (lo, f64::NEG_INFINITY);
+    for (i, &v) in x.iter().enumerate().take(hi).skip(lo) {
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    let (i, v) = best;
+    if i == 0 || i + 1 >= x.len() {
+        return (i as f64, v);
+    }
+    let (a, b, c) = (x[i - 1], v, x[i + 1]);
+    let denom = a - 2.0 * b + c;
+    let shift = if denom < 0.0 { (0.5 * (a - c) / denom).clamp(-0.5, 0.5) } else { 0.0 };
+    (i as f64 + shift, v)
+}
+
+/// Index of the first local extremum (minimum for `sign < 0`) after `start`, within `max_len` samples.
+fn first_extremum(x: &[f64], start: usize, sign: f64, max_len: usize) -> usize {
+    let end = (start + max_len).min(x.len() - 1);
+    let mut i = start;
+    while i < end && x[i + 1] * sign > x[i] * sign {
+        i += 1;
+    }
+    i
+}
+
+/// Least-squares line `(intercept at index 0, slope per sample)` through `x[lo..hi]`.
+fn line_fit(x: &[f64], lo: usize, hi: usize) -> (f64, f64) {
+    let hi = hi.min(x.len());
+    let m = (hi - lo) as f64;
+    if m < 2.0 {
+        return (x.get(lo).copied().unwrap_or(0.0), 0.0);
+    }
+    let (mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0);
+    for (i, &y) in x.iter().enumerate().take(hi).skip(lo) {
+        let t = i as f64;
+        sx += t;
+        sy += y;
+        sxx += t * t;
+        sxy += t * y;
+    }
+    let slope = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+    ((sy - slope * sx) / m, slope)
+}
+
+/// Onset (fractional sample index) of a rise towards `sign`: the tangent at the steepest point of
+/// `x[from..=to]` (above `baseline`, if any) extrapolated back to the baseline.
+fn tangent_onset(x: &[f64], from: usize, to: usize, sign: f64, baseline: Option<(f64, f64)>) -> f64 {
+    let base = |i: f64| baseline.map_or(0.0, |(a, b)| a + b * i);
+    let mut best = (0.0, from.max(1));
+    for i in from.max(1)..to.min(x.len() - 1) {
+        let slope = (x[i + 1] - x[i - 1]) / 2.0 * sign - baseline.map_or(0.0, |(_, b)| b) * sign;
+        if slope > best.0 {
+            best = (slope, i);
+        }
+    }
+    let (slope, i) = best;
+    if slope <= 0.0 {
+        return i as f64;
+    }
+    let height = (x[i] - base(i as f64)) * sign;
+    i as f64 - height / slope
+}
+
+/// Streaming evaluator for the box: takes one sample at a time in fixed memory and emits the evaluation
+/// once the crossing is complete. It gives exactly the numbers of [`Evaluator::evaluate`] on the same log.
+#[derive(Clone, Debug)]
+pub struct StreamingEvaluator {
+    evaluator: Evaluator,
+    wheelbase_m: f64,
+    buffer: Vec<Sample>,
+    len: usize,
+    sum: f64,
+    sum_sq: f64,
+    above: usize,
+    front_at: Option<usize>,
+    next_attempt: usize,
+    finished: bool,
+}
+
+impl StreamingEvaluator {
+    /// Sets up a streaming evaluator holding up to `capacity` samples (≥ 1500 for a 15 s window).
+    pub fn new(cfg: CriterionConfig, limits: Limits, wheelbase_m: f64, capacity: usize) -> Self {
+        Self {
+            evaluator: Evaluator::new(cfg, limits, capacity),
+            wheelbase_m,
+            buffer: alloc::vec![Sample::default(); capacity],
+            len: 0,
+            sum: 0.0,
+            sum_sq: 0.0,
+            above: 0,
+            front_at: None,
+            next_attempt: usize::MAX,
+            finished: false,
+        }
+    }
+
+    /// Forgets everything pushed so far (no allocation).
+    pub fn reset(&mut self) {
+        self.len = 0;
+        self.sum = 0.0;
+        self.sum_sq = 0.0;
+        self.above = 0;
+        self.front_at = None;
+        self.next_attempt = usize::MAX;
+        self.finished = false;
+    }
+
+    /// Samples held.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether nothing is held.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Heap bytes held (buffers of the evaluator and the sample window).
+    pub fn heap_bytes(&self) -> usize {
+        self.evaluator.heap_bytes() + self.buffer.capacity() * core::mem::size_of::<Sample>()
+    }
+
+    /// Takes the next sample. Returns the evaluation (or refusal) once, when the crossing is complete.
+    pub fn push(&mut self, sample: Sample) -> Option<Result<Evaluation, Refusal>> {
+        if self.finished {
+            return None;
+        }
+        let cfg = self.evaluator.cfg;
+        let quiet = (cfg.quiet_s * SAMPLE_RATE_HZ) as usize;
+        if self.len == self.buffer.len() {
+            if self.front_at.is_some() {
+                self.finished = true;
+                return Some(Err(Refusal::TooLong { samples: self.len + 1, max: self.buffer.len() }));
+            }
+            // Still waiting for the bump: keep the newest half as the approach.
+            let keep = self.buffer.len() / 2;
+            self.buffer.copy_within(self.len - keep.., 0);
+            self.len = keep;
+            self.sum = 0.0;
+            self.sum_sq = 0.0;
+            for s in &self.buffer[..quiet.min(keep)] {
+                self.sum += s.wy;
+                self.sum_sq += s.wy * s.wy;
+            }
+            self.above = 0;
+        }
+        self.buffer[self.len] = sample;
+        self.len += 1;
+        if self.len <= quiet {
+            self.sum += sample.wy;
+            self.sum_sq += sample.wy * sample.wy;
+            return None;
+        }
+        if self.front_at.is_none() {
+            // A cheap trigger only: the batch evaluation below re-detects everything on the buffer.
+            let q = quiet as f64;
+            let mean = self.sum / q;
+            let noise = crate::math::sqrt(((self.sum_sq - q * mean * mean) / (q - 1.0)).max(0.0));
+            let threshold = (5.0 * noise).max(0.015);
+            self.above = if (sample.wy - mean).abs() > threshold { self.above + 1 } else { 0 };
+            if self.above >= 3 {
+                let front = self.len - 3;
+                self.front_at = Some(front);
+                let lag_max = self.wheelbase_m / (cfg.min_speed_kmh / 3.6 * 0.85);
+                let window = 0.55 / (cfg.min_speed_kmh / 3.6 * 0.85);
+                self.next_attempt = front + ((lag_max + window + 0.3) * SAMPLE_RATE_HZ) as usize;
+            }
+            return None;
+        }
+        if self.len < self.next_attempt {
+            return None;
+        }
+        match self.evaluator.evaluate(&self.buffer[..self.len], self.wheelbase_m) {
+            Err(Refusal::Truncated { needed_s, .. }) => {
+                let t0 = self.buffer[0].t;
+                let needed = ((needed_s - t0) * SAMPLE_RATE_HZ) as usize + 4;
+                if needed <= self.len {
+                    self.finished = true;
+                    return Some(Err(Refusal::Truncated { needed_s, got_s: sample.t }));
+                }
+                self.next_attempt = needed;
+                None
+            }
+            result => {
+                self.finished = true;
+                Some(result)
+            }
+        }
+    }
+}

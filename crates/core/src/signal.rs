@@ -1,0 +1,226 @@
+//! Spectra: a planned radix-2 FFT and the energy spectral density of zero-padded ranges.
+//!
+//! The FFT is planned once (twiddles and bit-reversal table at set-up) and runs in place on a caller's
+//! buffer, so computing a spectrum allocates nothing. ESD convention (the paper's): `E(f_k) = |Δt·X_k|²`
+//! with `X_k = Σ x_n·e^{−2πikn/N}` and `f_k = k / (N·Δt)`; Parseval: `Σ x_n²·Δt = Σ_k E(f_k)·Δf`.
+
+use alloc::vec::Vec;
+
+use crate::math::{cos, sin};
+
+/// A complex number (re, im).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Complex {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+/// An iterative radix-2 decimation-in-time FFT of one power-of-two length.
+#[derive(Clone, Debug)]
+pub struct Fft {
+    n: usize,
+    twiddles: Vec<Complex>,
+    bit_reverse: Vec<u32>,
+}
+
+impl Fft {
+    /// Plans a forward FFT of length `n` (a power of two ≥ 2).
+    ///
+    /// # Panics
+    /// If `n` is not a power of two of at least 2 (a programming error, not user input).
+    pub fn new(n: usize) -> Self {
+        assert!(n >= 2 && n.is_power_of_two(), "FFT length must be a power of two >= 2");
+        let twiddles = (0..n / 2)
+            .map(|k| {
+                let a = -2.0 * core::f64::consts::PI * k as f64 / n as f64;
+                Complex { re: cos(a), im: sin(a) }
+            })
+            .collect();
+        let bits = n.trailing_zeros();
+        let bit_reverse = (0..n as u32).map(|i| i.reverse_bits() >> (32 - bits)).collect();
+        Self { n, twiddles, bit_reverse }
+    }
+
+    /// Length.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Whether the length is zero (never).
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Forward transform of `buf` in place. `buf.len()` must equal [`Fft::len`].
+    pub fn process(&self, buf: &mut [Complex]) {
+        let n = self.n;
+        debug_assert_eq!(buf.len(), n);
+        for i in 0..n {
+            let j = self.bit_reverse[i] as usize;
+            if i < j {
+                buf.swap(i, j);
+            }
+        }
+        let mut half = 1;
+        while half < n {
+            let stride = n / (2 * half);
+            for start in (0..n).step_by(2 * half) {
+                for k in 0..half {
+                    let w = self.twiddles[k * stride];
+                    let a = buf[start + k];
+                    let b = buf[start + k + half];
+                    let t = Complex { re: w.re * b.re - w.im * b.im, im: w.re * b.im + w.im * b.re };
+                    buf[start + k] = Complex { re: a.re + t.re, im: a.im + t.im };
+                    buf[start + k + half] = Complex { re: a.re - t.re, im: a.im - t.im };
+                }
+            }
+            half *= 2;
+        }
+    }
+}
+
+/// Energy spectral densities of zero-padded ranges of one sample interval.
+#[derive(Clone, Debug)]
+pub struct EsdPlan {
+    fft: Fft,
+    dt: f64,
+    scratch: Vec<Complex>,
+}
+
+impl EsdPlan {
+    /// Plans ESDs of length `n` (power of two) for sample interval `dt` (s).
+    pub fn new(n: usize, dt: f64) -> Self {
+        Self { fft: Fft::new(n), dt, scratch: alloc::vec![Complex::default(); n] }
+    }
+
+    /// Heap bytes held by the plan (twiddles, bit-reversal table, scratch).
+    pub fn heap_bytes(&self) -> usize {
+        self.fft.twiddles.capacity() * core::mem::size_of::<Complex>()
+            + self.fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
+            + self.scratch.capacity() * core::mem::size_of::<Complex>()
+    }
+
+    /// Transform length (the padded range length in samples).
+    pub fn len(&self) -> usize {
+        self.fft.len()
+    }
+
+    /// Whether the length is zero (never).
+    pub fn is_empty(&self) -> bool {
+        self.fft.is_empty()
+    }
+
+    /// Frequency resolution, Hz.
+    pub fn df(&self) -> f64 {
+        1.0 / (self.fft.len() as f64 * self.dt)
+    }
+
+    /// Frequency of bin `k`, Hz.
+    pub fn frequency(&self, k: usize) -> f64 {
+        k as f64 * self.df()
+    }
+
+    /// Writes the ESD of `x` zero-padded to the plan's length into `out[..n/2 + 1]` (bins 0..=Nyquist).
+    /// `x` longer than the plan is truncated to it. Returns the number of bins written.
+    pub fn esd(&mut self, x: &[f64], out: &mut [f64]) -> usize {
+        let n = self.fft.len();
+        for (i, c) in self.scratch.iter_mut().enumerate() {
+            *c = Complex { re: x.get(i).copied().unwrap_or(0.0), im: 0.0 };
+        }
+        self.fft.process(&mut self.scratch);
+        let bins = (n / 2 + 1).min(out.len());
+        for (k, e) in out.iter_mut().take(bins).enumerate() {
+            let c = self.scratch[k];
+            *e = self.dt * self.dt * (c.re * c.re + c.im * c.im);
+        }
+        bins
+    }
+
+    /// Maximum of `esd` over bins with frequency ≤ `f_max` (bin 0 included): `(value, frequency)`.
+    pub fn max_up_to(&self, esd: &[f64], f_max: f64) -> (f64, f64) {
+        let mut best = (0.0, 0.0);
+        for (k, &e) in esd.iter().enumerate() {
+            let f = self.frequency(k);
+            if f > f_max + 1e-9 {
+                break;
+            }
+            if e > best.0 {
+                best = (e, f);
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    fn naive_dft(x: &[f64], n: usize) -> Vec<Complex> {
+        (0..n)
+            .map(|k| {
+                let mut s = Complex::default();
+                for (i, v) in x.iter().enumerate().take(n) {
+                    let a = -2.0 * core::f64::consts::PI * (k * i) as f64 / n as f64;
+                    s.re += v * cos(a);
+                    s.im += v * sin(a);
+                }
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn fft_matches_naive_dft() {
+        let mut rng = Rng::new(1);
+        for n in [2, 8, 64, 512] {
+            let x: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let mut buf: Vec<Complex> = x.iter().map(|&re| Complex { re, im: 0.0 }).collect();
+            Fft::new(n).process(&mut buf);
+            for (a, b) in buf.iter().zip(naive_dft(&x, n)) {
+                assert!((a.re - b.re).abs() < 1e-9 && (a.im - b.im).abs() < 1e-9, "n={n}");
+            }
+        }
+    }
+
+    #[test]
+    fn esd_of_zero_padded_range_matches_naive_dft_and_parseval() {
+        let mut rng = Rng::new(2);
+        let x: Vec<f64> = (0..137).map(|_| rng.normal()).collect();
+        let dt = 0.01;
+        let mut plan = EsdPlan::new(512, dt);
+        let mut esd = alloc::vec![0.0; 257];
+        assert_eq!(plan.esd(&x, &mut esd), 257);
+        let reference = naive_dft(&x, 512);
+        for k in 0..257 {
+            let e = dt * dt * (reference[k].re.powi(2) + reference[k].im.powi(2));
+            assert!((esd[k] - e).abs() < 1e-12 * e.max(1.0), "bin {k}");
+        }
+        // Parseval over the full (two-sided) spectrum: bins 1..N/2-1 count twice.
+        let energy: f64 = x.iter().map(|v| v * v * dt).sum();
+        let two_sided: f64 = esd[0] + esd[256] + 2.0 * esd[1..256].iter().sum::<f64>();
+        assert!((two_sided * plan.df() - energy).abs() < 1e-9 * energy);
+    }
+
+    #[test]
+    fn bin_frequencies_and_peak_of_a_sine() {
+        let dt = 0.01;
+        let mut plan = EsdPlan::new(512, dt);
+        assert!((plan.df() - 100.0 / 512.0).abs() < 1e-15);
+        // A 1.5625 Hz sine (exactly bin 8) over 5.12 s peaks there.
+        let x: Vec<f64> = (0..512).map(|i| sin(2.0 * core::f64::consts::PI * 1.5625 * i as f64 * dt)).collect();
+        let mut esd = alloc::vec![0.0; 257];
+        plan.esd(&x, &mut esd);
+        let (peak, f) = plan.max_up_to(&esd, 5.0);
+        assert!((f - 1.5625).abs() < 1e-12);
+        // |X_8| = N/2 → E = (dt·N/2)² = 2.56² .
+        assert!((peak - 2.56f64.powi(2)).abs() < 1e-9);
+        // Above 5 Hz is not searched.
+        let y: Vec<f64> = (0..512).map(|i| sin(2.0 * core::f64::consts::PI * 8.0 * i as f64 * dt)).collect();
+        plan.esd(&y, &mut esd);
+        assert!(plan.max_up_to(&esd, 5.0).0 < 1e-3);
+    }
+}

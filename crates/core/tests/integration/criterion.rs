@@ -1,0 +1,181 @@
+//! The criterion on simulated crossings: detection, K, refusals, streaming = batch, no allocation.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use vdamp_core::criterion::{CriterionConfig, Evaluator, Limits, Refusal, StreamingEvaluator};
+use vdamp_core::{Bump, Sample, Scenario, SensorModel, Simulation, Vehicle};
+
+/// Counts allocations made by the current thread (tests run on several threads).
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+const LIMITS: Limits = Limits { front: 250.0, rear: 489.0 };
+
+fn crossing(vehicle: &Vehicle, scenario: &Scenario, sensor: &SensorModel) -> (Vec<Sample>, vdamp_core::Truth) {
+    let sim = Simulation::new(vehicle, scenario, sensor).unwrap();
+    (sim.run_to_vec().unwrap(), sim.truth())
+}
+
+fn evaluator() -> Evaluator {
+    Evaluator::new(CriterionConfig::default(), LIMITS, 3000)
+}
+
+#[test]
+fn detection_within_two_samples_across_speeds_with_noise_and_misalignment() {
+    let vehicle = Vehicle::passat_b8();
+    let mut ev = evaluator();
+    let mut worst: f64 = 0.0;
+    for (i, speed) in [5.5, 6.5, 7.5, 8.7, 9.5, 10.5, 11.5].into_iter().enumerate() {
+        for (dampers, seed) in [([1.0; 4], 11), ([1.0, 1.0, 0.0, 0.0], 12), ([0.0, 0.0, 1.0, 1.0], 13)] {
+            // Front-degraded crossings are checked at the nominal speed only (see the README's limits).
+            if dampers[0] == 0.0 && (speed - 8.7f64).abs() > 1.0 {
+                continue;
+            }
+            let sensor = SensorModel::envelope(seed + i as u64 * 100);
+            let scenario = Scenario { speed_kmh: speed, damper_state: dampers, ..Scenario::default() };
+            let (samples, truth) = crossing(&vehicle, &scenario, &sensor);
+            let e = ev.evaluate(&samples, vehicle.wheelbase_m).unwrap_or_else(|r| panic!("{speed} km/h: {r}"));
+            let df = (e.instants.front_axle_s - truth.front_axle_at_bump_s) * 100.0;
+            let dr = (e.instants.rear_axle_s - truth.rear_axle_at_bump_s) * 100.0;
+            assert!(
+                df.abs() <= 2.0 && dr.abs() <= 2.0,
+                "{speed} km/h {dampers:?}: front {df:+.2}, rear {dr:+.2} samples"
+            );
+            assert!((e.speed_mps / truth.speed_mps - 1.0).abs() < 0.03);
+            worst = worst.max(df.abs()).max(dr.abs());
+        }
+    }
+    assert!(worst > 0.0);
+}
+
+#[test]
+fn criterion_grows_for_the_degraded_axle() {
+    let vehicle = Vehicle::passat_b8();
+    let mut ev = evaluator();
+    let k = |dampers: [f64; 4], ev: &mut Evaluator| {
+        let (s, _) =
+            crossing(&vehicle, &Scenario { damper_state: dampers, ..Scenario::default() }, &SensorModel::ideal());
+        let e = ev.evaluate(&s, vehicle.wheelbase_m).unwrap();
+        (e.front.k, e.rear.k, e.condition)
+    };
+    let (f0, r0, c0) = k([1.0; 4], &mut ev);
+    let (f1, _, c1) = k([0.0, 0.0, 1.0, 1.0], &mut ev);
+    let (_, r2, c2) = k([1.0, 1.0, 0.0, 0.0], &mut ev);
+    assert!(f1 > 1.5 * f0, "front K intact {f0}, front oil-empty {f1}");
+    assert!(r2 > 3.0 * r0, "rear K intact {r0}, rear oil-empty {r2}");
+    assert_eq!(c0.name(), "intact");
+    assert_eq!(c1.name(), "front_degraded");
+    assert_eq!(c2.name(), "rear_degraded");
+}
+
+#[test]
+fn refusals() {
+    let vehicle = Vehicle::passat_b8();
+    let mut ev = evaluator();
+    let (samples, _) = crossing(&vehicle, &Scenario::default(), &SensorModel::ideal());
+    let l = vehicle.wheelbase_m;
+    assert!(matches!(ev.evaluate(&samples[..200], l), Err(Refusal::TooShort { .. })));
+    assert!(matches!(ev.evaluate(&samples, 0.0), Err(Refusal::BadWheelbase { .. })));
+    // Cut after the rear axle's excitation: its oscillation range is missing.
+    assert!(
+        matches!(ev.evaluate(&samples[..420], l), Err(Refusal::Truncated { .. })),
+        "{:?}",
+        ev.evaluate(&samples[..420], l)
+    );
+    let inverted: Vec<Sample> = samples.iter().map(|s| Sample { wy: -s.wy, ..*s }).collect();
+    assert_eq!(ev.evaluate(&inverted, l).unwrap_err(), Refusal::WrongDirection);
+    let flat = Scenario { bump: Bump { height_m: 0.0, ..Bump::default() }, ..Scenario::default() };
+    let (quiet, _) = crossing(&vehicle, &flat, &SensorModel::envelope(3));
+    assert_eq!(ev.evaluate(&quiet, l).unwrap_err(), Refusal::NoCrossing);
+    let (fast, _) = crossing(&vehicle, &Scenario { speed_kmh: 15.0, ..Scenario::default() }, &SensorModel::ideal());
+    assert!(matches!(ev.evaluate(&fast, l), Err(Refusal::SpeedOutOfRange { .. })), "{:?}", ev.evaluate(&fast, l));
+    // A wrong wheelbase puts the computed speed out of range.
+    assert!(matches!(ev.evaluate(&samples, 4.4), Err(Refusal::SpeedOutOfRange { .. })));
+}
+
+#[test]
+fn streaming_gives_the_batch_numbers() {
+    let vehicle = Vehicle::passat_b8();
+    for (dampers, seed) in [([1.0; 4], 1), ([0.0, 0.0, 1.0, 1.0], 2), ([1.0, 1.0, 0.0, 0.0], 3)] {
+        let (samples, _) = crossing(
+            &vehicle,
+            &Scenario { damper_state: dampers, ..Scenario::default() },
+            &SensorModel::envelope(seed),
+        );
+        let batch = evaluator().evaluate(&samples, vehicle.wheelbase_m).unwrap();
+        let mut stream = StreamingEvaluator::new(CriterionConfig::default(), LIMITS, vehicle.wheelbase_m, 1500);
+        let mut emitted = None;
+        let mut at = 0;
+        for (i, s) in samples.iter().enumerate() {
+            if let Some(r) = stream.push(*s) {
+                assert!(emitted.is_none(), "emitted twice");
+                emitted = Some(r);
+                at = i;
+            }
+        }
+        let streamed = emitted.expect("a verdict").unwrap();
+        assert_eq!(streamed, batch);
+        // It answers as soon as the rear oscillation range is complete, not at the end of the log.
+        assert!((at as f64) * 0.01 < batch.instants.rear_oscillation.end_s + 0.1);
+    }
+}
+
+#[test]
+fn evaluation_allocates_nothing_after_set_up() {
+    let vehicle = Vehicle::passat_b8();
+    let (samples, _) = crossing(&vehicle, &Scenario::default(), &SensorModel::envelope(5));
+    let mut ev = evaluator();
+    let mut stream = StreamingEvaluator::new(CriterionConfig::default(), LIMITS, vehicle.wheelbase_m, 1500);
+    let mut verdicts = 0;
+    let batch = allocations_during(|| {
+        for _ in 0..3 {
+            assert!(ev.evaluate(&samples, vehicle.wheelbase_m).is_ok());
+        }
+    });
+    let streaming = allocations_during(|| {
+        for s in &samples {
+            verdicts += usize::from(stream.push(*s).is_some());
+        }
+        stream.reset();
+    });
+    // Positive control: the counter does see an allocation.
+    let control = allocations_during(|| {
+        let v: Vec<f64> = std::hint::black_box(vec![1.0; 16]);
+        std::hint::black_box(&v);
+    });
+    assert_eq!(verdicts, 1);
+    assert_eq!(control, 1, "the counting allocator must count");
+    assert_eq!(batch, 0, "batch evaluation allocated");
+    assert_eq!(streaming, 0, "streaming evaluation allocated");
+}
