@@ -6,7 +6,7 @@
 
 use alloc::string::String;
 
-use crate::math::{sqrt, G};
+use crate::math::{exp, ln, sqrt, G};
 use crate::vehicle::{Axle, AxleConcept, DamperCurve, SpringCurve, Tire, Vehicle};
 
 /// The concept parameters a registry gives per vehicle model (or per parameter class).
@@ -41,19 +41,51 @@ pub struct Concept {
 pub struct Level {
     /// Vertical body eigenfrequency, Hz (passenger cars: 0.8–1.8 Hz).
     pub body_frequency_hz: f64,
-    /// Body damping ratio before the light-vehicle correction (literature: 0.2–0.25).
+    /// Body damping ratio before the light-vehicle correction (literature: 0.2–0.25; the three measured
+    /// NHTSA sets of `reference/facts.md` have 0.27–0.40, so the maximum level reaches 0.40).
     pub damping_ratio: f64,
     /// Factor on the width-scaled tire stiffness (measured scatter 216–293 N/mm around 252: 0.86–1.16).
     pub tire_stiffness_factor: f64,
+    /// Where COG height and inertias are taken in the measured NHTSA scatter around the mass fit:
+    /// −1 = the 5th percentile of measured / estimated, 0 = the fit, +1 = the 95th percentile
+    /// (see [`MassScatter`]); values between interpolate linearly.
+    pub mass_property_scatter: f64,
 }
 
 impl Level {
     /// Lower end of every range.
-    pub const MINIMUM: Level = Level { body_frequency_hz: 0.8, damping_ratio: 0.2, tire_stiffness_factor: 0.86 };
-    /// Middle of every range.
-    pub const AVERAGE: Level = Level { body_frequency_hz: 1.3, damping_ratio: 0.225, tire_stiffness_factor: 1.0 };
-    /// Upper end of every range.
-    pub const MAXIMUM: Level = Level { body_frequency_hz: 1.8, damping_ratio: 0.25, tire_stiffness_factor: 1.16 };
+    pub const MINIMUM: Level =
+        Level { body_frequency_hz: 0.8, damping_ratio: 0.2, tire_stiffness_factor: 0.86, mass_property_scatter: -1.0 };
+    /// Middle of every range (the paper's 0.2–0.25 damping ratio; mass properties on the fit).
+    pub const AVERAGE: Level =
+        Level { body_frequency_hz: 1.3, damping_ratio: 0.225, tire_stiffness_factor: 1.0, mass_property_scatter: 0.0 };
+    /// Upper end of every range. The damping ratio is 0.40 rather than the literature's 0.25: the measured
+    /// Escort, 320i and Vanagon sets (`reference/facts.md`) are damped at 0.27–0.40 and must lie in the band.
+    pub const MAXIMUM: Level =
+        Level { body_frequency_hz: 1.8, damping_ratio: 0.40, tire_stiffness_factor: 1.16, mass_property_scatter: 1.0 };
+}
+
+/// Measured scatter of a mass property around its fit: the 5th and 95th percentiles of
+/// `measured / estimated` over the 204 vehicles of NHTSA's LVIPD (`data/nhtsa_lvipd_204.csv`; a test
+/// recomputes them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassScatter {
+    /// 5th percentile of measured / estimated.
+    pub low: f64,
+    /// 95th percentile of measured / estimated.
+    pub high: f64,
+}
+
+impl MassScatter {
+    /// The factor on the fitted value at scatter position `position` (−1 … +1, clamped).
+    pub fn factor(self, position: f64) -> f64 {
+        let p = position.clamp(-1.0, 1.0);
+        if p < 0.0 {
+            1.0 + p * (1.0 - self.low)
+        } else {
+            1.0 + p * (self.high - 1.0)
+        }
+    }
 }
 
 /// Unladen mass of everything that is not body: the paper's rule "body mass = vehicle mass − 200 kg".
@@ -62,30 +94,81 @@ pub const UNSPRUNG_MASS_TOTAL_KG: f64 = 200.0;
 /// Share of the unsprung mass on the front axle (*ours*: front corners carry brakes, hubs and drive shafts).
 pub const UNSPRUNG_FRONT_SHARE: f64 = 0.55;
 
+/// Front axle load share where a registry does not know it: the paper's fleet average, 56 %.
+pub const DEFAULT_FRONT_AXLE_LOAD_SHARE: f64 = 0.56;
+
+/// Light-vehicle threshold of the damping correction: the paper found cars under 1300 kg underdamped with
+/// the literature's ratio.
+pub const LIGHT_VEHICLE_MASS_KG: f64 = 1300.0;
+
 /// Body mass from the vehicle mass (paper: mass − 200 kg).
 pub fn body_mass_kg(mass_kg: f64) -> f64 {
     mass_kg - UNSPRUNG_MASS_TOTAL_KG
 }
 
-/// Centre-of-gravity height from mass: NHTSA straight-line fit for cars (73 vehicles),
-/// `h = 5.26e-5·m + 0.470` m (`reference/facts.md`).
-pub fn cog_height_m(mass_kg: f64) -> f64 {
-    5.26e-5 * mass_kg + 0.470
+/// The straight-line NHTSA fits for *cars* quoted in `reference/facts.md` (73 sedans, coupes, hatchbacks,
+/// wagons and convertibles of the LVIPD, m in kg): `y = slope·m + intercept`. Kept as the documented
+/// reference that a test refits; the estimator uses the all-vehicle fits below, which meet the ≤ 10 %
+/// median-error goal on all 204 measured vehicles where these do not (Iyy: 12 %).
+pub mod nhtsa_car_fit {
+    /// COG height `(slope m/kg, intercept m)`.
+    pub const COG_HEIGHT: (f64, f64) = (5.26e-5, 0.470);
+    /// Roll inertia `(slope m², intercept kg·m²)`.
+    pub const ROLL_INERTIA: (f64, f64) = (0.497, -181.4);
+    /// Pitch inertia `(slope m², intercept kg·m²)`.
+    pub const PITCH_INERTIA: (f64, f64) = (3.079, -1728.8);
+    /// Yaw inertia `(slope m², intercept kg·m²)`.
+    pub const YAW_INERTIA: (f64, f64) = (3.176, -1754.2);
 }
 
-/// Whole-vehicle roll inertia from mass: NHTSA car fit `Ixx = 0.497·m − 181.4` kg·m².
-pub fn roll_inertia_kgm2(mass_kg: f64) -> f64 {
-    0.497 * mass_kg - 181.4
+/// COG height fit over all 204 LVIPD vehicles (least squares, `h = slope·m + intercept`, m in kg).
+pub const COG_HEIGHT_FIT: (f64, f64) = (1.7566e-4, 0.3434);
+/// Measured scatter of the COG height around [`COG_HEIGHT_FIT`].
+pub const COG_HEIGHT_SCATTER: MassScatter = MassScatter { low: 0.886, high: 1.111 };
+
+/// Roll inertia power law over all 204 LVIPD vehicles (least squares in log–log, `I = coefficient·m^exponent`).
+pub const ROLL_INERTIA_FIT: (f64, f64) = (0.014_571, 1.442_65);
+/// Measured scatter of the roll inertia around [`ROLL_INERTIA_FIT`].
+pub const ROLL_INERTIA_SCATTER: MassScatter = MassScatter { low: 0.841, high: 1.293 };
+
+/// Pitch inertia power law over all 204 LVIPD vehicles (`I = coefficient·m^exponent`).
+pub const PITCH_INERTIA_FIT: (f64, f64) = (0.027_055, 1.572_18);
+/// Measured scatter of the pitch inertia around [`PITCH_INERTIA_FIT`].
+pub const PITCH_INERTIA_SCATTER: MassScatter = MassScatter { low: 0.797, high: 1.277 };
+
+/// Yaw inertia power law over all 204 LVIPD vehicles (`I = coefficient·m^exponent`).
+pub const YAW_INERTIA_FIT: (f64, f64) = (0.041_005, 1.519_62);
+/// Measured scatter of the yaw inertia around [`YAW_INERTIA_FIT`].
+pub const YAW_INERTIA_SCATTER: MassScatter = MassScatter { low: 0.811, high: 1.252 };
+
+/// Centre-of-gravity height from mass: NHTSA LVIPD straight-line fit over all 204 vehicles
+/// ([`COG_HEIGHT_FIT`]; facts.md quotes it as `h = 1.8e-4·m + 0.343`), times the scatter factor at
+/// `scatter` (see [`Level::mass_property_scatter`]).
+pub fn cog_height_m(mass_kg: f64, scatter: f64) -> f64 {
+    (COG_HEIGHT_FIT.0 * mass_kg + COG_HEIGHT_FIT.1) * COG_HEIGHT_SCATTER.factor(scatter)
 }
 
-/// Whole-vehicle pitch inertia from mass: NHTSA car fit `Iyy = 3.079·m − 1728.8` kg·m² (R² 0.913).
-pub fn pitch_inertia_kgm2(mass_kg: f64) -> f64 {
-    3.079 * mass_kg - 1728.8
+fn power_law(fit: (f64, f64), mass_kg: f64) -> f64 {
+    fit.0 * exp(fit.1 * ln(mass_kg))
 }
 
-/// Whole-vehicle yaw inertia from mass: NHTSA car fit `Izz = 3.176·m − 1754.2` kg·m² (R² 0.920).
-pub fn yaw_inertia_kgm2(mass_kg: f64) -> f64 {
-    3.176 * mass_kg - 1754.2
+/// Whole-vehicle roll inertia from mass: NHTSA LVIPD power law over all 204 vehicles
+/// ([`ROLL_INERTIA_FIT`]; median error 9 %), times the scatter factor. A power law, unlike the straight
+/// line, stays positive for light cars and fits relative errors, which is what the goal measures.
+pub fn roll_inertia_kgm2(mass_kg: f64, scatter: f64) -> f64 {
+    power_law(ROLL_INERTIA_FIT, mass_kg) * ROLL_INERTIA_SCATTER.factor(scatter)
+}
+
+/// Whole-vehicle pitch inertia from mass: NHTSA LVIPD power law over all 204 vehicles
+/// ([`PITCH_INERTIA_FIT`]; median error 10 %), times the scatter factor.
+pub fn pitch_inertia_kgm2(mass_kg: f64, scatter: f64) -> f64 {
+    power_law(PITCH_INERTIA_FIT, mass_kg) * PITCH_INERTIA_SCATTER.factor(scatter)
+}
+
+/// Whole-vehicle yaw inertia from mass: NHTSA LVIPD power law over all 204 vehicles
+/// ([`YAW_INERTIA_FIT`]; median error 9 %), times the scatter factor.
+pub fn yaw_inertia_kgm2(mass_kg: f64, scatter: f64) -> f64 {
+    power_law(YAW_INERTIA_FIT, mass_kg) * YAW_INERTIA_SCATTER.factor(scatter)
 }
 
 /// Tire vertical stiffness scaled with section width from a measured reference: 252 N/mm on a 255 mm tire
@@ -98,7 +181,7 @@ pub fn tire_stiffness_n_per_m(width_m: f64, factor: f64) -> f64 {
 /// linearly, by 0.1 at 900 kg (*ours*: the paper does not publish its eq. (25); the measured light cars of
 /// `reference/facts.md` have 0.27–0.40).
 pub fn damping_ratio(level_ratio: f64, mass_kg: f64) -> f64 {
-    let light = ((1300.0 - mass_kg) / 400.0).clamp(0.0, 1.5);
+    let light = ((LIGHT_VEHICLE_MASS_KG - mass_kg) / 400.0).clamp(0.0, 1.5);
     level_ratio + 0.1 * light
 }
 
@@ -135,18 +218,18 @@ pub fn vehicle(c: &Concept, level: &Level) -> Vehicle {
     let a = l * (1.0 - c.front_axle_load_share);
     let a_body = (m * a - 2.0 * m_ur * l) / m_body;
     let body_front_share = 1.0 - a_body / l;
-    let h = cog_height_m(m);
+    let h = cog_height_m(m, level.mass_property_scatter);
     let tire_radius = c.rim_diameter_m / 2.0 + c.tire_aspect_ratio * c.tire_width_m;
     let k_tire = tire_stiffness_n_per_m(c.tire_width_m, level.tire_stiffness_factor);
     let zeta = damping_ratio(level.damping_ratio, m);
 
     let dz = h - tire_radius;
     let pitch = body_inertia_kgm2(
-        pitch_inertia_kgm2(m),
+        pitch_inertia_kgm2(m, level.mass_property_scatter),
         &[(2.0 * m_uf, sqrt(a * a + dz * dz)), (2.0 * m_ur, sqrt((l - a) * (l - a) + dz * dz))],
     );
     let roll = body_inertia_kgm2(
-        roll_inertia_kgm2(m),
+        roll_inertia_kgm2(m, level.mass_property_scatter),
         &[
             (2.0 * m_uf, sqrt(c.track_front_m * c.track_front_m / 4.0 + dz * dz)),
             (2.0 * m_ur, sqrt(c.track_rear_m * c.track_rear_m / 4.0 + dz * dz)),
@@ -196,7 +279,7 @@ pub fn vehicle(c: &Concept, level: &Level) -> Vehicle {
         cog_height_m: h,
         body_pitch_inertia_kgm2: pitch,
         body_roll_inertia_kgm2: roll,
-        yaw_inertia_kgm2: yaw_inertia_kgm2(m).max(100.0),
+        yaw_inertia_kgm2: yaw_inertia_kgm2(m, level.mass_property_scatter).max(100.0),
         front,
         rear,
         driver_mass_kg: 75.0,

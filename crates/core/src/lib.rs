@@ -2,7 +2,7 @@
 //!
 //! The engine of vdamp, which tells from one slow drive over a speed bump whether a car's shock absorbers
 //! are worn. It holds the five-mass full-vehicle model and its simulation ([`model`], [`sim`]), the road
-//! ([`road`]), the box's sensor effects ([`sensor`]) and the estimation rules for fleet vehicles
+//! ([`road`]), the box's sensor effects ([`sensor`]) and the fleet parameter space ([`fleet`]) and the estimation rules for fleet vehicles
 //! ([`estimate`]).
 //!
 //! The core is pure: no files, no printing, no threads. Set-up allocates; running a simulation does not
@@ -14,6 +14,7 @@ extern crate alloc;
 
 pub mod error;
 pub mod estimate;
+pub mod fleet;
 mod math;
 pub mod model;
 pub mod rng;
