@@ -42,7 +42,8 @@ pub struct Level {
     /// Vertical body eigenfrequency, Hz (passenger cars: 0.8–1.8 Hz).
     pub body_frequency_hz: f64,
     /// Body damping ratio before the light-vehicle correction (literature: 0.2–0.25; the three measured
-    /// NHTSA sets of `reference/facts.md` have 0.27–0.40, so the maximum level reaches 0.40).
+    /// NHTSA sets of `reference/facts.md` have 0.27–0.40, and 0.41 on the Vanagon's rear axle with our corner
+    /// masses, so the maximum level takes 0.42).
     pub damping_ratio: f64,
     /// Factor on the width-scaled tire stiffness (measured scatter 216–293 N/mm around 252: 0.86–1.16).
     pub tire_stiffness_factor: f64,
@@ -59,10 +60,11 @@ impl Level {
     /// Middle of every range (the paper's 0.2–0.25 damping ratio; mass properties on the fit).
     pub const AVERAGE: Level =
         Level { body_frequency_hz: 1.3, damping_ratio: 0.225, tire_stiffness_factor: 1.0, mass_property_scatter: 0.0 };
-    /// Upper end of every range. The damping ratio is 0.40 rather than the literature's 0.25: the measured
-    /// Escort, 320i and Vanagon sets (`reference/facts.md`) are damped at 0.27–0.40 and must lie in the band.
+    /// Upper end of every range. The damping ratio is 0.42 rather than the literature's 0.25 (*ours*): the
+    /// measured Escort, 320i and Vanagon sets (`reference/facts.md`) are damped at 0.27–0.41 and must lie in
+    /// the band (a test checks it).
     pub const MAXIMUM: Level =
-        Level { body_frequency_hz: 1.8, damping_ratio: 0.40, tire_stiffness_factor: 1.16, mass_property_scatter: 1.0 };
+        Level { body_frequency_hz: 1.8, damping_ratio: 0.42, tire_stiffness_factor: 1.16, mass_property_scatter: 1.0 };
 }
 
 /// Measured scatter of a mass property around its fit: the 5th and 95th percentiles of
