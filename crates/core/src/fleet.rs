@@ -876,7 +876,7 @@ impl ParameterSpace {
             })
             .collect();
         // Stable sort keeps the BTreeMap's class order for ties, so the ranking is deterministic.
-        sets.sort_by(|a, b| b.vehicle_count.cmp(&a.vehicle_count));
+        sets.sort_by_key(|s| core::cmp::Reverse(s.vehicle_count));
         let total = total_vehicles.max(1) as f64;
         let mut cumulative = 0u64;
         for s in &mut sets {

@@ -22,6 +22,13 @@ struct Measured {
     izz: f64,
 }
 
+/// Reads one measured property of a vehicle.
+type Property = fn(&Measured) -> f64;
+/// A property with the coefficients the code holds for it.
+type FitCheck = (&'static str, Property, (f64, f64));
+/// An estimator `(mass, scatter position) -> value`.
+type Estimator = fn(f64, f64) -> f64;
+
 /// Reads the LVIPD file from the right: its model names may be quoted and contain commas.
 fn lvipd() -> Vec<Measured> {
     LVIPD
@@ -78,7 +85,7 @@ fn car_fits_in_the_code_are_the_least_squares_fits_of_the_73_cars() {
     let cars: Vec<&Measured> = data.iter().filter(|m| m.car).collect();
     assert_eq!(data.len(), 204);
     assert_eq!(cars.len(), 73);
-    let checks: [(&str, fn(&Measured) -> f64, (f64, f64)); 4] = [
+    let checks: [FitCheck; 4] = [
         ("h_cog", |m| m.cog_height, nhtsa_car_fit::COG_HEIGHT),
         ("Ixx", |m| m.ixx, nhtsa_car_fit::ROLL_INERTIA),
         ("Iyy", |m| m.iyy, nhtsa_car_fit::PITCH_INERTIA),
@@ -97,7 +104,7 @@ fn estimator_fits_are_the_least_squares_fits_of_all_204_vehicles() {
     let (s, i) = fit_line(data.iter().map(|m| (m.mass, m.cog_height)));
     close("h_cog slope", s, estimate::COG_HEIGHT_FIT.0, 0.002);
     close("h_cog intercept", i, estimate::COG_HEIGHT_FIT.1, 0.002);
-    let checks: [(&str, fn(&Measured) -> f64, (f64, f64)); 3] = [
+    let checks: [FitCheck; 3] = [
         ("Ixx", |m| m.ixx, estimate::ROLL_INERTIA_FIT),
         ("Iyy", |m| m.iyy, estimate::PITCH_INERTIA_FIT),
         ("Izz", |m| m.izz, estimate::YAW_INERTIA_FIT),
@@ -109,9 +116,7 @@ fn estimator_fits_are_the_least_squares_fits_of_all_204_vehicles() {
     }
 }
 
-type Estimator = fn(f64, f64) -> f64;
-
-fn properties() -> [(&'static str, fn(&Measured) -> f64, Estimator, MassScatter); 4] {
+fn properties() -> [(&'static str, Property, Estimator, MassScatter); 4] {
     [
         ("COG height", |m| m.cog_height, estimate::cog_height_m, estimate::COG_HEIGHT_SCATTER),
         ("Ixx", |m| m.ixx, estimate::roll_inertia_kgm2, estimate::ROLL_INERTIA_SCATTER),
