@@ -467,7 +467,7 @@ where
 }
 
 fn plot_axle_concepts(path: &Path, space: &ParameterSpace) -> PlotResult {
-    let root = SVGBackend::new(path, (1200, 500)).into_drawing_area();
+    let root = SVGBackend::new(path, (1500, 500)).into_drawing_area();
     root.fill(&WHITE)?;
     let areas = root.split_evenly((1, 2));
     for (area, (title, d)) in areas.iter().zip([("front axle", &space.front_axles), ("rear axle", &space.rear_axles)]) {
@@ -550,6 +550,28 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("vdamp-fleet-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("temp dir");
         dir
+    }
+
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        fleet: FleetArgs,
+    }
+
+    #[test]
+    fn arguments_parse_with_their_defaults() {
+        use clap::Parser;
+        let defaults = Cli::try_parse_from(["vdamp"]).unwrap().fleet;
+        assert_eq!(defaults, args());
+        let given =
+            Cli::try_parse_from(["vdamp", "--registry", "r.csv", "--top", "7", "--format", "json", "--plot", "out"])
+                .unwrap()
+                .fleet;
+        assert_eq!(given.registry, Some(PathBuf::from("r.csv")));
+        assert_eq!((given.top, given.format), (7, Format::Json));
+        assert_eq!(given.plot, Some(PathBuf::from("out")));
+        assert!(Cli::try_parse_from(["vdamp", "--format", "xml"]).is_err());
+        assert!(Cli::try_parse_from(["vdamp", "--top", "-3"]).is_err());
     }
 
     #[test]
