@@ -76,3 +76,40 @@ fn parameter_space_of_the_shipped_registry() {
     );
     assert!(top[DEFAULT_TOP - 1].cumulative_share < 1.0);
 }
+
+mod no_panics_on_user_input {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+    use vdamp_core::fleet::{Registry, TireSize, COLUMNS};
+
+    fn config() -> Config {
+        Config { cases: 512, rng_seed: RngSeed::Fixed(0x00F1_EE70), ..Config::default() }
+    }
+
+    proptest! {
+        #![proptest_config(config())]
+
+        #[test]
+        fn any_text_is_parsed_or_refused(text in "\\PC{0,300}") {
+            let _ = Registry::parse(&text);
+        }
+
+        #[test]
+        fn any_row_under_a_valid_header_is_parsed_or_refused(
+            fields in prop::collection::vec("[0-9a-zA-Z/ ;.R-]{0,12}|[0-9]{1,4}|[0-9]{3}/[0-9]{2} R1[3-9]", COLUMNS.len())
+        ) {
+            let text = format!("{}\n{}", COLUMNS.join(","), fields.join(","));
+            if let Err(e) = Registry::parse(&text) {
+                // Every refusal of a row names that row.
+                prop_assert_eq!(e.row(), Some(2));
+            }
+        }
+
+        #[test]
+        fn any_tire_size_is_parsed_or_refused(size in "[0-9]{0,4}(/[0-9]{0,3})? ?[A-Z]{0,2}[0-9.]{0,5}") {
+            if let Some(t) = TireSize::parse(&size) {
+                prop_assert!(t.radius_m() > 0.1 && t.radius_m() < 0.6, "{size}: {t:?}");
+            }
+        }
+    }
+}
