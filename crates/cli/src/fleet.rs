@@ -450,6 +450,11 @@ fn plot_histogram<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Sh
 where
     DB::ErrorType: 'static,
 {
+    if d.min > d.max {
+        // No model has a value: nothing to draw but the caption.
+        area.titled(&format!("{}: no values", d.parameter.label()), ("sans-serif", 20))?;
+        return Ok(());
+    }
     let width = d.class_width().max(f64::EPSILON);
     let top = d.vehicles.iter().copied().max().unwrap_or(0) as f64 / MILLION;
     let mut chart = ChartBuilder::on(area)
@@ -507,6 +512,11 @@ fn plot_mass_wheelbase(path: &Path, space: &ParameterSpace) -> PlotResult {
     let wheelbase = space.distribution(Parameter::Wheelbase);
     let root = SVGBackend::new(path, (900, 750)).into_drawing_area();
     root.fill(&WHITE)?;
+    if mass.min > mass.max || wheelbase.min > wheelbase.max {
+        root.titled("mass × wheelbase: no models with both values", ("sans-serif", 20))?;
+        root.present()?;
+        return Ok(());
+    }
     let mass_end = mass.min + CLASS_COUNT as f64 * mass.class_width().max(f64::EPSILON);
     let wheelbase_end = wheelbase.min + CLASS_COUNT as f64 * wheelbase.class_width().max(f64::EPSILON);
     let mut chart = ChartBuilder::on(&root)
@@ -624,6 +634,22 @@ mod tests {
         assert_eq!(missing.exit_code(), 2);
         let zero = run(&FleetArgs { top: 0, ..args() }, &mut Vec::new()).unwrap_err();
         assert_eq!(zero.exit_code(), 2);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_registry_without_masses_still_reports_and_plots() {
+        let dir = temp_dir("empty");
+        let path = dir.join("no_mass.csv");
+        let text = "manufacturer,model_series,vehicle_count,mass_kg,wheelbase_mm,track_front_mm,track_rear_mm,\
+length_mm,width_mm,height_mm,tire_sizes,front_axle,rear_axle,front_axle_load_share,source\n\
+X,Y,100,,,,,,,,,,,,estimate\n";
+        std::fs::write(&path, text).unwrap();
+        let plots = dir.join("plots");
+        let text = output(&FleetArgs { registry: Some(path), plot: Some(plots.clone()), ..args() });
+        assert!(text.contains("missing mass_kg: 1 models, 100 vehicles"), "{text}");
+        assert!(text.contains("0 class combinations"), "{text}");
+        assert!(plots.join("mass_wheelbase.svg").exists());
         std::fs::remove_dir_all(&dir).ok();
     }
 
