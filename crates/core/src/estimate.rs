@@ -57,7 +57,8 @@ impl Level {
     /// Lower end of every range.
     pub const MINIMUM: Level =
         Level { body_frequency_hz: 0.8, damping_ratio: 0.2, tire_stiffness_factor: 0.86, mass_property_scatter: -1.0 };
-    /// Middle of every range (the paper's 0.2–0.25 damping ratio; mass properties on the fit).
+    /// The central estimate: middle of the frequency and tire ranges, the middle of the paper's 0.2–0.25
+    /// damping ratio (not of the widened band up to [`Level::MAXIMUM`]), mass properties on the fit.
     pub const AVERAGE: Level =
         Level { body_frequency_hz: 1.3, damping_ratio: 0.225, tire_stiffness_factor: 1.0, mass_property_scatter: 0.0 };
     /// Upper end of every range. The damping ratio is 0.42 rather than the literature's 0.25 (*ours*): the
