@@ -3,6 +3,7 @@
 //! Data goes to stdout, messages to stderr. Exit codes: see [`error`].
 
 mod error;
+mod fleet;
 mod simulate;
 
 use std::io::Write as _;
@@ -28,6 +29,8 @@ struct Cli {
 enum Command {
     /// Simulate one bump crossing with the five-mass model and write the box's log (vdamp-log-1).
     Simulate(simulate::SimulateArgs),
+    /// The fleet's parameter space: distributions and the top-N parameter sets with estimated figures.
+    Fleet(fleet::FleetArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +46,10 @@ fn main() -> ExitCode {
     let mut out = stdout.lock();
     let result = match &cli.command {
         Command::Simulate(args) => simulate::run(args, &mut out).map(|()| ExitCode::SUCCESS),
+        Command::Fleet(args) => fleet::run(args, &mut out).map(|()| ExitCode::SUCCESS).map_err(|e| {
+            let code = if e.exit_code() == 2 { error::EXIT_INPUT } else { error::EXIT_OUTPUT };
+            error::CliError { message: e.to_string(), code }
+        }),
     };
     let _ = out.flush();
     match result {
