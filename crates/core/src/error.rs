@@ -29,6 +29,9 @@ pub enum Error {
         /// Simulated time of the first non-finite state, s.
         t: f64,
     },
+    /// A log cannot be read (or gives no wheelbase).
+    #[error(transparent)]
+    Log(#[from] crate::log::LogError),
     /// A caller-provided buffer is shorter than the result.
     #[error("output buffer holds {got} samples, {needed} are needed")]
     BufferTooSmall {

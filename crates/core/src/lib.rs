@@ -25,7 +25,7 @@ pub mod sim;
 pub mod vehicle;
 
 pub use error::{Error, Result};
-pub use log::{Log, LogMeta};
+pub use log::{Log, LogError, LogErrorKind, LogMeta, ReadOptions};
 pub use math::G;
 pub use road::{Bump, BumpShape};
 pub use sample::{Sample, SAMPLE_RATE_HZ};

@@ -34,6 +34,10 @@ mod imp {
         x.floor()
     }
     #[inline]
+    pub fn ceil(x: f64) -> f64 {
+        x.ceil()
+    }
+    #[inline]
     pub fn round(x: f64) -> f64 {
         x.round()
     }
@@ -72,6 +76,10 @@ mod imp {
     #[inline]
     pub fn floor(x: f64) -> f64 {
         libm::floor(x)
+    }
+    #[inline]
+    pub fn ceil(x: f64) -> f64 {
+        libm::ceil(x)
     }
     #[inline]
     pub fn round(x: f64) -> f64 {

@@ -1,4 +1,4 @@
-//! The `vdamp-log-1` log format: types, writer and (in [`read`]) the reader.
+//! The `vdamp-log-1` log format: types, writer and (in [`mod@read`]) the reader.
 //!
 //! CSV, UTF-8. Optional leading comment lines `# key: value` (known keys: `format`, `sample_rate_hz`,
 //! `wheelbase_m`, `vehicle`; unknown keys are kept). Then a header naming at least `t` and `wy`; the full set
@@ -8,6 +8,11 @@ use alloc::string::String;
 use alloc::vec::Vec;
 
 use crate::sample::Sample;
+
+pub mod read;
+mod resample;
+
+pub use read::{read, AccelUnit, GyroUnit, LogError, LogErrorKind, ReadOptions};
 
 /// The format name written into `# format:`.
 pub const FORMAT: &str = "vdamp-log-1";
