@@ -37,6 +37,9 @@ pub const SATURATION_MIN_RAD_S: f64 = 0.5;
 /// This many consecutive samples at a gyro column's maximum |value| (≥ [`SATURATION_MIN_RAD_S`]) is
 /// saturation. A real peak at 100 Hz with 16-bit resolution does not repeat its value three times.
 pub const SATURATION_RUN: usize = 3;
+/// Largest accepted |value| of a channel or the speed in SI units: no box measures 10⁶ m/s² or rad/s, and
+/// the bound keeps the resampler's sums finite.
+pub const MAX_ABS_VALUE: f64 = 1e6;
 /// Largest accepted `# wheelbase_m`, m: catches a wheelbase given in millimetres.
 pub const MAX_WHEELBASE_M: f64 = 10.0;
 
@@ -313,6 +316,12 @@ pub enum LogErrorKind {
     /// A cell is NaN or infinite.
     #[error("not a finite number: `{cell}`")]
     NonFinite {
+        /// The cell.
+        cell: String,
+    },
+    /// A channel or speed cell beyond ±[`MAX_ABS_VALUE`] (in SI units).
+    #[error("implausible value `{cell}`: beyond ±1e6 in SI units")]
+    ImplausibleValue {
         /// The cell.
         cell: String,
     },
@@ -650,7 +659,11 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Log, LogError> {
         for (j, cell) in line.split(',').enumerate() {
             let slot = usize::from(slot_of[j]);
             if let Some(dst) = v.get_mut(slot) {
-                *dst = parse_cell(cell).map_err(|kind| LogError::new(row, kind).at(j + 1, cells[j]))? * scale[slot];
+                let at = |kind| LogError::new(row, kind).at(j + 1, cells[j]);
+                *dst = parse_cell(cell).map_err(at)? * scale[slot];
+                if slot != SLOT_T && dst.abs() > MAX_ABS_VALUE {
+                    return Err(at(LogErrorKind::ImplausibleValue { cell: quote(cell.trim()) }));
+                }
             }
         }
         if let Some(prev) = samples.last() {
