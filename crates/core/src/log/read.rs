@@ -814,6 +814,7 @@ fn resample_log(log: &mut Log, rate: f64) {
 mod tests {
     use super::*;
     use alloc::format;
+    use core::fmt::Write as _;
 
     fn opts() -> ReadOptions {
         ReadOptions::default()
@@ -897,7 +898,7 @@ mod tests {
         let mut csv = String::from("t,wx,wy,wz\n");
         for i in 0..50 {
             let wy = if (20..24).contains(&i) { 4.363_323 } else { 0.1 * f64::from(i % 7) };
-            csv.push_str(&format!("{},0,{wy},0\n", f64::from(i) * 0.01));
+            let _ = writeln!(csv, "{},0,{wy},0", f64::from(i) * 0.01);
         }
         let e = read(csv.as_bytes(), &opts()).unwrap_err();
         assert_eq!((e.row, e.column), (22, Some(3)));
