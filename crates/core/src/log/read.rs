@@ -30,9 +30,12 @@ pub const RATE_TOLERANCE: f64 = 0.01;
 pub const JITTER_TOLERANCE: f64 = 0.10;
 /// An interval longer than this many median intervals is a gap (at least one sample missing).
 pub const GAP_FACTOR: f64 = 1.5;
-/// A gyro reading at or above this |value|, rad/s (≈ 28.6 °/s), is a plausible full scale. A bump crossing
-/// at 5–12 km/h stays well below it on every axis, and every common MEMS gyro range (±30 °/s and up) lies at
-/// or above it; so a run of samples stuck at a column's maximum above it is a clipped gyro.
+/// A gyro reading at or above this |value|, rad/s (≈ 28.6 °/s), is a plausible full scale. Simulated
+/// crossings at the operating envelope's corners (5–12 km/h, 40–80 mm bumps, an oil-empty damper) peak at
+/// 0.38 rad/s on any axis, and every common MEMS gyro range (±30 °/s and up) lies at or above it; so a run of
+/// identical samples at a column's maximum at or above it is a clipped gyro, while a quiet gyro (constant
+/// zeros, or a small constant bias) is never taken for one. A gyro that clips below 0.5 rad/s is not
+/// detected by this rule.
 pub const SATURATION_MIN_RAD_S: f64 = 0.5;
 /// This many consecutive samples at a gyro column's maximum |value| (≥ [`SATURATION_MIN_RAD_S`]) is
 /// saturation. A real peak at 100 Hz with 16-bit resolution does not repeat its value three times.
@@ -572,6 +575,9 @@ fn header_name(cell: &str) -> &str {
 /// starting at the first time stamp (t = t₀ + k · 0.01 s) by a Kaiser-windowed sinc kernel (80 dB, pass band
 /// to min(30 Hz, 0.3 f), stop band from min(50 Hz, f / 2), zero phase, DC gain 1); `meta.sample_rate_hz`
 /// is then 100 and `meta.extra` gets `resampled_from_hz`. Gyro saturation is checked before resampling.
+/// At the ends the input is continued by odd reflection, so in-band signals (a 2 Hz sine: < 0.3 % error)
+/// come through up to the first and last sample, but out-of-band content (vibration above 50 Hz) is only
+/// removed from 0.25 s after the start to 0.25 s before the end: the filter's edge transient.
 ///
 /// # Errors
 /// A [`LogError`] with the 1-based line number (and column, for a cell) of the first problem; see

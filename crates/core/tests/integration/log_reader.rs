@@ -504,3 +504,45 @@ fn resampling_keeps_speed_and_absent_channels() {
     }
     assert_eq!(back.meta.extra, [("resampled_from_hz".to_owned(), "200.000".to_owned())]);
 }
+
+// ---------------------------------------------------------------------------------------------------------
+// Simulated crossings: what the box writes, the reader takes back, and the saturation rule leaves alone.
+
+#[test]
+fn simulated_crossings_read_back_and_stay_below_the_saturation_threshold() {
+    use vdamp_core::log::read::SATURATION_MIN_RAD_S;
+    use vdamp_core::{Bump, BumpShape, Scenario, SensorModel, Simulation, Vehicle};
+    let vehicle = Vehicle::passat_b8();
+    let mut peak: f64 = 0.0;
+    // The envelope's corners: slowest and fastest, lowest and highest bump, a sharp trapezoid, ideal and
+    // 16-bit boxes, an oil-empty front damper.
+    for (speed_kmh, height_m, shape, sensor_seed, front_damper) in [
+        (5.0, 0.04, BumpShape::CircularSegment, None, 1.0),
+        (8.7, 0.05, BumpShape::CircularSegment, Some(1), 1.0),
+        (12.0, 0.08, BumpShape::Trapezoid { ramp_m: 0.05 }, Some(2), 0.0),
+        (12.0, 0.08, BumpShape::CircularSegment, None, 0.0),
+    ] {
+        let scenario = Scenario {
+            speed_kmh,
+            bump: Bump { shape, height_m, length_m: 0.3 },
+            damper_state: [front_damper, front_damper, 1.0, 1.0],
+            ..Scenario::default()
+        };
+        let sensor = sensor_seed.map_or_else(SensorModel::ideal, SensorModel::envelope);
+        let sim = Simulation::new(&vehicle, &scenario, &sensor).expect("valid scenario");
+        let samples = sim.run_to_vec().expect("simulation runs");
+        let log = Log::from_samples(samples, Some(2.791), Some("Passat B8".into()));
+        let back = read(log.to_csv().as_bytes(), &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{speed_kmh} km/h, {height_m} m: refused: {e}"));
+        assert_eq!(back.samples.len(), log.samples.len());
+        for (a, b) in log.samples.iter().zip(&back.samples) {
+            assert!(a.channels().iter().zip(b.channels()).all(|(x, y)| close7(*x, y)));
+        }
+        for s in &log.samples {
+            peak = peak.max(s.wx.abs()).max(s.wy.abs()).max(s.wz.abs());
+        }
+    }
+    // Margin of the saturation rule: the envelope's corners peak at 0.38 rad/s (12 km/h, 80 mm trapezoid,
+    // oil-empty front), below the plausible full scale, so no real peak can be taken for clipping.
+    assert!(peak < 0.8 * SATURATION_MIN_RAD_S, "peak angular rate {peak} rad/s");
+}
