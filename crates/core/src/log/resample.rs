@@ -131,10 +131,12 @@ pub(crate) fn resample_columns(columns: &mut [Vec<f64>], fs_in: f64) {
         weights.extend((first..=stop).map(|i| kernel.at((u - i as f64) / fs_in)));
         let norm: f64 = weights.iter().sum();
         for (col, dst) in columns.iter().zip(out.iter_mut()) {
-            let mut acc = 0.0;
-            for (i, w) in (first..=stop).zip(&weights) {
-                acc += w * reflected(col, i, last);
-            }
+            let acc: f64 = if first >= 0 && stop <= last {
+                // Away from the ends (nearly every sample): a plain dot product.
+                col[first as usize..=stop as usize].iter().zip(&weights).map(|(x, w)| x * w).sum()
+            } else {
+                (first..=stop).zip(&weights).map(|(i, w)| w * reflected(col, i, last)).sum()
+            };
             dst[k] = acc / norm;
         }
     }
