@@ -546,3 +546,43 @@ fn simulated_crossings_read_back_and_stay_below_the_saturation_threshold() {
     // oil-empty front), below the plausible full scale, so no real peak can be taken for clipping.
     assert!(peak < 0.8 * SATURATION_MIN_RAD_S, "peak angular rate {peak} rad/s");
 }
+
+// ---------------------------------------------------------------------------------------------------------
+// No panics: a deterministic miniature of the cargo-fuzz target that runs on stable in every `cargo test`.
+
+#[test]
+fn truncated_and_corrupted_logs_never_panic() {
+    let sine = |t: f64| 0.2 * (2.0 * std::f64::consts::PI * 2.0 * t).sin();
+    let mut good = Vec::new();
+    for rate in [100.0, 200.0, 50.0] {
+        let samples: Vec<Sample> = (0..40)
+            .map(|i| {
+                let t = f64::from(i) / rate;
+                Sample { t, ax: 0.1, ay: 0.0, az: 9.81, wx: 0.0, wy: sine(t), wz: 0.0 }
+            })
+            .collect();
+        let mut log = Log::from_samples(samples, Some(2.791), Some("x".into()));
+        log.meta.sample_rate_hz = Some(rate);
+        good.push(log.to_csv().into_bytes());
+    }
+    let opts = ReadOptions::default();
+    let mut accepted = 0;
+    for bytes in &good {
+        for end in 0..=bytes.len() {
+            accepted += usize::from(read(&bytes[..end], &opts).is_ok());
+        }
+        // Seeded corruptions: set one byte to a value from a small alphabet of troublemakers.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..2000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let mut b = bytes.clone();
+            let at = (state % b.len() as u64) as usize;
+            b[at] = b",\n.-e0#:\x00\xffn9"[(state >> 32) as usize % 12];
+            accepted += usize::from(read(&b, &opts).is_ok());
+        }
+    }
+    // Positive control: the loop did exercise the accepting path too.
+    assert!(accepted > 100, "only {accepted} inputs accepted");
+}
