@@ -1,5 +1,6 @@
-//! Integration tests of vdamp-core (one binary; one module per area).
+//! The integration tests of vdamp-core, in one test binary (one link step instead of one per file).
 mod criterion;
 mod fleet_registry;
+mod log_reader;
 mod model;
 mod nhtsa;
