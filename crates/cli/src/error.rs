@@ -13,7 +13,6 @@ use std::process::ExitCode;
 /// Exit code: success, all axles pass.
 pub const EXIT_OK: u8 = 0;
 /// Exit code: at least one axle fails.
-#[allow(dead_code)] // used by `check`
 pub const EXIT_FAIL: u8 = 1;
 /// Exit code: bad input (usage, parameters, unreadable or unjudgeable log).
 pub const EXIT_INPUT: u8 = 2;

@@ -2,8 +2,10 @@
 //!
 //! Data goes to stdout, messages to stderr. Exit codes: see [`error`].
 
+mod check;
 mod error;
 mod fleet;
+mod plot;
 mod simulate;
 
 use std::io::Write as _;
@@ -29,6 +31,8 @@ struct Cli {
 enum Command {
     /// Simulate one bump crossing with the five-mass model and write the box's log (vdamp-log-1).
     Simulate(simulate::SimulateArgs),
+    /// Judge the shock absorbers of logged bump crossings (exit 0 all pass, 1 an axle fails, 2 refused).
+    Check(check::CheckArgs),
     /// The fleet's parameter space: distributions and the top-N parameter sets with estimated figures.
     Fleet(fleet::FleetArgs),
 }
@@ -45,6 +49,7 @@ fn main() -> ExitCode {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let result = match &cli.command {
+        Command::Check(args) => check::run(args, cli.quiet, &mut out).map(ExitCode::from),
         Command::Simulate(args) => simulate::run(args, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Fleet(args) => fleet::run(args, &mut out).map(|()| ExitCode::SUCCESS).map_err(|e| {
             let code = if e.exit_code() == 2 { error::EXIT_INPUT } else { error::EXIT_OUTPUT };

@@ -1,5 +1,6 @@
 //! Whole runs of the `vdamp` binary (one integration test binary for the CLI).
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -71,4 +72,147 @@ fn simulate_refuses_a_bad_vehicle_file_with_position() {
     assert_eq!(run.status.code(), Some(2));
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("bad_vehicle.json:2:"), "{err}");
+}
+
+/// Runs from the workspace root so paths in golden files are stable.
+fn vdamp_at_root(args: &[&str]) -> Output {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    Command::new(env!("CARGO_BIN_EXE_vdamp")).args(args).current_dir(root).output().expect("vdamp runs")
+}
+
+/// Compares with `tests/golden/NAME`; `VDAMP_BLESS=1` rewrites the golden file instead.
+fn golden(name: &str, actual: &str) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden").join(name);
+    if std::env::var_os("VDAMP_BLESS").is_some() {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, actual).unwrap();
+        return;
+    }
+    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(actual, expected, "golden file {name} differs (VDAMP_BLESS=1 to accept)");
+}
+
+fn fixture_logs() -> Vec<String> {
+    ["intact", "front_degraded", "rear_degraded"].iter().map(|n| format!("fixtures/logs/{n}.csv")).collect()
+}
+
+#[test]
+fn check_text_golden_and_exit_codes() {
+    let logs = fixture_logs();
+    let all: Vec<&str> = std::iter::once("check").chain(logs.iter().map(String::as_str)).collect();
+    let run = vdamp_at_root(&all);
+    assert_eq!(run.status.code(), Some(1), "a degraded axle fails");
+    golden("check_logs.txt", &String::from_utf8(run.stdout).unwrap());
+    let intact = vdamp_at_root(&["check", &logs[0]]);
+    assert_eq!(intact.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&intact.stdout).contains(": intact\n"));
+}
+
+#[test]
+fn check_json_golden_and_schema() {
+    let logs = fixture_logs();
+    let args: Vec<&str> = ["check", "--format", "json"]
+        .into_iter()
+        .chain(logs.iter().map(String::as_str))
+        .chain(["fixtures/bad/gap.csv"])
+        .collect();
+    let run = vdamp_at_root(&args);
+    assert_eq!(run.status.code(), Some(2), "a refused log makes the run exit 2");
+    let text = String::from_utf8(run.stdout).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["schema"], "vdamp-check-1");
+    let verdicts: Vec<&str> =
+        json["results"].as_array().unwrap().iter().map(|r| r["verdict"].as_str().unwrap()).collect();
+    assert_eq!(verdicts, ["intact", "front_degraded", "rear_degraded", "refused"]);
+    assert!(json["results"][3]["reason"].as_str().unwrap().contains("row 11, column 1"));
+    assert!(
+        json["results"][1]["front"]["k"].as_f64().unwrap() > json["results"][1]["front"]["limit"].as_f64().unwrap()
+    );
+    golden("check_logs.json", &text);
+}
+
+#[test]
+fn check_refuses_every_bad_fixture() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/bad");
+    let mut names: Vec<String> = std::fs::read_dir(&root)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| std::path::Path::new(n).extension().is_some_and(|e| e.eq_ignore_ascii_case("csv")))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 25, "{} bad fixtures", names.len());
+    let mut report = String::new();
+    for name in &names {
+        let path = format!("fixtures/bad/{name}");
+        let run = vdamp_at_root(&["check", &path]);
+        assert_eq!(run.status.code(), Some(2), "{name} must be refused");
+        let stdout = String::from_utf8(run.stdout).unwrap();
+        assert!(stdout.starts_with(&format!("{path}: refused\n")), "{name}: {stdout}");
+        let stderr = String::from_utf8(run.stderr).unwrap();
+        assert!(stderr.starts_with(&format!("error: {path}: ")), "{name}: {stderr}");
+        report.push_str(&stdout);
+    }
+    golden("bad.txt", &report);
+}
+
+#[test]
+fn check_quiet_and_usage_errors() {
+    let run = vdamp_at_root(&["check", "--quiet", "fixtures/bad/gap.csv"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(run.stderr.is_empty(), "--quiet keeps stderr empty");
+    let run = vdamp_at_root(&["check", "--wheelbase", "9", "fixtures/logs/intact.csv"]);
+    assert_eq!(run.status.code(), Some(2));
+    let run = vdamp_at_root(&["check", "--limits", "fixtures/logs/intact.csv", "fixtures/logs/intact.csv"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("invalid limits file"));
+    let run = vdamp_at_root(&["check"]);
+    assert_eq!(run.status.code(), Some(2));
+}
+
+#[test]
+fn check_plots_svg() {
+    let out = tmp("crossing.svg");
+    let run = vdamp_at_root(&["check", "--plot", out.to_str().unwrap(), "fixtures/logs/front_degraded.csv"]);
+    assert_eq!(run.status.code(), Some(1));
+    let svg = std::fs::read_to_string(&out).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("front oscillation") && svg.contains("<polyline"));
+}
+
+#[test]
+fn check_reads_other_loggers() {
+    // Another logger's layout: renamed columns, deg/s and g, no metadata.
+    let src = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/logs/intact.csv"))
+        .unwrap();
+    let mut out = String::from("time,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n");
+    for line in src.lines().filter(|l| !l.starts_with('#')).skip(1) {
+        let v: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        let g = 9.806_65;
+        let d = 180.0 / std::f64::consts::PI;
+        writeln!(out, "{},{},{},{},{},{},{}", v[0], v[1] / g, v[2] / g, v[3] / g, v[4] * d, v[5] * d, v[6] * d)
+            .unwrap();
+    }
+    let path = tmp("other_logger.csv");
+    std::fs::write(&path, out).unwrap();
+    let p = path.to_str().unwrap();
+    let no_wheelbase =
+        vdamp(&["check", p, "--columns", "t=time,ax=acc_x,ay=acc_y,az=acc_z,wx=gyro_x,wy=gyro_y,wz=gyro_z"]);
+    assert_eq!(no_wheelbase.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&no_wheelbase.stderr).contains("--wheelbase"));
+    let run = vdamp(&[
+        "check",
+        p,
+        "--wheelbase",
+        "2.791",
+        "--gyro-unit",
+        "deg/s",
+        "--accel-unit",
+        "g",
+        "--columns",
+        "t=time,ax=acc_x,ay=acc_y,az=acc_z,wx=gyro_x,wy=gyro_y,wz=gyro_z",
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8(run.stdout).unwrap();
+    let direct = String::from_utf8(vdamp_at_root(&["check", "fixtures/logs/intact.csv"]).stdout).unwrap();
+    // Same verdict and the same K to the printed precision.
+    assert_eq!(text.lines().nth(3), direct.lines().nth(3));
 }

@@ -276,6 +276,9 @@ pub struct Evaluator {
     corr: Vec<f64>,
     esd: Vec<f64>,
     range: Vec<f64>,
+    /// ESDs of the last evaluation's four ranges (front excitation, front oscillation, rear excitation,
+    /// rear oscillation), kept for plots.
+    last: [Vec<f64>; 4],
 }
 
 const DT: f64 = 1.0 / SAMPLE_RATE_HZ;
@@ -296,6 +299,7 @@ impl Evaluator {
             corr: alloc::vec![0.0; capacity],
             esd: alloc::vec![0.0; n / 2 + 1],
             range: alloc::vec![0.0; n],
+            last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
         }
     }
 
@@ -314,6 +318,22 @@ impl Evaluator {
         self.limits = limits;
     }
 
+    /// ESD of range `i` (0 front excitation, 1 front oscillation, 2 rear excitation, 3 rear oscillation) of
+    /// the last successful evaluation, bins 0..=N/2; bin `k` is at `k · bin_hz()`.
+    pub fn last_spectrum(&self, i: usize) -> &[f64] {
+        &self.last[i.min(3)]
+    }
+
+    /// Frequency spacing of the spectra, Hz.
+    pub fn bin_hz(&self) -> f64 {
+        self.plan.df()
+    }
+
+    /// The bias-free pitch rate of the last evaluation (first `n` samples of the log).
+    pub fn last_pitch_rate(&self, n: usize) -> &[f64] {
+        &self.pitch[..n.min(self.pitch.len())]
+    }
+
     /// Heap bytes held by the evaluator's buffers.
     pub fn heap_bytes(&self) -> usize {
         (self.pitch.capacity()
@@ -322,7 +342,8 @@ impl Evaluator {
             + self.jerk.capacity()
             + self.corr.capacity()
             + self.esd.capacity()
-            + self.range.capacity())
+            + self.range.capacity()
+            + self.last.iter().map(Vec::capacity).sum::<usize>())
             * core::mem::size_of::<f64>()
             + self.plan.heap_bytes()
     }
@@ -362,7 +383,7 @@ impl Evaluator {
         if instants.rear_oscillation.end_s > last + 0.5 * DT {
             return Err(Refusal::Truncated { needed_s: instants.rear_oscillation.end_s, got_s: last });
         }
-        let spectrum = |this: &mut Self, r: Range| -> (f64, f64) {
+        let spectrum = |this: &mut Self, r: Range, slot: usize| -> (f64, f64) {
             let i0 = (((r.start_s - t0) / DT) + 0.5).max(0.0) as usize;
             let i1 = ((((r.end_s - t0) / DT) + 0.5).max(0.0) as usize).min(n);
             let len = i1.saturating_sub(i0).min(this.range.len());
@@ -370,13 +391,14 @@ impl Evaluator {
                 this.range[k] = if k < len { this.pitch[i0 + k] } else { 0.0 };
             }
             this.plan.esd(&this.range, &mut this.esd);
+            this.last[slot].copy_from_slice(&this.esd);
             this.plan.max_up_to(&this.esd, cfg.max_frequency_hz)
         };
         let scale = wheelbase_m * wheelbase_m * wheelbase_m * wheelbase_m;
-        let fe = spectrum(self, instants.front_excitation);
-        let fo = spectrum(self, instants.front_oscillation);
-        let re = spectrum(self, instants.rear_excitation);
-        let ro = spectrum(self, instants.rear_oscillation);
+        let fe = spectrum(self, instants.front_excitation, 0);
+        let fo = spectrum(self, instants.front_oscillation, 1);
+        let re = spectrum(self, instants.rear_excitation, 2);
+        let ro = spectrum(self, instants.rear_oscillation, 3);
         let axle = |exc: (f64, f64), osc: (f64, f64), limit: f64| {
             let k = if exc.0 > 0.0 { osc.0 / exc.0 * scale } else { f64::INFINITY };
             AxleResult {

@@ -1,0 +1,288 @@
+//! `vdamp check`: judge the dampers of one or more logged crossings.
+//!
+//! JSON schema (`--format json`, `"schema": "vdamp-check-1"`): an object with `schema`, `method`,
+//! `limits_source` and `results`, one entry per log in argument order:
+//! `file`, `verdict` (`intact` | `front_degraded` | `rear_degraded` | `both_degraded` | `refused`),
+//! `reason` (refused only), and for judged logs `speed_kmh`, `front` and `rear` (`k`, `limit`, `pass`,
+//! `excitation_esd_max`, `excitation_peak_hz`, `oscillation_esd_max`, `oscillation_peak_hz`), `instants`
+//! (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`), `gyro_bias_rad_s`,
+//! `noise_rad_s` and `warnings` (a list of strings).
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use serde::{Deserialize, Serialize};
+use vdamp_core::criterion::{CriterionConfig, Evaluation, Evaluator, Limits};
+use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
+
+use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
+
+/// The limit values compiled in: `fixtures/limits/default.json`.
+pub const DEFAULT_LIMITS: &str = include_str!("../../../fixtures/limits/default.json");
+
+/// Output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// A short table per log.
+    Text,
+    /// One JSON document (schema `vdamp-check-1`).
+    Json,
+}
+
+/// Arguments of `vdamp check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Logs to judge (vdamp-log-1, or other CSV with --columns).
+    #[arg(required = true, value_name = "LOG")]
+    pub logs: Vec<PathBuf>,
+    /// Limit values (JSON with `front` and `rear`); default: the compiled-in fixtures/limits/default.json.
+    #[arg(long, value_name = "FILE.json")]
+    pub limits: Option<PathBuf>,
+    /// Wheelbase in m, for logs without `# wheelbase_m` (overrides the log's value).
+    #[arg(long)]
+    pub wheelbase: Option<f64>,
+    /// Column mapping for other loggers: `t=time,wy=gyro_y,az=acc_z,...` (our name = file's header name).
+    #[arg(long, value_name = "MAP")]
+    pub columns: Option<String>,
+    /// Unit of the gyro columns: rad/s or deg/s.
+    #[arg(long, default_value = "rad/s")]
+    pub gyro_unit: String,
+    /// Unit of the accelerometer columns: m/s2 or g.
+    #[arg(long, default_value = "m/s2")]
+    pub accel_unit: String,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub format: Format,
+    /// Draw the (first judged) crossing: pitch rate with the four ranges, and their ESDs (SVG or PNG by the
+    /// file's extension).
+    #[arg(long, value_name = "OUT.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+/// A limit-value file.
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsFile {
+    /// Name of the method the limits belong to.
+    pub method: String,
+    /// Front-axle limit of K.
+    pub front: f64,
+    /// Rear-axle limit of K.
+    pub rear: f64,
+    /// How the limits were derived.
+    #[serde(default)]
+    pub derivation: String,
+}
+
+/// Parses a limits file's text, naming `source` in errors.
+pub fn parse_limits(text: &str, source: &str) -> CliResult<LimitsFile> {
+    let file: LimitsFile = serde_json::from_str(text)
+        .map_err(|e| CliError::input(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
+    if file.method != "paper_esd" {
+        return Err(CliError::input(format!("{source}: unknown method {:?} (known: paper_esd)", file.method)));
+    }
+    for (name, v) in [("front", file.front), ("rear", file.rear)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(CliError::input(format!("{source}: `{name}` must be a finite number > 0, not {v}")));
+        }
+    }
+    Ok(file)
+}
+
+/// One log's outcome.
+#[derive(Debug, Serialize)]
+pub struct FileResult {
+    /// The log's path as given.
+    pub file: String,
+    /// `intact`, `front_degraded`, `rear_degraded`, `both_degraded` or `refused`.
+    pub verdict: String,
+    /// Why the log was refused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Speed, km/h.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_kmh: Option<f64>,
+    /// The evaluation.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub evaluation: Option<EvaluationJson>,
+    /// Warnings.
+    pub warnings: Vec<String>,
+}
+
+/// The judged part of a result.
+#[derive(Debug, Serialize)]
+pub struct EvaluationJson {
+    /// Front axle.
+    pub front: vdamp_core::criterion::AxleResult,
+    /// Rear axle.
+    pub rear: vdamp_core::criterion::AxleResult,
+    /// Detected instants and ranges.
+    pub instants: vdamp_core::criterion::Instants,
+    /// Gyro bias removed, rad/s.
+    pub gyro_bias_rad_s: f64,
+    /// Pitch-rate noise of the approach, rad/s.
+    pub noise_rad_s: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report<'a> {
+    schema: &'static str,
+    method: &'static str,
+    limits_source: &'a str,
+    results: &'a [FileResult],
+}
+
+fn read_options(args: &CheckArgs) -> CliResult<ReadOptions> {
+    let mut opts = ReadOptions::default();
+    if let Some(spec) = &args.columns {
+        opts.columns = ReadOptions::parse_columns(spec).map_err(|e| CliError::input(format!("--columns: {e}")))?;
+    }
+    opts.gyro_unit = args.gyro_unit.parse::<GyroUnit>().map_err(|e| CliError::input(format!("--gyro-unit: {e}")))?;
+    opts.accel_unit =
+        args.accel_unit.parse::<AccelUnit>().map_err(|e| CliError::input(format!("--accel-unit: {e}")))?;
+    Ok(opts)
+}
+
+/// Judges one log; `Err` holds the refusal message (file-prefixed).
+fn judge(
+    path: &Path,
+    opts: &ReadOptions,
+    wheelbase: Option<f64>,
+    evaluator: &mut Evaluator,
+) -> Result<(Evaluation, Vec<vdamp_core::Sample>, Vec<String>), String> {
+    let name = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    if meta.len() > opts.max_bytes as u64 {
+        return Err(format!("{name}: file of {} bytes is over the {} byte limit", meta.len(), opts.max_bytes));
+    }
+    let bytes = std::fs::read(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
+    let log = read(&bytes, opts).map_err(|e| format!("{name}: {e}"))?;
+    let l = log.wheelbase(wheelbase).map_err(|e| format!("{name}: {e}"))?;
+    if log.samples.len() > evaluator_capacity() {
+        *evaluator = Evaluator::new(*evaluator.config(), *evaluator.limits(), log.samples.len());
+    }
+    let mut warnings = Vec::new();
+    if log.speed_mps.is_some() {
+        warnings.push("the log's speed column is not used: speed comes from wheelbase / time between axles".into());
+    }
+    if !log.present[2] {
+        warnings.push("no az column: axles located from the pitch rate alone (less precise)".into());
+    }
+    let evaluation = evaluator.evaluate(&log.samples, l).map_err(|r| format!("{name}: {r}"))?;
+    warnings.extend(evaluation.warnings.messages().map(String::from));
+    Ok((evaluation, log.samples, warnings))
+}
+
+fn evaluator_capacity() -> usize {
+    6000
+}
+
+/// Runs `vdamp check`; returns the exit code.
+pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> CliResult<u8> {
+    let (limits_text, limits_source) = match &args.limits {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
+            (text, path.display().to_string())
+        }
+        None => (DEFAULT_LIMITS.to_string(), "built-in (fixtures/limits/default.json)".to_string()),
+    };
+    let limits_file = parse_limits(&limits_text, &limits_source)?;
+    if let Some(l) = args.wheelbase {
+        if !(1.5..=4.5).contains(&l) {
+            return Err(CliError::input(format!("--wheelbase {l}: must be between 1.5 and 4.5 m")));
+        }
+    }
+    let opts = read_options(args)?;
+    let limits = Limits { front: limits_file.front, rear: limits_file.rear };
+    let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, evaluator_capacity());
+    let mut results = Vec::new();
+    let mut plotted = false;
+    for path in &args.logs {
+        match judge(path, &opts, args.wheelbase, &mut evaluator) {
+            Ok((e, samples, warnings)) => {
+                if let (Some(out), false) = (&args.plot, plotted) {
+                    crate::plot::crossing(out, &path.display().to_string(), &samples, &e, &evaluator)?;
+                    plotted = true;
+                }
+                results.push(FileResult {
+                    file: path.display().to_string(),
+                    verdict: e.condition.name().into(),
+                    reason: None,
+                    speed_kmh: Some(e.speed_mps * 3.6),
+                    evaluation: Some(EvaluationJson {
+                        front: e.front,
+                        rear: e.rear,
+                        instants: e.instants,
+                        gyro_bias_rad_s: e.gyro_bias_rad_s,
+                        noise_rad_s: e.noise_rad_s,
+                    }),
+                    warnings,
+                });
+            }
+            Err(message) => {
+                if !quiet {
+                    eprintln!("error: {message} (refused)");
+                }
+                let prefix = format!("{}: ", path.display());
+                results.push(FileResult {
+                    file: path.display().to_string(),
+                    verdict: "refused".into(),
+                    reason: Some(message.strip_prefix(&prefix).unwrap_or(&message).to_string()),
+                    speed_kmh: None,
+                    evaluation: None,
+                    warnings: Vec::new(),
+                });
+            }
+        }
+    }
+    let write_err = |e: std::io::Error| CliError::output(format!("stdout: {e}"));
+    match args.format {
+        Format::Json => {
+            let report = Report {
+                schema: "vdamp-check-1",
+                method: "paper_esd",
+                limits_source: &limits_source,
+                results: &results,
+            };
+            let json = serde_json::to_string_pretty(&report).map_err(|e| CliError::output(e.to_string()))?;
+            writeln!(stdout, "{json}").map_err(write_err)?;
+        }
+        Format::Text => {
+            for r in &results {
+                write_text(stdout, r).map_err(write_err)?;
+            }
+        }
+    }
+    let refused = results.iter().any(|r| r.verdict == "refused");
+    let failed = results.iter().any(|r| r.verdict != "refused" && r.verdict != "intact");
+    Ok(if refused {
+        EXIT_INPUT
+    } else if failed {
+        EXIT_FAIL
+    } else {
+        EXIT_OK
+    })
+}
+
+fn write_text(out: &mut dyn std::io::Write, r: &FileResult) -> std::io::Result<()> {
+    writeln!(out, "{}: {}", r.file, r.verdict)?;
+    if let Some(reason) = &r.reason {
+        return writeln!(out, "  {reason}");
+    }
+    if let (Some(e), Some(speed)) = (&r.evaluation, r.speed_kmh) {
+        writeln!(
+            out,
+            "  speed {speed:.1} km/h; front axle at {:.2} s, rear axle at {:.2} s",
+            e.instants.front_axle_s, e.instants.rear_axle_s
+        )?;
+        writeln!(out, "  axle        K    limit  result")?;
+        for (name, a) in [("front", &e.front), ("rear", &e.rear)] {
+            writeln!(out, "  {name:<5} {:>8.1} {:>8.1}  {}", a.k, a.limit, if a.pass { "pass" } else { "FAIL" })?;
+        }
+    }
+    for w in &r.warnings {
+        writeln!(out, "  warning: {w}")?;
+    }
+    Ok(())
+}

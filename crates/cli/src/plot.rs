@@ -1,0 +1,88 @@
+//! Plots of a judged crossing (plotters): the pitch rate with the four ranges shaded, and the four ESDs
+//! with their maxima marked.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+use vdamp_core::criterion::{Evaluation, Evaluator, Range};
+use vdamp_core::Sample;
+
+use crate::error::{CliError, CliResult};
+
+const COLOURS: [RGBColor; 4] =
+    [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
+const NAMES: [&str; 4] = ["front excitation", "front oscillation", "rear excitation", "rear oscillation"];
+
+/// Draws `OUT.svg` (SVG only in this build).
+pub fn crossing(out: &Path, title: &str, samples: &[Sample], e: &Evaluation, ev: &Evaluator) -> CliResult<()> {
+    if out.extension().and_then(|x| x.to_str()) != Some("svg") {
+        return Err(CliError::input(format!("{}: plots are written as SVG; name the file *.svg", out.display())));
+    }
+    let fail =
+        |err: &dyn std::fmt::Display| CliError::output(format!("{}: cannot draw the plot: {err}", out.display()));
+    let root = SVGBackend::new(out, (1000, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let (top, bottom) = root.split_vertically(420);
+    let pitch = ev.last_pitch_rate(samples.len());
+    let t0 = samples.first().map_or(0.0, |s| s.t);
+    let t1 = samples.last().map_or(1.0, |s| s.t);
+    let peak = pitch.iter().fold(0.01_f64, |m, v| m.max(v.abs())) * 1.1;
+    let mut chart = ChartBuilder::on(&top)
+        .caption(format!("{title}: {} at {:.1} km/h", e.condition.name(), e.speed_mps * 3.6), ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, -peak..peak)
+        .map_err(|e| fail(&e))?;
+    chart.configure_mesh().x_desc("time (s)").y_desc("pitch rate (rad/s)").draw().map_err(|e| fail(&e))?;
+    let ranges: [Range; 4] = [
+        e.instants.front_excitation,
+        e.instants.front_oscillation,
+        e.instants.rear_excitation,
+        e.instants.rear_oscillation,
+    ];
+    for (r, c) in ranges.iter().zip(COLOURS) {
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(r.start_s, -peak), (r.end_s, peak)], c.mix(0.15).filled())))
+            .map_err(|e| fail(&e))?;
+    }
+    chart
+        .draw_series(LineSeries::new(samples.iter().zip(pitch).map(|(s, p)| (s.t, *p)), BLACK.stroke_width(1)))
+        .map_err(|e| fail(&e))?;
+
+    let df = ev.bin_hz();
+    let bins = (6.0 / df) as usize + 1;
+    let top_esd = (0..4).flat_map(|i| ev.last_spectrum(i)[..bins].to_vec()).fold(1e-12_f64, f64::max) * 1.1;
+    let mut chart = ChartBuilder::on(&bottom)
+        .caption("energy spectral density |Δt·X(f)|² of the four ranges (maxima up to 5 Hz marked)", ("sans-serif", 16))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..6.0, 0.0..top_esd)
+        .map_err(|e| fail(&e))?;
+    chart.configure_mesh().x_desc("frequency (Hz)").y_desc("ESD ((rad/s)²·s²)").draw().map_err(|e| fail(&e))?;
+    let maxima = [
+        (e.front.excitation_peak_hz, e.front.excitation_esd_max),
+        (e.front.oscillation_peak_hz, e.front.oscillation_esd_max),
+        (e.rear.excitation_peak_hz, e.rear.excitation_esd_max),
+        (e.rear.oscillation_peak_hz, e.rear.oscillation_esd_max),
+    ];
+    for i in 0..4 {
+        let esd = ev.last_spectrum(i);
+        let c = COLOURS[i];
+        chart
+            .draw_series(LineSeries::new((0..bins).map(|k| (k as f64 * df, esd[k])), c.stroke_width(2)))
+            .map_err(|e| fail(&e))?
+            .label(NAMES[i])
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart.draw_series(std::iter::once(Circle::new(maxima[i], 5, c.filled()))).map_err(|e| fail(&e))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
+}
