@@ -179,3 +179,21 @@ fn evaluation_allocates_nothing_after_set_up() {
     assert_eq!(batch, 0, "batch evaluation allocated");
     assert_eq!(streaming, 0, "streaming evaluation allocated");
 }
+
+#[test]
+fn bad_crossing_fixtures_are_refused() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/bad");
+    let mut ev = evaluator();
+    for (file, expected) in [
+        ("truncated.csv", "Truncated"),
+        ("no_crossing.csv", "NoCrossing"),
+        ("only_one_axle.csv", "OnlyOneAxle"),
+        ("speed_out_of_range.csv", "SpeedOutOfRange"),
+    ] {
+        let bytes = std::fs::read(dir.join(file)).unwrap();
+        let log =
+            vdamp_core::log::read(&bytes, &vdamp_core::log::ReadOptions::default()).expect("the log itself reads");
+        let refusal = ev.evaluate(&log.samples, log.wheelbase(None).unwrap()).unwrap_err();
+        assert!(format!("{refusal:?}").starts_with(expected), "{file}: {refusal:?}");
+    }
+}

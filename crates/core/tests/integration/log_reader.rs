@@ -281,7 +281,10 @@ fn every_fixture_and_readme_row_has_a_test() {
         if name == "README.md" {
             continue;
         }
-        let tested = name == "no_wheelbase.csv" || CASES.iter().any(|c| c.file == name);
+        // The criterion's fixtures are read and refused in `criterion::bad_crossing_fixtures_are_refused`.
+        let criterion = ["truncated.csv", "no_crossing.csv", "only_one_axle.csv", "speed_out_of_range.csv"];
+        let tested =
+            name == "no_wheelbase.csv" || criterion.contains(&name.as_str()) || CASES.iter().any(|c| c.file == name);
         assert!(tested, "{name} has no test case");
         assert!(readme.contains(&format!("`{name}`")), "{name} is not in README.md");
     }
