@@ -53,3 +53,36 @@ fn read_10s_400hz_resampled(bencher: divan::Bencher) {
     let opts = ReadOptions::default();
     bencher.bench(|| read(divan::black_box(csv.as_bytes()), &opts));
 }
+
+fn standard_crossing() -> (Vec<Sample>, f64) {
+    let vehicle = Vehicle::passat_b8();
+    let sim = Simulation::new(&vehicle, &Scenario::default(), &SensorModel::envelope(1)).expect("valid");
+    (sim.run_to_vec().expect("runs"), vehicle.wheelbase_m)
+}
+
+/// `Evaluator::evaluate` of a whole 8 s crossing (detection, four ESDs, verdict).
+#[divan::bench]
+fn evaluate_crossing(bencher: Bencher) {
+    use vdamp_core::criterion::{CriterionConfig, Evaluator, Limits};
+    let (samples, l) = standard_crossing();
+    let mut ev = Evaluator::new(CriterionConfig::default(), Limits { front: 263.0, rear: 594.0 }, 2000);
+    bencher.bench_local(|| ev.evaluate(black_box(&samples), l).expect("judged"));
+}
+
+/// Streaming: pushing a whole 8 s crossing one sample at a time (divide by 801 for the mean per push).
+#[divan::bench]
+fn stream_crossing_801_pushes(bencher: Bencher) {
+    use vdamp_core::criterion::{CriterionConfig, Limits, StreamingEvaluator};
+    let (samples, l) = standard_crossing();
+    let mut stream = StreamingEvaluator::new(CriterionConfig::default(), Limits { front: 263.0, rear: 594.0 }, l, 1500);
+    bencher.bench_local(|| {
+        stream.reset();
+        let mut verdict = None;
+        for s in &samples {
+            if let Some(v) = stream.push(*s) {
+                verdict = Some(v);
+            }
+        }
+        verdict
+    });
+}
