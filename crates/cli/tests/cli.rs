@@ -216,3 +216,28 @@ fn check_reads_other_loggers() {
     // Same verdict and the same K to the printed precision.
     assert_eq!(text.lines().nth(3), direct.lines().nth(3));
 }
+
+#[test]
+fn fleet_table_json_and_bad_registry() {
+    let run = vdamp(&["fleet", "--top", "5"]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let table = String::from_utf8(run.stdout).unwrap();
+    let ranked: Vec<&str> =
+        table.lines().filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit())).collect();
+    assert!(ranked.len() >= 5, "{table}");
+    let run = vdamp(&["fleet", "--top", "3", "--format", "json"]);
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(json["distributions"][0]["vehicles"].as_array().unwrap().len(), 20);
+    // A registry with a broken tire size is refused with file:row:column.
+    let src =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/fleet/registry.csv"))
+            .unwrap();
+    let broken: String =
+        src.lines().take(4).collect::<Vec<_>>().join("\n").replacen("205/55 R16", "205/55 X16", 1) + "\n";
+    let path = tmp("broken_registry.csv");
+    std::fs::write(&path, broken).unwrap();
+    let run = vdamp(&["fleet", "--registry", path.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("broken_registry.csv:3:11"), "{err}");
+}
