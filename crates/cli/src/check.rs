@@ -158,7 +158,7 @@ fn judge(
     let bytes = std::fs::read(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
     let log = read(&bytes, opts).map_err(|e| format!("{name}: {e}"))?;
     let l = log.wheelbase(wheelbase).map_err(|e| format!("{name}: {e}"))?;
-    if log.samples.len() > evaluator_capacity() {
+    if log.samples.len() > EVALUATOR_CAPACITY {
         *evaluator = Evaluator::new(*evaluator.config(), *evaluator.limits(), log.samples.len());
     }
     let mut warnings = Vec::new();
@@ -173,9 +173,8 @@ fn judge(
     Ok((evaluation, log.samples, warnings))
 }
 
-fn evaluator_capacity() -> usize {
-    6000
-}
+/// Samples the evaluator is set up for (60 s); longer logs get a larger one.
+const EVALUATOR_CAPACITY: usize = 6000;
 
 /// Runs `vdamp check`; returns the exit code.
 pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> CliResult<u8> {
@@ -195,7 +194,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     }
     let opts = read_options(args)?;
     let limits = Limits { front: limits_file.front, rear: limits_file.rear };
-    let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, evaluator_capacity());
+    let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
     let mut results = Vec::new();
     let mut plotted = false;
     for path in &args.logs {

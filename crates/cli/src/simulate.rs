@@ -44,18 +44,9 @@ impl Condition {
         }
     }
 
-    /// The name as written on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Condition::Intact => "intact",
-            Condition::FrontDegraded => "front_degraded",
-            Condition::RearDegraded => "rear_degraded",
-            Condition::BothDegraded => "both_degraded",
-            Condition::FlDegraded => "fl_degraded",
-            Condition::FrDegraded => "fr_degraded",
-            Condition::RlDegraded => "rl_degraded",
-            Condition::RrDegraded => "rr_degraded",
-        }
+    /// The name as written on the command line (clap's value name).
+    pub fn name(self) -> String {
+        self.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default()
     }
 }
 
@@ -203,7 +194,7 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn std::io::Write) -> CliResult<()
     let truth = sim.truth();
     let condition = match &args.damper {
         Some(d) => format!("damper {}", d.iter().map(f64::to_string).collect::<Vec<_>>().join(",")),
-        None => args.condition.name().to_string(),
+        None => args.condition.name(),
     };
     log.meta.extra = vec![
         ("condition".into(), condition),

@@ -273,7 +273,8 @@ pub struct Evaluator {
     smooth: Vec<f64>,
     az_smooth: Vec<f64>,
     jerk: Vec<f64>,
-    corr: Vec<f64>,
+    /// Rear-axle detection score per sample.
+    score: Vec<f64>,
     esd: Vec<f64>,
     range: Vec<f64>,
     /// ESDs of the last evaluation's four ranges (front excitation, front oscillation, rear excitation,
@@ -296,7 +297,7 @@ impl Evaluator {
             smooth: alloc::vec![0.0; capacity],
             az_smooth: alloc::vec![0.0; capacity],
             jerk: alloc::vec![0.0; capacity],
-            corr: alloc::vec![0.0; capacity],
+            score: alloc::vec![0.0; capacity],
             esd: alloc::vec![0.0; n / 2 + 1],
             range: alloc::vec![0.0; n],
             last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
@@ -340,7 +341,7 @@ impl Evaluator {
             + self.smooth.capacity()
             + self.az_smooth.capacity()
             + self.jerk.capacity()
-            + self.corr.capacity()
+            + self.score.capacity()
             + self.esd.capacity()
             + self.range.capacity()
             + self.last.iter().map(Vec::capacity).sum::<usize>())
@@ -459,7 +460,7 @@ impl Evaluator {
         }
         let pitch = &self.pitch[..n];
         let smooth = &mut self.smooth[..n];
-        moving_average(pitch.iter().copied(), smooth);
+        moving_average(pitch, smooth);
         let smooth = &self.smooth[..n];
         let threshold = (5.0 * noise).max(0.015);
 
@@ -488,7 +489,10 @@ impl Evaluator {
             // The floor's vertical jerk: an axle hitting the bump kicks the body up within a few samples,
             // while the free pitch oscillation changes az smoothly. 5-sample smoothing removes engine vibration.
             let jerk = &mut self.jerk[..n];
-            moving_average(samples.iter().map(|s| s.az), &mut self.az_smooth[..n]);
+            for (j, s) in jerk.iter_mut().zip(samples) {
+                *j = s.az;
+            }
+            moving_average(jerk, &mut self.az_smooth[..n]);
             let az = &self.az_smooth[..n];
             for i in 0..n {
                 jerk[i] = if i >= 1 && i + 2 < n { (az[i + 2] - az[i - 1]) / 3.0 } else { 0.0 };
@@ -505,12 +509,12 @@ impl Evaluator {
             // rate. The first such peak of at least 40 % of the window's strongest is taken, which skips the
             // kick of the rear wheels landing behind the bump (no nose-down rise) and single kicks of a badly
             // damped front's free oscillation (weaker, and mostly without the matching pitch rise).
-            let score = &mut self.corr[..n];
+            let score = &mut self.score[..n];
             for i in 0..n {
                 let rise = smooth[(i + 10).min(n - 1)] - smooth[i];
                 score[i] = jerk[i].max(0.0) * rise.max(0.0);
             }
-            let score = &self.corr[..n];
+            let score = &self.score[..n];
             if lo + 1 >= hi {
                 return Err(Refusal::Truncated {
                     needed_s: samples[0].t + front.0 * DT + lag_max,
@@ -595,30 +599,16 @@ struct Detection {
 }
 
 /// Centred 5-sample moving average of `x` into `out` (shorter windows at the ends).
-fn moving_average(x: impl Iterator<Item = f64> + Clone, out: &mut [f64]) {
-    let n = out.len();
-    let mut window = [0.0; 5];
-    let mut it = x;
-    // Values are read once into a 5-slot ring so the iterator need not be indexable.
-    let mut filled = 0usize;
-    let mut next = |filled: &mut usize, window: &mut [f64; 5]| {
-        if let Some(v) = it.next() {
-            window[*filled % 5] = v;
-            *filled += 1;
-        }
-    };
-    for _ in 0..3.min(n) {
-        next(&mut filled, &mut window);
-    }
+fn moving_average(x: &[f64], out: &mut [f64]) {
+    let n = out.len().min(x.len());
     for i in 0..n {
         let lo = i.saturating_sub(2);
         let hi = (i + 3).min(n);
         let mut acc = 0.0;
-        for k in lo..hi {
-            acc += window[k % 5];
+        for v in &x[lo..hi] {
+            acc += v;
         }
         out[i] = acc / (hi - lo) as f64;
-        next(&mut filled, &mut window);
     }
 }
 
