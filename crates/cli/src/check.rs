@@ -55,7 +55,7 @@ pub struct CheckArgs {
     pub format: Format,
     /// Draw the (first judged) crossing: pitch rate with the four ranges, and their ESDs (SVG or PNG by the
     /// file's extension).
-    #[arg(long, value_name = "OUT.svg")]
+    #[arg(long, value_name = "OUT.svg|OUT.png")]
     pub plot: Option<PathBuf>,
 }
 

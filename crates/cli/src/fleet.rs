@@ -416,6 +416,7 @@ fn level_json(level: &Level) -> Value {
 /// Draws `distributions.svg` (mass, wheelbase, minimum tire width, wheel diameter), `axle_concepts.svg` and
 /// `mass_wheelbase.svg` into `dir`.
 fn plot_all(dir: &Path, space: &ParameterSpace) -> Result<(), FleetError> {
+    crate::plot::ensure_font().map_err(|message| FleetError::Plot { path: dir.to_path_buf(), message })?;
     std::fs::create_dir_all(dir).map_err(|e| FleetError::Plot { path: dir.to_path_buf(), message: e.to_string() })?;
     let fail = |path: &Path| {
         let path = path.to_path_buf();

@@ -1,8 +1,10 @@
 //! Plots of a judged crossing (plotters): the pitch rate with the four ranges shaded, and the four ESDs
-//! with their maxima marked.
+//! with their maxima marked; and the font set-up every plot of the CLI shares.
 
 use std::path::Path;
+use std::sync::OnceLock;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use vdamp_core::criterion::{Evaluation, Evaluator, Range};
 use vdamp_core::Sample;
@@ -13,14 +15,50 @@ const COLOURS: [RGBColor; 4] =
     [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
 const NAMES: [&str; 4] = ["front excitation", "front oscillation", "rear excitation", "rear oscillation"];
 
-/// Draws `OUT.svg` (SVG only in this build).
+/// Where the text font comes from: Debian's fonts-dejavu-core (part of this machine kind's image).
+pub const FONT_PATH: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+/// Registers the font plotters measures and draws text with (once per process).
+///
+/// # Errors
+/// A message naming the font file when it cannot be read or parsed.
+pub fn ensure_font() -> Result<(), String> {
+    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
+    FONT.get_or_init(|| {
+        let bytes = std::fs::read(FONT_PATH).map_err(|e| format!("{FONT_PATH}: cannot read the plot font: {e}"))?;
+        // plotters keeps fonts for the life of the process; leaking the one buffer is that lifetime.
+        let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+        plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+            .map_err(|_| format!("{FONT_PATH}: not a usable font"))
+    })
+    .clone()
+}
+
+/// Draws the crossing to `out`: SVG or PNG by its extension.
 pub fn crossing(out: &Path, title: &str, samples: &[Sample], e: &Evaluation, ev: &Evaluator) -> CliResult<()> {
-    if out.extension().and_then(|x| x.to_str()) != Some("svg") {
-        return Err(CliError::input(format!("{}: plots are written as SVG; name the file *.svg", out.display())));
-    }
     let fail =
         |err: &dyn std::fmt::Display| CliError::output(format!("{}: cannot draw the plot: {err}", out.display()));
-    let root = SVGBackend::new(out, (1000, 800)).into_drawing_area();
+    ensure_font().map_err(CliError::output)?;
+    let size = (1000, 800);
+    match out.extension().and_then(|x| x.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("svg") => {
+            draw(&SVGBackend::new(out, size).into_drawing_area(), title, samples, e, ev).map_err(|m| fail(&m))
+        }
+        Some("png") => {
+            draw(&BitMapBackend::new(out, size).into_drawing_area(), title, samples, e, ev).map_err(|m| fail(&m))
+        }
+        _ => Err(CliError::input(format!("{}: name the plot *.svg or *.png", out.display()))),
+    }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    samples: &[Sample],
+    e: &Evaluation,
+    ev: &Evaluator,
+) -> Result<(), String> {
+    let fail = |err: &dyn std::fmt::Display| err.to_string();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let (top, bottom) = root.split_vertically(420);
     let pitch = ev.last_pitch_rate(samples.len());

@@ -170,12 +170,19 @@ fn check_quiet_and_usage_errors() {
 }
 
 #[test]
-fn check_plots_svg() {
+fn check_plots_svg_and_png() {
     let out = tmp("crossing.svg");
     let run = vdamp_at_root(&["check", "--plot", out.to_str().unwrap(), "fixtures/logs/front_degraded.csv"]);
     assert_eq!(run.status.code(), Some(1));
     let svg = std::fs::read_to_string(&out).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("front oscillation") && svg.contains("<polyline"));
+    let png = tmp("crossing.png");
+    let run = vdamp_at_root(&["check", "--plot", png.to_str().unwrap(), "fixtures/logs/intact.csv"]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 10_000);
+    let run = vdamp_at_root(&["check", "--plot", "out.pdf", "fixtures/logs/intact.csv"]);
+    assert_eq!(run.status.code(), Some(2));
 }
 
 #[test]
