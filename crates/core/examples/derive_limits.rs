@@ -1,7 +1,8 @@
-//! Provisional limit values until `vdamp sweep` lands: simulates a small grid of estimated vehicles (five
+//! Provisional limit values until `vdamp sweep` lands: simulates a small grid of estimated vehicles (eight
 //! masses at the average estimation level) at 6–11 km/h in three conditions and puts each axle's limit
-//! where Youden's J (sensitivity + specificity − 1) on these crossings is largest (the paper's criterion
-//! overlaps on varied vehicles, so no limit separates them all).
+//! where the sensitivity is largest among the limits that keep at least 95 % specificity on these crossings
+//! (the paper's criterion overlaps on varied vehicles, so no limit separates them all; specificity comes
+//! first because a station that fails intact cars is not trusted, and the paper reached 99.7 %).
 //! Run: `cargo run --release -p vdamp-core --example derive_limits`.
 use vdamp_core::criterion::{CriterionConfig, Evaluator, Limits};
 use vdamp_core::estimate::{self, Concept, Level};
@@ -14,11 +15,14 @@ fn main() {
     let mut refused = 0;
     let mut runs = 0;
     for (mass, wheelbase, width, rim) in [
-        (1000.0, 2.45, 0.175, 14.0),
+        (950.0, 2.4, 0.165, 14.0),
+        (1100.0, 2.5, 0.185, 15.0),
         (1250.0, 2.55, 0.195, 15.0),
-        (1450.0, 2.65, 0.205, 16.0),
-        (1650.0, 2.8, 0.215, 17.0),
+        (1400.0, 2.65, 0.205, 16.0),
+        (1550.0, 2.7, 0.215, 16.0),
+        (1700.0, 2.8, 0.225, 17.0),
         (1900.0, 2.95, 0.235, 18.0),
+        (2150.0, 3.0, 0.245, 18.0),
     ] {
         for level in [Level::AVERAGE] {
             let concept = Concept {
@@ -34,7 +38,7 @@ fn main() {
                 rear_concept: AxleConcept::TwistBeam,
             };
             let vehicle = estimate::vehicle(&concept, &level);
-            for speed in [6.0, 7.0, 8.7, 10.0, 11.0] {
+            for speed in [6.0, 7.0, 8.0, 8.7, 9.5, 10.0, 11.0] {
                 for (cond, dampers) in [(0, [1.0; 4]), (1, [0.0, 0.0, 1.0, 1.0]), (2, [1.0, 1.0, 0.0, 0.0])] {
                     let sc = Scenario { speed_kmh: speed, damper_state: dampers, ..Scenario::default() };
                     let sim = Simulation::new(&vehicle, &sc, &SensorModel::ideal()).expect("valid");
@@ -65,17 +69,17 @@ fn main() {
             let limit = (w[0] * w[1]).sqrt();
             let spec = intact[axle].iter().filter(|k| **k <= limit).count() as f64 / intact[axle].len() as f64;
             let sens = degraded[axle].iter().filter(|k| **k > limit).count() as f64 / degraded[axle].len() as f64;
-            if spec + sens - 1.0 > best.0 {
-                best = (spec + sens - 1.0, limit, spec, sens);
+            if spec >= 0.95 && sens > best.0 {
+                best = (sens, limit, spec, sens);
             }
         }
         out.push(best);
     }
     println!(
         "{{\n  \"method\": \"paper_esd\",\n  \"front\": {:.1},\n  \"rear\": {:.1},\n  \"derivation\": \"provisional \
-         until vdamp sweep: crates/core/examples/derive_limits.rs, {runs} simulated crossings ({refused} refused) of 5 estimated \
-         vehicles (1000-1900 kg, average level) at 6, 7, 8.7, 10, 11 km/h, intact / front oil-empty / rear \
-         oil-empty; each limit maximises sensitivity + specificity on them: front {:.1} % / {:.1} %, rear {:.1} % / \
+         until vdamp sweep: crates/core/examples/derive_limits.rs, {runs} simulated crossings ({refused} refused) of 8 estimated \
+         vehicles (950-2150 kg, average level) at 6, 7, 8, 8.7, 9.5, 10, 11 km/h, intact / front oil-empty / rear \
+         oil-empty; each limit maximises the sensitivity at >= 95 % specificity on them: front {:.1} % / {:.1} %, rear {:.1} % / \
          {:.1} % (specificity / sensitivity)\"\n}}",
         out[0].1,
         out[1].1,
