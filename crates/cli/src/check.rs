@@ -162,13 +162,11 @@ fn judge(
         *evaluator = Evaluator::new(*evaluator.config(), *evaluator.limits(), log.samples.len());
     }
     let mut warnings = Vec::new();
-    if log.speed_mps.is_some() {
-        warnings.push("the log's speed column is not used: speed comes from wheelbase / time between axles".into());
-    }
     if !log.present[2] {
         warnings.push("no az column: axles located from the pitch rate alone (less precise)".into());
     }
-    let evaluation = evaluator.evaluate(&log.samples, l).map_err(|r| format!("{name}: {r}"))?;
+    let evaluation =
+        evaluator.evaluate_with_speed(&log.samples, l, log.speed_mps.as_deref()).map_err(|r| format!("{name}: {r}"))?;
     warnings.extend(evaluation.warnings.messages().map(String::from));
     Ok((evaluation, log.samples, warnings))
 }

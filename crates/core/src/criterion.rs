@@ -226,6 +226,8 @@ pub struct Warnings {
     pub speed_outside_nominal: bool,
     /// The gyro bias is larger than a healthy box's ±0.01 rad/s.
     pub large_gyro_bias: bool,
+    /// The log's speed column and wheelbase / time between the axles differ by more than 10 %.
+    pub speed_column_disagrees: bool,
 }
 
 impl Warnings {
@@ -234,6 +236,10 @@ impl Warnings {
         [
             (self.speed_outside_nominal, "speed outside the nominal 7-9 km/h"),
             (self.large_gyro_bias, "gyro bias above 0.01 rad/s: check the box"),
+            (
+                self.speed_column_disagrees,
+                "the speed column and wheelbase / time between axles differ by more than 10 %: check the wheelbase",
+            ),
         ]
         .into_iter()
         .filter_map(|(on, m)| on.then_some(m))
@@ -354,6 +360,21 @@ impl Evaluator {
     /// # Errors
     /// A [`Refusal`] when the log cannot be judged.
     pub fn evaluate(&mut self, samples: &[Sample], wheelbase_m: f64) -> Result<Evaluation, Refusal> {
+        self.evaluate_with_speed(samples, wheelbase_m, None)
+    }
+
+    /// Evaluates one crossing whose log has a speed column (m/s per sample): the speed is then the column's
+    /// mean between the two axles' arrivals instead of wheelbase / time between them, and a disagreement of
+    /// more than 10 % between the two is flagged in the warnings.
+    ///
+    /// # Errors
+    /// A [`Refusal`] when the log cannot be judged.
+    pub fn evaluate_with_speed(
+        &mut self,
+        samples: &[Sample],
+        wheelbase_m: f64,
+        speed_mps: Option<&[f64]>,
+    ) -> Result<Evaluation, Refusal> {
         let n = samples.len();
         if n > self.capacity {
             return Err(Refusal::TooLong { samples: n, max: self.capacity });
@@ -366,7 +387,7 @@ impl Evaluator {
         if n < needed_min {
             return Err(Refusal::TooShort { got_s: n as f64 * DT });
         }
-        let detection = self.detect(samples, wheelbase_m)?;
+        let detection = self.detect(samples, wheelbase_m, speed_mps)?;
         let cfg = self.cfg;
         let v = detection.speed_mps;
         let exc = cfg.excitation_distance_m / v;
@@ -432,12 +453,13 @@ impl Evaluator {
             warnings: Warnings {
                 speed_outside_nominal: !(7.0..=9.0).contains(&kmh),
                 large_gyro_bias: detection.bias.abs() > 0.01,
+                speed_column_disagrees: detection.speed_column_disagrees,
             },
         })
     }
 
     /// Finds bias, the two onsets and the speed. Fills `self.pitch` (bias-free) and `self.smooth`.
-    fn detect(&mut self, samples: &[Sample], wheelbase_m: f64) -> Result<Detection, Refusal> {
+    fn detect(&mut self, samples: &[Sample], wheelbase_m: f64, column: Option<&[f64]>) -> Result<Detection, Refusal> {
         let n = samples.len();
         let cfg = self.cfg;
         let quiet = (cfg.quiet_s * SAMPLE_RATE_HZ) as usize;
@@ -569,7 +591,15 @@ impl Evaluator {
         if !(lag > 0.0) {
             return Err(Refusal::OnlyOneAxle);
         }
-        let speed = wheelbase_m / lag;
+        let timed = wheelbase_m / lag;
+        // A speed column, where the log has one, is the measured speed over the wheelbase's passage.
+        let measured = column.and_then(|v| {
+            let lo = (front_onset.max(0.0) as usize).min(v.len());
+            let hi = ((rear_onset.max(0.0) as usize) + 1).min(v.len());
+            (hi > lo).then(|| v[lo..hi].iter().sum::<f64>() / (hi - lo) as f64)
+        });
+        let speed = measured.filter(|v| *v > 0.0).unwrap_or(timed);
+        let speed_column_disagrees = measured.is_some_and(|v| !((v / timed - 1.0).abs() <= 0.1));
         let kmh = speed * 3.6;
         if !(cfg.min_speed_kmh..=cfg.max_speed_kmh).contains(&kmh) {
             return Err(Refusal::SpeedOutOfRange {
@@ -586,6 +616,7 @@ impl Evaluator {
             speed_mps: speed,
             bias,
             noise,
+            speed_column_disagrees,
         })
     }
 }
@@ -596,6 +627,7 @@ struct Detection {
     speed_mps: f64,
     bias: f64,
     noise: f64,
+    speed_column_disagrees: bool,
 }
 
 /// Centred 5-sample moving average of `x` into `out` (shorter windows at the ends).

@@ -197,3 +197,25 @@ fn bad_crossing_fixtures_are_refused() {
         assert!(format!("{refusal:?}").starts_with(expected), "{file}: {refusal:?}");
     }
 }
+
+#[test]
+fn a_speed_column_gives_the_speed_and_a_disagreement_is_flagged() {
+    let vehicle = Vehicle::passat_b8();
+    let (samples, truth) = crossing(&vehicle, &Scenario::default(), &SensorModel::envelope(9));
+    let mut ev = evaluator();
+    let timed = ev.evaluate(&samples, vehicle.wheelbase_m).unwrap();
+    let right = vec![truth.speed_mps; samples.len()];
+    let e = ev.evaluate_with_speed(&samples, vehicle.wheelbase_m, Some(&right)).unwrap();
+    assert!((e.speed_mps - truth.speed_mps).abs() < 1e-12, "the column's speed is used");
+    assert!(!e.warnings.speed_column_disagrees);
+    assert!((e.speed_mps - timed.speed_mps).abs() / timed.speed_mps < 0.03);
+    // A column 30 % off (or a wrong wheelbase): the column counts, and the disagreement is flagged.
+    let wrong = vec![truth.speed_mps * 1.3; samples.len()];
+    let e = ev.evaluate_with_speed(&samples, vehicle.wheelbase_m, Some(&wrong)).unwrap();
+    assert!((e.speed_mps - 1.3 * truth.speed_mps).abs() < 1e-12);
+    assert!(e.warnings.speed_column_disagrees);
+    assert!(e.warnings.messages().any(|m| m.contains("speed column")));
+    // The ranges follow the speed: the excitation range is D / v long.
+    let r = e.instants.front_excitation;
+    assert!((r.end_s - r.start_s - 0.75 / e.speed_mps).abs() < 1e-12);
+}
