@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use serde::{Deserialize, Serialize};
-use vdamp_core::criterion::{CriterionConfig, Evaluation, Evaluator, Limits};
+use vdamp_core::criterion::{CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method};
 use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
 
 use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
@@ -50,6 +50,10 @@ pub struct CheckArgs {
     /// Unit of the accelerometer columns: m/s2 or g.
     #[arg(long, default_value = "m/s2")]
     pub accel_unit: String,
+    /// Method: `combined` (K with frequencies and free decay, the default limits' method) or `paper_esd`
+    /// (the paper's K alone); default: the limits file's.
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
@@ -72,14 +76,48 @@ pub struct LimitsFile {
     /// How the limits were derived.
     #[serde(default)]
     pub derivation: String,
+    /// The derivation's figures per axle (as `vdamp sweep` writes them); not read by `check`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selection: Option<serde_json::Value>,
+    /// The combined method's model (required for `"method": "combined"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub combined: Option<CombinedModel>,
+}
+
+impl LimitsFile {
+    /// The method to judge with: `name` (from `--method`) or the file's own.
+    pub fn method(&self, name: Option<MethodArg>, source: &str) -> CliResult<Method> {
+        let name = name.unwrap_or(if self.method == "combined" { MethodArg::Combined } else { MethodArg::PaperEsd });
+        match name {
+            MethodArg::PaperEsd => Ok(Method::PaperEsd),
+            MethodArg::Combined => self.combined.map(Method::Combined).ok_or_else(|| {
+                CliError::input(format!(
+                    "{source}: the combined method needs a `combined` model (vdamp sweep writes one)"
+                ))
+            }),
+        }
+    }
+}
+
+/// A method on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[value(rename_all = "snake_case")]
+pub enum MethodArg {
+    /// The paper's criterion K against its limit per axle.
+    PaperEsd,
+    /// K, oscillation frequencies and free decay of both axles in a fitted linear score per axle.
+    Combined,
 }
 
 /// Parses a limits file's text, naming `source` in errors.
 pub fn parse_limits(text: &str, source: &str) -> CliResult<LimitsFile> {
     let file: LimitsFile = serde_json::from_str(text)
         .map_err(|e| CliError::input(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
-    if file.method != "paper_esd" {
-        return Err(CliError::input(format!("{source}: unknown method {:?} (known: paper_esd)", file.method)));
+    if file.method != "paper_esd" && file.method != "combined" {
+        return Err(CliError::input(format!(
+            "{source}: unknown method {:?} (known: paper_esd, combined)",
+            file.method
+        )));
     }
     for (name, v) in [("front", file.front), ("rear", file.rear)] {
         if !(v.is_finite() && v > 0.0) {
@@ -192,7 +230,9 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     }
     let opts = read_options(args)?;
     let limits = Limits { front: limits_file.front, rear: limits_file.rear };
+    let method = limits_file.method(args.method, &limits_source)?;
     let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
+    evaluator.set_method(method);
     let mut results = Vec::new();
     let mut plotted = false;
     for path in &args.logs {
@@ -238,7 +278,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         Format::Json => {
             let report = Report {
                 schema: "vdamp-check-1",
-                method: "paper_esd",
+                method: method.name(),
                 limits_source: &limits_source,
                 results: &results,
             };
@@ -273,9 +313,16 @@ fn write_text(out: &mut dyn std::io::Write, r: &FileResult) -> std::io::Result<(
             "  speed {speed:.1} km/h; front axle at {:.2} s, rear axle at {:.2} s",
             e.instants.front_axle_s, e.instants.rear_axle_s
         )?;
-        writeln!(out, "  axle        K    limit  result")?;
+        writeln!(out, "  axle        K    limit   score  result")?;
         for (name, a) in [("front", &e.front), ("rear", &e.rear)] {
-            writeln!(out, "  {name:<5} {:>8.1} {:>8.1}  {}", a.k, a.limit, if a.pass { "pass" } else { "FAIL" })?;
+            let score = a.score.map_or_else(|| format!("{:>7}", "-"), |s| format!("{s:>7.2}"));
+            writeln!(
+                out,
+                "  {name:<5} {:>8.1} {:>8.1} {score}  {}",
+                a.k,
+                a.limit,
+                if a.pass { "pass" } else { "FAIL" }
+            )?;
         }
     }
     for w in &r.warnings {

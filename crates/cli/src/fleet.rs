@@ -127,6 +127,23 @@ impl From<std::io::Error> for FleetError {
     }
 }
 
+/// Reads and parses a registry file, or the shipped one for `None`; returns the name messages use for it.
+///
+/// # Errors
+/// [`FleetError::Read`] or [`FleetError::Registry`] (with `file:row:column`).
+pub fn load_registry(path: Option<&std::path::Path>) -> Result<(String, Registry), FleetError> {
+    let (file, text) = match path {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|source| FleetError::Read { path: path.to_path_buf(), source })?;
+            (path.display().to_string(), text)
+        }
+        None => (SHIPPED_NAME.to_string(), SHIPPED_REGISTRY.to_string()),
+    };
+    let registry = Registry::parse(&text).map_err(|error| FleetError::Registry { file: file.clone(), error })?;
+    Ok((file, registry))
+}
+
 /// Runs `vdamp fleet`: reads and parses the registry, builds the parameter space, writes the top sets in the
 /// chosen format to `stdout` and, with `--plot`, the SVG plots.
 ///
@@ -136,15 +153,7 @@ pub fn run(args: &FleetArgs, stdout: &mut dyn Write) -> Result<(), FleetError> {
     if args.top == 0 {
         return Err(FleetError::Argument("--top must be at least 1"));
     }
-    let (file, text) = match &args.registry {
-        Some(path) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|source| FleetError::Read { path: path.clone(), source })?;
-            (path.display().to_string(), text)
-        }
-        None => (SHIPPED_NAME.to_string(), SHIPPED_REGISTRY.to_string()),
-    };
-    let registry = Registry::parse(&text).map_err(|error| FleetError::Registry { file: file.clone(), error })?;
+    let (file, registry) = load_registry(args.registry.as_deref())?;
     let space = ParameterSpace::new(&registry);
     let top = space.top(args.top);
     let estimated: Vec<Estimated> = top.iter().map(ParameterSet::estimated).collect();

@@ -7,6 +7,7 @@ mod error;
 mod fleet;
 mod plot;
 mod simulate;
+mod sweep;
 
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -35,6 +36,8 @@ enum Command {
     Check(check::CheckArgs),
     /// The fleet's parameter space: distributions and the top-N parameter sets with estimated figures.
     Fleet(fleet::FleetArgs),
+    /// Simulate the fleet's most common parameter sets intact and worn, and derive the limit values.
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(args) => check::run(args, cli.quiet, &mut out).map(ExitCode::from),
         Command::Simulate(args) => simulate::run(args, &mut out).map(|()| ExitCode::SUCCESS),
+        Command::Sweep(args) => sweep::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Fleet(args) => fleet::run(args, &mut out).map(|()| ExitCode::SUCCESS).map_err(|e| {
             let code = if e.exit_code() == 2 { error::EXIT_INPUT } else { error::EXIT_OUTPUT };
             error::CliError { message: e.to_string(), code }

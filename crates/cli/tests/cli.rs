@@ -248,3 +248,84 @@ fn fleet_table_json_and_bad_registry() {
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("broken_registry.csv:3:11"), "{err}");
 }
+
+/// Runs `vdamp sweep` with `args` into a fresh directory `name` and returns it.
+fn sweep(name: &str, args: &[&str]) -> PathBuf {
+    let dir = tmp(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut all = vec!["sweep", "--quiet", "--out", dir.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let run = vdamp(&all);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    dir
+}
+
+fn read(dir: &std::path::Path, file: &str) -> String {
+    std::fs::read_to_string(dir.join(file)).unwrap()
+}
+
+#[test]
+fn default_sweep_reproduces_the_compiled_in_limits() {
+    let dir = sweep("sweep-default", &[]);
+    let committed =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits/default.json"))
+            .unwrap();
+    assert_eq!(
+        read(&dir, "limits.json"),
+        committed,
+        "regenerate with `vdamp sweep --out DIR` and copy DIR/limits.json"
+    );
+    let csv = read(&dir, "crossings.csv");
+    // 178 parameter sets x 3 levels x 3 cases, plus the header.
+    assert_eq!(csv.lines().count(), 178 * 9 + 1);
+    assert!(read(&dir, "summary.txt").contains("front limit"));
+}
+
+#[test]
+fn sweep_output_does_not_depend_on_threads_or_shards() {
+    let args = ["--top", "4", "--speeds-kmh", "7,9.5", "--partial", "0.5", "--single"];
+    let one = sweep("sweep-1-thread", &[&args[..], &["--threads", "1"]].concat());
+    let two = sweep("sweep-2-threads", &[&args[..], &["--threads", "2"]].concat());
+    assert_eq!(read(&one, "crossings.csv"), read(&two, "crossings.csv"));
+    assert_eq!(read(&one, "limits.json"), read(&two, "limits.json"));
+    // 4 sets x 3 levels x (3 + 2 partial + 4 single cases) x 2 speeds.
+    assert_eq!(read(&one, "crossings.csv").lines().count(), 4 * 3 * 9 * 2 + 1);
+    let mut union = String::new();
+    for shard in ["0/3", "1/3", "2/3"] {
+        let part = read(
+            &sweep(&format!("sweep-shard-{}", &shard[..1]), &[&args[..], &["--shard", shard]].concat()),
+            "crossings.csv",
+        );
+        let mut lines = part.lines();
+        let header = lines.next().unwrap();
+        if union.is_empty() {
+            union.push_str(header);
+            union.push('\n');
+        }
+        for l in lines {
+            union.push_str(l);
+            union.push('\n');
+        }
+    }
+    assert_eq!(union, read(&one, "crossings.csv"));
+}
+
+#[test]
+fn sweep_refuses_bad_options() {
+    for (args, needle) in [
+        (vec!["--top", "0"], "--top must be at least 1"),
+        (vec!["--partial", "1.5"], "--partial 1.5"),
+        (vec!["--speeds-kmh", "-3"], "speed_kmh"),
+        (vec!["--shard", "3/3"], "needs 0 <= I < N"),
+    ] {
+        let mut all = vec!["sweep", "--out", "/nonexistent-never-written"];
+        all.extend(args);
+        let run = vdamp(&all);
+        assert_eq!(run.status.code(), Some(2), "{all:?}");
+        assert!(
+            String::from_utf8_lossy(&run.stderr).contains(needle),
+            "{all:?}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+}

@@ -134,6 +134,96 @@ impl Default for CriterionConfig {
     }
 }
 
+/// Number of features of the combined method.
+pub const FEATURES: usize = 7;
+
+/// Names of the combined method's features of an axle, in order.
+pub const FEATURE_NAMES: [&str; FEATURES] = [
+    "ln_k",
+    "ln_oscillation_peak_hz",
+    "ln_excitation_peak_hz",
+    "pitch_decay",
+    "heave_decay",
+    "other_axle_pitch_decay",
+    "other_axle_ln_k",
+];
+
+/// The combined method's linear model of one axle: `score = bias + Σ weights·(feature − mean)/scale`, the
+/// axle fails when `score > 0`. Fitted by [`crate::sweep`] (logistic regression on the sweep's crossings).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub struct AxleModel {
+    /// Feature means of the fitting set.
+    pub mean: [f64; FEATURES],
+    /// Feature standard deviations of the fitting set.
+    pub scale: [f64; FEATURES],
+    /// Weights of the standardised features.
+    pub weights: [f64; FEATURES],
+    /// Offset (the decision threshold folded in).
+    pub bias: f64,
+}
+
+impl AxleModel {
+    /// The score of a feature vector.
+    pub fn score(&self, features: &[f64; FEATURES]) -> f64 {
+        let mut s = self.bias;
+        for i in 0..FEATURES {
+            s += self.weights[i] * (features[i] - self.mean[i]) / self.scale[i];
+        }
+        s
+    }
+}
+
+/// The combined method's models of both axles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub struct CombinedModel {
+    /// Front axle.
+    pub front: AxleModel,
+    /// Rear axle.
+    pub rear: AxleModel,
+}
+
+/// How the verdict is reached from a crossing's evidence.
+// The model is a few hundred bytes held once per evaluator; boxing it would allocate for nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Method {
+    /// The paper's criterion: an axle fails when its K exceeds its [`Limits`] value.
+    PaperEsd,
+    /// K combined with the oscillation frequencies and the free decay of pitch and heave of both axles in a
+    /// linear model per axle (see [`FEATURE_NAMES`]).
+    Combined(CombinedModel),
+}
+
+impl Method {
+    /// The name used in limit files and JSON.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::PaperEsd => "paper_esd",
+            Method::Combined(_) => "combined",
+        }
+    }
+}
+
+/// The combined method's features of axle `this` (with `other` the other axle's result). A missing heave
+/// decay (log without `az`) is replaced by the pitch decay; ratios are capped at 2 and frequencies floored at
+/// 0.1 Hz so that no single odd crossing dominates the linear score.
+pub fn features(this: &AxleResult, other: &AxleResult) -> [f64; FEATURES] {
+    let ln_hz = |f: f64| crate::math::ln(f.max(0.1));
+    let ratio = |r: f64| if r.is_finite() { r.clamp(0.0, 2.0) } else { 0.0 };
+    let heave = if this.heave_decay.is_finite() { this.heave_decay } else { this.pitch_decay };
+    [
+        crate::math::ln(this.k.clamp(1e-6, 1e12)),
+        ln_hz(this.oscillation_peak_hz),
+        ln_hz(this.excitation_peak_hz),
+        ratio(this.pitch_decay),
+        ratio(heave),
+        ratio(other.pitch_decay),
+        crate::math::ln(other.k.clamp(1e-6, 1e12)),
+    ]
+}
+
 /// Limit values of the criterion, one per axle: an axle fails when its K exceeds its limit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -188,6 +278,13 @@ pub struct AxleResult {
     pub oscillation_esd_max: f64,
     /// Frequency of that maximum, Hz.
     pub oscillation_peak_hz: f64,
+    /// Free decay of the pitch rate in the oscillation range: the mean ratio of successive half-cycle peaks
+    /// (`exp(−πζ/√(1−ζ²))` for a linear oscillator of damping ratio ζ; 0 when it does not oscillate).
+    pub pitch_decay: f64,
+    /// The same for the floor's vertical acceleration.
+    pub heave_decay: f64,
+    /// The combined method's score (the axle fails above 0); `None` under the paper's method.
+    pub score: Option<f64>,
 }
 
 /// A time range `[start_s, end_s)`.
@@ -273,6 +370,7 @@ pub struct Evaluation {
 pub struct Evaluator {
     cfg: CriterionConfig,
     limits: Limits,
+    method: Method,
     plan: EsdPlan,
     capacity: usize,
     pitch: Vec<f64>,
@@ -297,6 +395,7 @@ impl Evaluator {
         Self {
             cfg,
             limits,
+            method: Method::PaperEsd,
             plan: EsdPlan::new(n, DT),
             capacity,
             pitch: alloc::vec![0.0; capacity],
@@ -323,6 +422,16 @@ impl Evaluator {
     /// Replaces the limits (no allocation).
     pub fn set_limits(&mut self, limits: Limits) {
         self.limits = limits;
+    }
+
+    /// The method that reaches the verdict (the paper's by default).
+    pub fn method(&self) -> &Method {
+        &self.method
+    }
+
+    /// Chooses the method (no allocation).
+    pub fn set_method(&mut self, method: Method) {
+        self.method = method;
     }
 
     /// ESD of range `i` (0 front excitation, 1 front oscillation, 2 rear excitation, 3 rear oscillation) of
@@ -431,10 +540,35 @@ impl Evaluator {
                 excitation_peak_hz: exc.1,
                 oscillation_esd_max: osc.0,
                 oscillation_peak_hz: osc.1,
+                pitch_decay: f64::NAN,
+                heave_decay: f64::NAN,
+                score: None,
             }
         };
-        let front = axle(fe, fo, self.limits.front);
-        let rear = axle(re, ro, self.limits.rear);
+        let mut front = axle(fe, fo, self.limits.front);
+        let mut rear = axle(re, ro, self.limits.rear);
+        let index = |t: f64| ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n);
+        // From the axle's arrival: its climb is the first half-cycle, left out of the ratios (it is forced,
+        // not free); the oscillation follows until the next axle's arrival or the range's end.
+        let front_span = Range { start_s: tf, end_s: tr };
+        let rear_span = Range { start_s: tr, end_s: instants.rear_oscillation.end_s };
+        for (a, r) in [(&mut front, front_span), (&mut rear, rear_span)] {
+            let (lo, hi) = (index(r.start_s), index(r.end_s));
+            a.pitch_decay = half_cycle_decay(&self.smooth[..n], lo, hi, 0.0, 3.0 * detection.noise.max(1e-4));
+            a.heave_decay = if samples[0].az.is_finite() {
+                half_cycle_decay(&self.az_smooth[..n], lo, hi, detection.az_rest, 0.02)
+            } else {
+                f64::NAN
+            };
+        }
+        if let Method::Combined(model) = &self.method {
+            let (f, r) = (features(&front, &rear), features(&rear, &front));
+            let (sf, sr) = (model.front.score(&f), model.rear.score(&r));
+            front.score = Some(sf);
+            rear.score = Some(sr);
+            front.pass = !(sf > 0.0);
+            rear.pass = !(sr > 0.0);
+        }
         let condition = match (front.pass, rear.pass) {
             (true, true) => Condition::Intact,
             (false, true) => Condition::FrontDegraded,
@@ -555,6 +689,28 @@ impl Evaluator {
                     break;
                 }
             }
+            // A badly damped front can hide the rear wheels' climb: its free oscillation is pitching the
+            // nose up just then, so the climb brings no nose-down rise and the first scored peak is the rear
+            // wheels' landing behind the bump. A landing follows its climb by the time the front wheels took
+            // from their climb to their landing (same bump, same speed), so a kick that much earlier, still
+            // in the window, is the climb.
+            // The front landing: the first jerk peak after the climb's kick has turned into the fall from
+            // the crest (jerk < 0).
+            let f0 = front.0 as usize;
+            let fall = (f0..(f0 + 70).min(n)).find(|&i| jerk[i] < 0.0).unwrap_or(n);
+            let landing = (fall..(f0 + 70).min(n.saturating_sub(1)))
+                .find(|&i| jerk[i] > 6.0 * jerk_noise && jerk[i] >= jerk[i - 1] && jerk[i] >= jerk[i + 1]);
+            let climb_to_landing = landing.map_or(f64::INFINITY, |i| argmax(jerk, i - 1, i + 2).0 - front.0);
+            let earlier = first as f64 - climb_to_landing;
+            if earlier >= lo as f64 {
+                let at = earlier.round() as usize;
+                let climb = argmax(jerk, at.saturating_sub(3), (at + 4).min(n));
+                let c = climb.0.round() as usize;
+                let kink = c >= 10 && c + 10 < n && (smooth[c + 10] - smooth[c]) > (smooth[c] - smooth[c - 10]);
+                if climb.1 > 6.0 * jerk_noise && climb.1 > 0.25 * jerk[first] && kink {
+                    first = c;
+                }
+            }
             // The kick itself: the jerk maximum near the score peak.
             let rear = argmax(jerk, first.saturating_sub(3), (first + 4).min(n));
             (front.0, rear.0)
@@ -608,6 +764,7 @@ impl Evaluator {
                 max_kmh: cfg.max_speed_kmh,
             });
         }
+        let az_rest = if has_az { self.az_smooth[..quiet].iter().sum::<f64>() / quiet as f64 } else { f64::NAN };
         let lead = cfg.onset_lead_m / speed - cfg.onset_delay_s;
         let t0 = samples[0].t;
         Ok(Detection {
@@ -616,6 +773,7 @@ impl Evaluator {
             speed_mps: speed,
             bias,
             noise,
+            az_rest,
             speed_column_disagrees,
         })
     }
@@ -627,6 +785,8 @@ struct Detection {
     speed_mps: f64,
     bias: f64,
     noise: f64,
+    /// Mean of the smoothed floor acceleration in the quiet approach, m/s² (NaN without az).
+    az_rest: f64,
     speed_column_disagrees: bool,
 }
 
@@ -642,6 +802,51 @@ fn moving_average(x: &[f64], out: &mut [f64]) {
         }
         out[i] = acc / (hi - lo) as f64;
     }
+}
+
+/// Mean ratio of successive half-cycle peaks of `x − base` in `x[lo..hi]` (up to four ratios from the
+/// first peak on). Half-cycles are delimited by crossings of `±floor` (hysteresis, so noise near zero does
+/// not split them); the half-cycle cut off by the range's end is left out. 0 when fewer than two complete
+/// half-cycles rise above `floor`: the motion has died out.
+fn half_cycle_decay(x: &[f64], lo: usize, hi: usize, base: f64, floor: f64) -> f64 {
+    let hi = hi.min(x.len());
+    let mut peaks = [0.0_f64; 6];
+    let mut count = 0;
+    let mut sign = 0.0_f64;
+    let mut peak = 0.0_f64;
+    for &v in &x[lo.min(hi)..hi] {
+        let d = v - base;
+        let s = if d > floor {
+            1.0
+        } else if d < -floor {
+            -1.0
+        } else {
+            0.0
+        };
+        if s != 0.0 && s != sign {
+            if sign != 0.0 {
+                peaks[count] = peak;
+                count += 1;
+                if count == peaks.len() {
+                    break;
+                }
+            }
+            sign = s;
+            peak = 0.0;
+        }
+        if sign != 0.0 && d * sign > peak {
+            peak = d * sign;
+        }
+    }
+    // The first half-cycle is the forced climb.
+    if count < 3 {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for k in 2..count {
+        sum += peaks[k] / peaks[k - 1];
+    }
+    sum / (count - 2) as f64
 }
 
 /// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.
@@ -741,6 +946,11 @@ impl StreamingEvaluator {
             next_attempt: usize::MAX,
             finished: false,
         }
+    }
+
+    /// Chooses the method that reaches the verdict (no allocation).
+    pub fn set_method(&mut self, method: Method) {
+        self.evaluator.set_method(method);
     }
 
     /// Forgets everything pushed so far (no allocation).

@@ -25,6 +25,7 @@ pub mod sample;
 pub mod sensor;
 pub mod signal;
 pub mod sim;
+pub mod sweep;
 pub mod vehicle;
 
 pub use error::{Error, Result};

@@ -195,16 +195,20 @@ impl EffectiveRoad {
         let start = -margin;
         let n = ((span + 2.0 * margin) / GRID_M) as usize + 2;
 
-        // Rigid-ring envelope (morphological dilation of the profile by the tire circle).
+        // Rigid-ring envelope (morphological dilation of the profile by the tire circle). A profile point
+        // further than `reach` from the ring's centre line is lifted by more than the bump's height and cannot
+        // touch the ring, so only the points within it are scanned.
+        let top = profile.iter().fold(0.0_f64, |m, p| m.max(p.1));
+        let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
         let mut ring = alloc::vec![0.0_f64; n];
         let mut lo = 0usize;
         for (i, w) in ring.iter_mut().enumerate() {
             let x = start + i as f64 * GRID_M;
-            while lo < profile.len() && profile[lo].0 < x - radius_m {
+            while lo < profile.len() && profile[lo].0 < x - reach {
                 lo += 1;
             }
             let mut best = 0.0_f64;
-            for &(s, z) in profile[lo..].iter().take_while(|p| p.0 <= x + radius_m) {
+            for &(s, z) in profile[lo..].iter().take_while(|p| p.0 <= x + reach) {
                 let u = s - x;
                 let lift = radius_m - sqrt(radius_m * radius_m - u * u);
                 best = best.max(z - lift);

@@ -102,6 +102,44 @@ pub struct Truth {
     pub speed_mps: f64,
 }
 
+/// The effective roads of the last set-up, reused while the bump, the crossing angle and the tires stay the
+/// same: a sweep sets up many crossings of one vehicle, and tabulating the roads is most of a set-up.
+#[derive(Clone, Debug, Default)]
+pub struct RoadCache {
+    last: Option<(RoadKey, [EffectiveRoad; 2])>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct RoadKey {
+    bump: Bump,
+    angle_deg: f64,
+    tires: [f64; 4],
+}
+
+impl RoadCache {
+    /// The roads of the front and rear tires of `vehicle` for `scenario`, from the cache or tabulated.
+    fn roads(&mut self, vehicle: &Vehicle, scenario: &Scenario) -> [EffectiveRoad; 2] {
+        let (front, rear) = (&vehicle.front.tire, &vehicle.rear.tire);
+        let key = RoadKey {
+            bump: scenario.bump.clone(),
+            angle_deg: scenario.angle_deg,
+            tires: [front.radius_m, front.contact_length_m, rear.radius_m, rear.contact_length_m],
+        };
+        match &self.last {
+            Some((k, roads)) if *k == key => roads.clone(),
+            _ => {
+                let angle = scenario.angle_deg;
+                let roads = [
+                    EffectiveRoad::new(&scenario.bump, front.radius_m, front.contact_length_m, angle),
+                    EffectiveRoad::new(&scenario.bump, rear.radius_m, rear.contact_length_m, angle),
+                ];
+                self.last = Some((key, roads.clone()));
+                roads
+            }
+        }
+    }
+}
+
 /// A set-up crossing, ready to run any number of times (each run gives the same result).
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -137,15 +175,26 @@ impl Simulation {
     /// # Errors
     /// [`Error::InvalidParameter`] for bad inputs, [`Error::NoEquilibrium`] if the vehicle cannot stand.
     pub fn new(vehicle: &Vehicle, scenario: &Scenario, sensor: &SensorModel) -> Result<Self> {
+        Self::with_road_cache(vehicle, scenario, sensor, &mut RoadCache::default())
+    }
+
+    /// As [`Simulation::new`], but takes the effective roads from `cache` when its last set-up had the same
+    /// bump, angle and tires (and fills it otherwise). The result is identical to [`Simulation::new`]'s.
+    ///
+    /// # Errors
+    /// As [`Simulation::new`].
+    pub fn with_road_cache(
+        vehicle: &Vehicle,
+        scenario: &Scenario,
+        sensor: &SensorModel,
+        cache: &mut RoadCache,
+    ) -> Result<Self> {
         scenario.validate()?;
         sensor.validate()?;
         let model = Model::new(vehicle, scenario.damper_state)?;
         let equilibrium = model.equilibrium()?;
         let angle = scenario.angle_deg;
-        let roads = [
-            EffectiveRoad::new(&scenario.bump, vehicle.front.tire.radius_m, vehicle.front.tire.contact_length_m, angle),
-            EffectiveRoad::new(&scenario.bump, vehicle.rear.tire.radius_m, vehicle.rear.tire.contact_length_m, angle),
-        ];
+        let roads = cache.roads(vehicle, scenario);
         let v = scenario.speed_mps();
         let cot = cos(angle.to_radians()) / sin(angle.to_radians());
         let d_front = v * scenario.approach_s;

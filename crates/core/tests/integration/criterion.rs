@@ -3,7 +3,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use vdamp_core::criterion::{CriterionConfig, Evaluator, Limits, Refusal, StreamingEvaluator};
+use vdamp_core::criterion::{
+    AxleModel, CombinedModel, CriterionConfig, Evaluator, Limits, Method, Refusal, StreamingEvaluator, FEATURES,
+};
 use vdamp_core::{Bump, Sample, Scenario, SensorModel, Simulation, Vehicle};
 
 /// Counts allocations made by the current thread (tests run on several threads).
@@ -163,6 +165,14 @@ fn evaluation_allocates_nothing_after_set_up() {
             assert!(ev.evaluate(&samples, vehicle.wheelbase_m).is_ok());
         }
     });
+    // The combined method (the default limits' one) neither.
+    let model = AxleModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], weights: [0.1; FEATURES], bias: -1.0 };
+    ev.set_method(Method::Combined(CombinedModel { front: model, rear: model }));
+    let combined = allocations_during(|| {
+        let e = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged");
+        assert!(e.front.score.is_some() && e.rear.score.is_some());
+    });
+    assert_eq!(combined, 0, "combined evaluation allocated");
     let streaming = allocations_during(|| {
         for s in &samples {
             verdicts += usize::from(stream.push(*s).is_some());

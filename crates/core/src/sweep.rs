@@ -1,0 +1,769 @@
+//! The fleet sweep: the paper's second half. The most common parameter sets of a fleet, each at three
+//! estimation levels, are simulated crossing the bump intact and with worn dampers; every crossing is judged
+//! by the criterion, and the limit values are derived from the distributions of the criterion values.
+//!
+//! The sweep is a pure enumeration: [`SweepSpec`] defines the crossings, numbered `0..len()` in a fixed
+//! order (set, angle, level, damper case, speed — so that consecutive crossings share the tabulated road),
+//! and [`Worker::run`] simulates and judges crossing `i` alone. A crossing's result depends only on the
+//! spec and its index, so any split of the indices over threads or machines (shards) gives the same rows;
+//! the caller owns the parallelism and the output. Progress goes through the small [`Progress`] trait.
+//!
+//! Limit values: [`LimitDerivation`] collects the criterion values of the crossings whose damper case is
+//! labelled (intact or oil-empty axles) and [`LimitDerivation::derive`] puts each axle's limit where the
+//! fewest of them are misjudged — ties broken towards fewer intact axles failed — at the geometric midpoint
+//! of the gap between the neighbouring values, and reports the separation margins.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use crate::criterion::{
+    features, AxleModel, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Refusal, FEATURES,
+};
+use crate::error::{Error, Result};
+use crate::estimate::Level;
+use crate::fleet::ParameterSet;
+use crate::road::Bump;
+use crate::sample::Sample;
+use crate::sensor::SensorModel;
+use crate::sim::{RoadCache, Scenario, Simulation};
+
+/// The paper's nominal crossing speed, km/h.
+pub const NOMINAL_SPEED_KMH: f64 = 8.73;
+
+/// Default number of parameter sets.
+pub const DEFAULT_SETS: usize = 200;
+
+/// Longest crossing a sweep simulates, samples (20 s at 100 Hz: 5 km/h over a 3.1 m wheelbase with approach
+/// and run-out fits).
+pub const MAX_SAMPLES: usize = 2000;
+
+/// One of the three estimation levels of a parameter set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum LevelKind {
+    /// Lowest stiffness, damping and mass properties.
+    Minimum,
+    /// The central estimate.
+    Average,
+    /// Highest stiffness, damping and mass properties.
+    Maximum,
+}
+
+impl LevelKind {
+    /// All three, in order.
+    pub const ALL: [LevelKind; 3] = [LevelKind::Minimum, LevelKind::Average, LevelKind::Maximum];
+
+    /// The name used in CSV and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            LevelKind::Minimum => "minimum",
+            LevelKind::Average => "average",
+            LevelKind::Maximum => "maximum",
+        }
+    }
+
+    /// The estimation level.
+    pub fn level(self) -> Level {
+        match self {
+            LevelKind::Minimum => Level::MINIMUM,
+            LevelKind::Average => Level::AVERAGE,
+            LevelKind::Maximum => Level::MAXIMUM,
+        }
+    }
+}
+
+/// What an axle's dampers are, for the limit derivation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum AxleTruth {
+    /// Both dampers intact: the axle must pass.
+    Intact,
+    /// Both dampers oil-empty: the axle must fail.
+    Degraded,
+    /// Anything else (partial oil loss, one damper worn): reported, not used to derive limits.
+    Unlabelled,
+}
+
+/// The damper states of one case of the sweep.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct DamperCase {
+    /// Name in CSV and JSON.
+    pub name: String,
+    /// Damper state per corner `[FL, FR, RL, RR]` (1 intact, 0 oil-empty).
+    pub states: [f64; 4],
+}
+
+impl DamperCase {
+    /// A case; its name says what it is.
+    pub fn new(name: &str, states: [f64; 4]) -> Self {
+        Self { name: name.into(), states }
+    }
+
+    /// The paper's three cases: intact, both front absorbers oil-empty, both rear absorbers oil-empty.
+    pub fn paper() -> Vec<DamperCase> {
+        alloc::vec![
+            DamperCase::new("intact", [1.0; 4]),
+            DamperCase::new("front_oil_empty", [0.0, 0.0, 1.0, 1.0]),
+            DamperCase::new("rear_oil_empty", [1.0, 1.0, 0.0, 0.0]),
+        ]
+    }
+
+    /// Partial oil loss on one axle: `remaining` of the damping left on both of its corners.
+    pub fn partial(front: bool, remaining: f64) -> DamperCase {
+        let pct = crate::math::round(remaining * 100.0) as i64;
+        if front {
+            DamperCase { name: alloc::format!("front_{pct}pct"), states: [remaining, remaining, 1.0, 1.0] }
+        } else {
+            DamperCase { name: alloc::format!("rear_{pct}pct"), states: [1.0, 1.0, remaining, remaining] }
+        }
+    }
+
+    /// One oil-empty absorber at `corner` (0 FL, 1 FR, 2 RL, 3 RR).
+    pub fn single(corner: usize) -> DamperCase {
+        let mut states = [1.0; 4];
+        states[corner.min(3)] = 0.0;
+        let name = ["fl_oil_empty", "fr_oil_empty", "rl_oil_empty", "rr_oil_empty"][corner.min(3)];
+        DamperCase::new(name, states)
+    }
+
+    /// The truth of the front and the rear axle.
+    pub fn truth(&self) -> [AxleTruth; 2] {
+        let axle = |a: f64, b: f64| {
+            if a == 1.0 && b == 1.0 {
+                AxleTruth::Intact
+            } else if a == 0.0 && b == 0.0 {
+                AxleTruth::Degraded
+            } else {
+                AxleTruth::Unlabelled
+            }
+        };
+        [axle(self.states[0], self.states[1]), axle(self.states[2], self.states[3])]
+    }
+}
+
+/// The crossings of a sweep.
+#[derive(Clone, Debug)]
+pub struct SweepSpec {
+    /// Parameter sets, most common first.
+    pub sets: Vec<ParameterSet>,
+    /// Estimation levels.
+    pub levels: Vec<LevelKind>,
+    /// Damper cases.
+    pub cases: Vec<DamperCase>,
+    /// Crossing speeds, km/h.
+    pub speeds_kmh: Vec<f64>,
+    /// Crossing angles, degrees.
+    pub angles_deg: Vec<f64>,
+    /// The bump.
+    pub bump: Bump,
+    /// The box; [`SensorModel::ideal`] by default. With noise, crossing `i` uses the seed `seed + i`.
+    pub sensor: SensorModel,
+    /// The criterion's settings.
+    pub criterion: CriterionConfig,
+}
+
+/// One crossing of a sweep, decoded from its index.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Job {
+    /// Index in the sweep.
+    pub index: usize,
+    /// Index of the parameter set (its rank − 1).
+    pub set: usize,
+    /// Index into [`SweepSpec::angles_deg`].
+    pub angle: usize,
+    /// Index into [`SweepSpec::levels`].
+    pub level: usize,
+    /// Index into [`SweepSpec::cases`].
+    pub case: usize,
+    /// Index into [`SweepSpec::speeds_kmh`].
+    pub speed: usize,
+}
+
+impl SweepSpec {
+    /// The paper's sweep of `sets` (normally the top [`DEFAULT_SETS`]): three levels × the three
+    /// [`DamperCase::paper`] cases at [`NOMINAL_SPEED_KMH`], square on, standard bump, ideal box.
+    pub fn paper(sets: Vec<ParameterSet>) -> Self {
+        Self {
+            sets,
+            levels: LevelKind::ALL.to_vec(),
+            cases: DamperCase::paper(),
+            speeds_kmh: alloc::vec![NOMINAL_SPEED_KMH],
+            angles_deg: alloc::vec![90.0],
+            bump: Bump::default(),
+            sensor: SensorModel::ideal(),
+            criterion: CriterionConfig::default(),
+        }
+    }
+
+    /// Checks that the spec describes at least one valid crossing.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming an empty dimension or a bad speed, angle, bump or sensor.
+    pub fn validate(&self) -> Result<()> {
+        let dims = [
+            ("sets", self.sets.len()),
+            ("levels", self.levels.len()),
+            ("cases", self.cases.len()),
+            ("speeds_kmh", self.speeds_kmh.len()),
+            ("angles_deg", self.angles_deg.len()),
+        ];
+        for (name, n) in dims {
+            if n == 0 {
+                return Err(Error::InvalidParameter { name: name.into(), value: 0.0, reason: "must not be empty" });
+            }
+        }
+        for case in &self.cases {
+            for s in case.states {
+                crate::error::in_range("damper_state", s, 0.0, 1.0, "must be between 0 (oil-empty) and 1")?;
+            }
+        }
+        for &speed in &self.speeds_kmh {
+            for &angle in &self.angles_deg {
+                Scenario { speed_kmh: speed, angle_deg: angle, bump: self.bump.clone(), ..Scenario::default() }
+                    .validate()?;
+            }
+        }
+        self.sensor.validate()
+    }
+
+    /// Number of crossings.
+    pub fn len(&self) -> usize {
+        self.sets.len() * self.angles_deg.len() * self.levels.len() * self.cases.len() * self.speeds_kmh.len()
+    }
+
+    /// Whether the sweep has no crossing.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Decodes crossing `index` (`< len()`): the speed varies fastest, the parameter set slowest.
+    pub fn job(&self, index: usize) -> Job {
+        let mut rest = index;
+        let mut take = |n: usize| {
+            let i = rest % n;
+            rest /= n;
+            i
+        };
+        let speed = take(self.speeds_kmh.len());
+        let case = take(self.cases.len());
+        let level = take(self.levels.len());
+        let angle = take(self.angles_deg.len());
+        let set = rest;
+        Job { index, set, angle, level, case, speed }
+    }
+
+    /// The scenario of a job.
+    pub fn scenario(&self, job: &Job) -> Scenario {
+        Scenario {
+            speed_kmh: self.speeds_kmh[job.speed],
+            angle_deg: self.angles_deg[job.angle],
+            bump: self.bump.clone(),
+            damper_state: self.cases[job.case].states,
+            ..Scenario::default()
+        }
+    }
+}
+
+/// The outcome of one crossing.
+// Rows are short-lived values handed straight to a sink; boxing the evaluation would allocate per crossing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outcome {
+    /// Judged.
+    Judged(Evaluation),
+    /// Refused by the criterion.
+    Refused(Refusal),
+}
+
+/// One crossing's row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    /// The crossing.
+    pub job: Job,
+    /// Vehicle mass, kg.
+    pub mass_kg: f64,
+    /// Wheelbase, m.
+    pub wheelbase_m: f64,
+    /// The criterion's outcome.
+    pub outcome: Outcome,
+}
+
+/// Where a sweep reports its progress (e.g. a progress bar); shared by all threads of a sweep.
+pub trait Progress: Sync {
+    /// `crossings` more crossings are done.
+    fn advance(&self, crossings: usize);
+}
+
+/// No progress reporting.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn advance(&self, _: usize) {}
+}
+
+/// Simulates and judges crossings of a sweep; one per thread. Set-up allocates, a crossing does not
+/// (beyond the vehicle's name and the model's set-up).
+#[derive(Clone, Debug)]
+pub struct Worker {
+    evaluator: Evaluator,
+    samples: Vec<Sample>,
+    roads: RoadCache,
+    /// The vehicle of the last job, reused while the set and level stay the same.
+    vehicle: Option<((usize, usize), crate::vehicle::Vehicle)>,
+}
+
+impl Worker {
+    /// A worker for `spec`'s criterion settings.
+    pub fn new(spec: &SweepSpec) -> Self {
+        Self {
+            // The limits do not matter here: a sweep reports criterion values, its limits come after.
+            evaluator: Evaluator::new(
+                spec.criterion,
+                Limits { front: f64::INFINITY, rear: f64::INFINITY },
+                MAX_SAMPLES,
+            ),
+            samples: alloc::vec![Sample::default(); MAX_SAMPLES],
+            roads: RoadCache::default(),
+            vehicle: None,
+        }
+    }
+
+    /// Simulates and judges crossing `index` of `spec`.
+    ///
+    /// # Errors
+    /// [`Error`] when the crossing cannot be simulated (a parameter set whose vehicle cannot stand, a
+    /// crossing longer than [`MAX_SAMPLES`]).
+    pub fn run(&mut self, spec: &SweepSpec, index: usize) -> Result<Row> {
+        let job = spec.job(index);
+        let key = (job.set, job.level);
+        if self.vehicle.as_ref().is_none_or(|(k, _)| *k != key) {
+            let v = spec.sets[job.set].vehicle(&spec.levels[job.level].level());
+            self.vehicle = Some((key, v));
+        }
+        let Some((_, vehicle)) = &self.vehicle else { unreachable!("set just above") };
+        let scenario = spec.scenario(&job);
+        let mut sensor = spec.sensor;
+        sensor.seed = sensor.seed.wrapping_add(index as u64);
+        let sim = Simulation::with_road_cache(vehicle, &scenario, &sensor, &mut self.roads)?;
+        let n = sim.len();
+        if n > self.samples.len() {
+            return Err(Error::BufferTooSmall { needed: n, got: self.samples.len() });
+        }
+        sim.run(&mut self.samples[..n])?;
+        let outcome = match self.evaluator.evaluate(&self.samples[..n], vehicle.wheelbase_m) {
+            Ok(e) => Outcome::Judged(e),
+            Err(r) => Outcome::Refused(r),
+        };
+        Ok(Row { job, mass_kg: vehicle.mass_kg, wheelbase_m: vehicle.wheelbase_m, outcome })
+    }
+
+    /// Runs crossings `range` in order, handing each one's row (or the error that kept it from being
+    /// simulated) to `sink` and reporting progress per crossing.
+    pub fn run_range(
+        &mut self,
+        spec: &SweepSpec,
+        range: core::ops::Range<usize>,
+        progress: &dyn Progress,
+        mut sink: impl FnMut(usize, Result<Row>),
+    ) {
+        for i in range {
+            sink(i, self.run(spec, i));
+            progress.advance(1);
+        }
+    }
+}
+
+/// How one axle's limit was chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct AxleLimit {
+    /// The limit of the criterion value.
+    pub limit: f64,
+    /// Judged crossings with this axle intact.
+    pub intact: usize,
+    /// Judged crossings with this axle oil-empty.
+    pub degraded: usize,
+    /// Intact axles above the limit (would fail).
+    pub false_fails: usize,
+    /// Oil-empty axles at or below the limit (would pass).
+    pub false_passes: usize,
+    /// Largest criterion value of an intact axle.
+    pub intact_max: f64,
+    /// Smallest criterion value of an oil-empty axle.
+    pub degraded_min: f64,
+    /// `degraded_min / intact_max`: above 1 the two groups are fully separated, by this factor.
+    pub separation: f64,
+    /// Smallest ratio between the limit and a correctly judged value on either side (≥ 1): how far the
+    /// limit is from the nearest crossing it judges right.
+    pub margin: f64,
+}
+
+impl AxleLimit {
+    /// Specificity on the sweep: intact axles judged intact.
+    pub fn specificity(&self) -> f64 {
+        1.0 - self.false_fails as f64 / self.intact.max(1) as f64
+    }
+
+    /// Sensitivity on the sweep: oil-empty axles judged degraded.
+    pub fn sensitivity(&self) -> f64 {
+        1.0 - self.false_passes as f64 / self.degraded.max(1) as f64
+    }
+}
+
+/// Collects the criterion values of labelled axles (16 bytes per judged crossing; rows themselves are not
+/// kept) and derives the limits.
+#[derive(Clone, Debug, Default)]
+pub struct LimitDerivation {
+    /// `[front, rear]` values of intact axles.
+    intact: [Vec<f64>; 2],
+    /// `[front, rear]` values of oil-empty axles.
+    degraded: [Vec<f64>; 2],
+    /// `[front, rear]` combined-method features with the truth (`true` = oil-empty) of labelled axles.
+    features: [Vec<([f64; FEATURES], bool)>; 2],
+    refused: usize,
+    judged: usize,
+}
+
+impl LimitDerivation {
+    /// Adds one crossing.
+    pub fn add(&mut self, spec: &SweepSpec, row: &Row) {
+        let Outcome::Judged(e) = &row.outcome else {
+            self.refused += 1;
+            return;
+        };
+        self.judged += 1;
+        let truth = spec.cases[row.job.case].truth();
+        let f = [features(&e.front, &e.rear), features(&e.rear, &e.front)];
+        for (axle, k) in [e.front.k, e.rear.k].into_iter().enumerate() {
+            match truth[axle] {
+                AxleTruth::Intact => self.intact[axle].push(k),
+                AxleTruth::Degraded => self.degraded[axle].push(k),
+                AxleTruth::Unlabelled => continue,
+            }
+            self.features[axle].push((f[axle], truth[axle] == AxleTruth::Degraded));
+        }
+    }
+
+    /// Refused crossings seen.
+    pub fn refused(&self) -> usize {
+        self.refused
+    }
+
+    /// Judged crossings seen.
+    pub fn judged(&self) -> usize {
+        self.judged
+    }
+
+    /// The limits, per axle.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] when an axle has no intact or no oil-empty judged crossing.
+    pub fn derive(&self) -> Result<[AxleLimit; 2]> {
+        let mut out = [None, None];
+        for axle in 0..2 {
+            out[axle] = Some(choose_limit(&self.intact[axle], &self.degraded[axle]).ok_or_else(|| {
+                Error::InvalidParameter {
+                    name: if axle == 0 { "front".into() } else { "rear".into() },
+                    value: 0.0,
+                    reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
+                }
+            })?);
+        }
+        let [Some(front), Some(rear)] = out else { unreachable!("both filled above") };
+        Ok([front, rear])
+    }
+}
+
+impl LimitDerivation {
+    /// Fits the combined method: per axle an L2-regularised logistic regression of "oil-empty" on the
+    /// standardised features, with its threshold then moved (like [`LimitDerivation::derive`]'s limits) to
+    /// where the fewest labelled axles are misjudged, at the midpoint of the gap. Returns the model and the
+    /// fit's figures on the sweep (scores in place of criterion values).
+    ///
+    /// # Errors
+    /// As [`LimitDerivation::derive`].
+    pub fn fit_combined(&self) -> Result<(CombinedModel, [AxleLimit; 2])> {
+        let mut models = [None, None];
+        let mut limits = [None, None];
+        for axle in 0..2 {
+            let data = &self.features[axle];
+            let missing = || Error::InvalidParameter {
+                name: if axle == 0 { "front".into() } else { "rear".into() },
+                value: 0.0,
+                reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
+            };
+            let mut model = fit_logistic(data, 1.0).ok_or_else(missing)?;
+            let (mut intact, mut degraded) = (Vec::new(), Vec::new());
+            for (f, bad) in data {
+                let s = model.score(f);
+                if *bad {
+                    degraded.push(s);
+                } else {
+                    intact.push(s);
+                }
+            }
+            let chosen = choose_threshold(&intact, &degraded, false).ok_or_else(missing)?;
+            model.bias -= chosen.limit;
+            let chosen = AxleLimit {
+                limit: 0.0,
+                intact_max: chosen.intact_max - chosen.limit,
+                degraded_min: chosen.degraded_min - chosen.limit,
+                ..chosen
+            };
+            models[axle] = Some(model);
+            limits[axle] = Some(chosen);
+        }
+        let ([Some(front), Some(rear)], [Some(lf), Some(lr)]) = (models, limits) else {
+            unreachable!("both filled above")
+        };
+        Ok((CombinedModel { front, rear }, [lf, lr]))
+    }
+}
+
+/// L2-regularised logistic regression (Newton's method, standardised features): `None` without both
+/// classes or when the Newton system is singular.
+fn fit_logistic(data: &[([f64; FEATURES], bool)], lambda: f64) -> Option<AxleModel> {
+    const P: usize = FEATURES + 1;
+    let n = data.len();
+    if n == 0 || data.iter().all(|d| d.1) || data.iter().all(|d| !d.1) {
+        return None;
+    }
+    let mut mean = [0.0; FEATURES];
+    let mut scale = [0.0; FEATURES];
+    for (f, _) in data {
+        for i in 0..FEATURES {
+            mean[i] += f[i] / n as f64;
+        }
+    }
+    for (f, _) in data {
+        for i in 0..FEATURES {
+            scale[i] += (f[i] - mean[i]) * (f[i] - mean[i]) / n as f64;
+        }
+    }
+    for s in &mut scale {
+        *s = if *s > 0.0 { crate::math::sqrt(*s) } else { 1.0 };
+    }
+    let mut w = [0.0; P];
+    let x = |f: &[f64; FEATURES], i: usize| if i == 0 { 1.0 } else { (f[i - 1] - mean[i - 1]) / scale[i - 1] };
+    for _ in 0..50 {
+        let mut h = [[0.0; P]; P];
+        let mut g = [0.0; P];
+        for (f, bad) in data {
+            let z: f64 = (0..P).map(|i| w[i] * x(f, i)).sum();
+            let p = 1.0 / (1.0 + crate::math::exp(-z));
+            let y = if *bad { 1.0 } else { 0.0 };
+            for i in 0..P {
+                g[i] += (p - y) * x(f, i);
+                for j in 0..P {
+                    h[i][j] += p * (1.0 - p) * x(f, i) * x(f, j);
+                }
+            }
+        }
+        // The intercept is not penalised.
+        for i in 1..P {
+            g[i] += lambda * w[i];
+            h[i][i] += lambda;
+        }
+        let step = solve(h, g)?;
+        let mut largest = 0.0_f64;
+        for i in 0..P {
+            w[i] -= step[i];
+            largest = largest.max(step[i].abs());
+        }
+        if largest < 1e-10 {
+            break;
+        }
+    }
+    let mut weights = [0.0; FEATURES];
+    weights.copy_from_slice(&w[1..]);
+    Some(AxleModel { mean, scale, weights, bias: w[0] })
+}
+
+/// Solves `a·x = b` by Gaussian elimination with partial pivoting; `None` when `a` is singular.
+fn solve<const P: usize>(mut a: [[f64; P]; P], mut b: [f64; P]) -> Option<[f64; P]> {
+    for col in 0..P {
+        let pivot = (col..P).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if !(a[pivot][col].abs() > 1e-12) {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..P {
+            let f = a[row][col] / a[col][col];
+            for k in col..P {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; P];
+    for row in (0..P).rev() {
+        let mut acc = b[row];
+        for k in row + 1..P {
+            acc -= a[row][k] * x[k];
+        }
+        x[row] = acc / a[row][row];
+    }
+    Some(x)
+}
+
+/// The limit between `intact` and `degraded` values (an axle fails above it) with the fewest misjudged,
+/// ties towards fewer false fails, at the geometric midpoint of its gap.
+fn choose_limit(intact: &[f64], degraded: &[f64]) -> Option<AxleLimit> {
+    choose_threshold(intact, degraded, true)
+}
+
+/// As [`choose_limit`]; `geometric` puts the threshold at the geometric midpoint of its gap (for ratios),
+/// otherwise at the arithmetic one (for scores), and then the margin is a difference, not a ratio.
+fn choose_threshold(intact: &[f64], degraded: &[f64], geometric: bool) -> Option<AxleLimit> {
+    if intact.is_empty() || degraded.is_empty() {
+        return None;
+    }
+    // Candidates: every value; the limit goes between a value and the next larger one.
+    let mut all: Vec<(f64, bool)> =
+        intact.iter().map(|&k| (k, false)).chain(degraded.iter().map(|&k| (k, true))).collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Start with the limit below everything: every intact axle fails, no degraded one passes.
+    let (mut false_fails, mut false_passes) = (intact.len(), 0usize);
+    let mut best = (false_fails + false_passes, false_fails, 0usize);
+    for (i, &(_, is_degraded)) in all.iter().enumerate() {
+        if is_degraded {
+            false_passes += 1;
+        } else {
+            false_fails -= 1;
+        }
+        // A limit between all[i] and all[i + 1]; identical values cannot be split.
+        if i + 1 < all.len() && all[i + 1].0 == all[i].0 {
+            continue;
+        }
+        let candidate = (false_fails + false_passes, false_fails, i + 1);
+        if (candidate.0, candidate.1) < (best.0, best.1) {
+            best = candidate;
+        }
+    }
+    let (_, ff, split) = best;
+    let (first, last) = (all[0].0, all[all.len() - 1].0);
+    let below = match (split > 0, geometric) {
+        (true, _) => all[split - 1].0,
+        (false, true) => first / 2.0,
+        (false, false) => first - 1.0,
+    };
+    let above = match (split < all.len(), geometric) {
+        (true, _) => all[split].0,
+        (false, true) => last * 2.0,
+        (false, false) => last + 1.0,
+    };
+    let limit =
+        if below > 0.0 && above.is_finite() { crate::math::sqrt(below * above) } else { f64::midpoint(below, above) };
+    let intact_max = intact.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let degraded_min = degraded.iter().copied().fold(f64::INFINITY, f64::min);
+    let fp = degraded.iter().filter(|&&k| k <= limit).count();
+    let ff_check = intact.iter().filter(|&&k| k > limit).count();
+    debug_assert_eq!(ff, ff_check);
+    // The nearest correctly judged value on each side of the limit.
+    let pass_below = intact.iter().copied().filter(|&k| k <= limit).fold(f64::NEG_INFINITY, f64::max);
+    let fail_above = degraded.iter().copied().filter(|&k| k > limit).fold(f64::INFINITY, f64::min);
+    let margin = if geometric {
+        (limit / pass_below).min(fail_above / limit)
+    } else {
+        (limit - pass_below).min(fail_above - limit)
+    };
+    Some(AxleLimit {
+        limit,
+        intact: intact.len(),
+        degraded: degraded.len(),
+        false_fails: ff_check,
+        false_passes: fp,
+        intact_max,
+        degraded_min,
+        separation: if geometric { degraded_min / intact_max } else { degraded_min - intact_max },
+        margin,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn separable_groups_get_the_geometric_midpoint() {
+        let l = choose_limit(&[1.0, 2.0, 4.0], &[16.0, 20.0]).expect("both groups");
+        assert!((l.limit - 8.0).abs() < 1e-12);
+        assert_eq!((l.false_fails, l.false_passes), (0, 0));
+        assert!((l.separation - 4.0).abs() < 1e-12);
+        assert!((l.margin - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn overlap_minimises_errors_and_prefers_passing_intact_axles() {
+        // One degraded value among the intact ones: splitting below it fails one intact axle (4.0) and misses
+        // none, splitting above passes the degraded 3.0: both cost one error, fewer false fails wins.
+        let l = choose_limit(&[1.0, 2.0, 4.0], &[3.0, 16.0]).expect("both groups");
+        assert_eq!((l.false_fails, l.false_passes), (0, 1));
+        assert!((l.limit - 8.0).abs() < 1e-12);
+        assert!(l.separation < 1.0);
+    }
+
+    #[test]
+    fn logistic_fit_separates_what_one_feature_separates() {
+        // Oil-empty exactly when feature 3 exceeds 0.6; the others are noise from a fixed sequence.
+        let mut rng = crate::rng::Rng::new(7);
+        let data: Vec<([f64; FEATURES], bool)> = (0..400)
+            .map(|_| {
+                let mut f = [0.0; FEATURES];
+                for v in &mut f {
+                    *v = rng.uniform();
+                }
+                (f, f[3] > 0.6)
+            })
+            .collect();
+        let model = fit_logistic(&data, 1.0).expect("both classes");
+        let weights = model.weights.map(f64::abs);
+        let largest = weights.iter().copied().fold(0.0, f64::max);
+        assert_eq!(weights[3], largest, "{weights:?}");
+        let (mut intact, mut degraded) = (Vec::new(), Vec::new());
+        for (f, bad) in &data {
+            if *bad {
+                degraded.push(model.score(f));
+            } else {
+                intact.push(model.score(f));
+            }
+        }
+        let chosen = choose_threshold(&intact, &degraded, false).expect("both");
+        // The noise features get small weights, so a few crossings right at the boundary may be misjudged.
+        assert!(chosen.false_fails + chosen.false_passes <= 8, "{chosen:?}");
+        assert!(fit_logistic(&data[..0], 1.0).is_none());
+    }
+
+    #[test]
+    fn jobs_enumerate_every_combination_once() {
+        let mut spec = SweepSpec::paper(Vec::new());
+        spec.speeds_kmh = alloc::vec![7.0, 8.0];
+        spec.angles_deg = alloc::vec![85.0, 90.0];
+        let per_set = spec.angles_deg.len() * spec.levels.len() * spec.cases.len() * spec.speeds_kmh.len();
+        let mut seen = alloc::collections::BTreeSet::new();
+        for i in 0..3 * per_set {
+            let j = spec.job(i);
+            assert!(j.set < 3 && j.angle < 2 && j.level < 3 && j.case < 3 && j.speed < 2);
+            assert!(seen.insert((j.set, j.angle, j.level, j.case, j.speed)));
+        }
+        assert_eq!(spec.job(per_set).set, 1);
+    }
+
+    #[test]
+    fn case_truths() {
+        let t: Vec<_> = DamperCase::paper().iter().map(DamperCase::truth).collect();
+        assert_eq!(
+            t,
+            [
+                [AxleTruth::Intact, AxleTruth::Intact],
+                [AxleTruth::Degraded, AxleTruth::Intact],
+                [AxleTruth::Intact, AxleTruth::Degraded]
+            ]
+        );
+        assert_eq!(DamperCase::partial(true, 0.5).truth(), [AxleTruth::Unlabelled, AxleTruth::Intact]);
+        assert_eq!(DamperCase::single(3).truth(), [AxleTruth::Intact, AxleTruth::Unlabelled]);
+    }
+}
