@@ -1,0 +1,531 @@
+//! Independent validation data: random bump crossings drawn across the DESIGN's operating envelope, with
+//! the truth as labels, and the counting of verdicts against that truth ([`Confusion`]).
+//!
+//! [`random_case`]`(seed, index)` is a pure function: case `index` of set `seed` depends on nothing else, so a
+//! set of 10 is a prefix of a set of 20 and every case can be rebuilt alone. The condition cycles through
+//! intact, front oil-empty, rear oil-empty, both oil-empty with the index (equal shares in every block of
+//! four); everything else is drawn from a generator seeded by `(seed, index)` ([`case_seed`]).
+//!
+//! The point of this set is that the criterion's limit values never saw it, and that it does *not* come from
+//! the model's own estimation: the fleet's top-N sets at three levels are what the limits are derived from,
+//! so the vehicles here are drawn across the whole envelope and then varied in ways [`estimate::vehicle`]
+//! never produces. Ranges (uniform unless said otherwise) and why:
+//!
+//! | what | range | why |
+//! |---|---|---|
+//! | mass | 900–2600 kg | DESIGN envelope, passenger cars |
+//! | wheelbase | 2.35 m + 0.38 mm/kg·(m − 900 kg) ± 0.15 m, clipped to 2.3–3.1 m, mm | envelope; heavier cars are longer (Up! 2.42 m at 950 kg, large SUVs ≈ 3.0 m at 2.5 t), with the scatter of short heavy SUVs and long light sedans |
+//! | front track | 1.40 m + 0.15 mm/kg·(m − 900 kg) ± 0.05 m; rear = front ± 0.04 m | small cars ≈ 1.40 m, large SUVs ≈ 1.65 m |
+//! | tire width | 165 mm + 90 mm·(m − 900 kg)/1700 kg ± 20 mm, in 10 mm steps ending in 5, clipped to 165–255 mm | envelope; tire sizes come in these steps |
+//! | aspect ratio | 0.70 − 0.25·(w − 165 mm)/90 mm ± 0.05, in steps of 0.05 | wide tires are low |
+//! | rim | the rim (14–20 in) giving an outer diameter of 0.58 m + 0.14 m·(m − 900 kg)/1700 kg ± 0.02 m | keeps tire radii at a realistic 0.29–0.37 m |
+//! | axle concepts | front MacPherson 55 %, double wishbone 20 %, multilink 15 %, rigid 5 %, other 5 %; rear multilink 35 %, twist beam 30 %, double wishbone 10 %, MacPherson 10 %, rigid 10 %, other 5 % | every concept of the envelope, roughly as common as on the road |
+//! | front axle load share | 0.50–0.62 | front-engined cars; the estimation's default is 0.56 |
+//! | body frequency | front [`Level::MINIMUM`]–[`Level::MAXIMUM`] (0.8–1.8 Hz), rear = front × 0.95–1.20 clipped to the same band | the whole estimated band; rear axles are usually tuned stiffer ("flat ride"), which the estimation (one frequency for both) never does |
+//! | damping ratio | front 0.2–0.42 (the levels' band, before the estimation's light-car correction), rear = front × 0.85–1.15 clipped to the band | the whole band, axles not equally damped |
+//! | tire stiffness factor, mass-property scatter | the levels' bands, 0.86–1.16 and −1…+1 | measured scatter of tires and of COG height / inertias (NHTSA) |
+//! | unsprung mass | 200 kg × (0.75 + 0.45·(m − 900 kg)/1700 kg) × 0.9–1.1 (≈ 135–260 kg), 55 % front | the estimation always takes 200 kg; small cars have lighter wheels, SUVs heavier. Spring rates stay those of the drawn frequency, so the real body frequency differs from the label by ≈ 1–3 % |
+//! | friction | 40–250 N per corner, drawn per axle; MacPherson struts + 2–6 % of the horizontal wheel force; pre-sliding 0.3–1.0 mm | envelope; the estimation takes 120 / 80 N and 0.5 mm |
+//! | anti-roll bars | front 20–60 %, rear 0–30 % of the spring rate | the estimation takes 40 % / 20 % |
+//! | tire damping | 100–300 N·s/m | the estimation takes 150 |
+//! | spring shape | progression 0–0.8 at 40–70 mm, bump-stop gap 45–90 mm, rebound-stop gap 60–110 mm, stop stiffness 2–8·10⁸ N/m³, per axle | linear to strongly progressive springs and short or long stop gaps; the estimation always takes 0.3 at 50 mm, 65 / 80 mm, 5·10⁸ |
+//! | damper shape | compression knee 0.05–0.15 m/s with high-speed ratio 0.04–0.30, rebound knee 0.20–0.50 m/s with ratio 0.35–0.80, low-speed rebound/compression slope 0.8–2.0, per axle | more or less degressive and asymmetric dampers around the measured XC90 curve the estimation always takes; the damping figure stays normalised at 0.26 m/s, so the low-speed damping varies with the shape |
+//! | sensor position | 55–75 % of the wheelbase behind the front axle, 0.20–0.45 m left, 0.20–0.35 m above ground | "floor behind the driver's seat" on different cars |
+//! | driver | 60–110 kg | the estimation takes 75 kg |
+//! | speed | 70 %: 7–9 km/h, 30 %: 5.5–11.5 km/h | most drivers manage the nominal speed, some do not; inside the criterion's 5–12 km/h |
+//! | crossing angle | 80–90° | envelope |
+//! | bump | circular / trapezoid (ramps 25–45 % of the length) / cosine in equal shares, 40–80 mm high, 300–600 mm long | the stations' configurable bumps; the method should not depend on knowing it |
+//! | approach | 1–3 s | envelope |
+//! | run-out | 2.5–5 s after the last rear wheel has left the bump | envelope (≥ 2.5 s); the short end tests whether the criterion copes with what the DESIGN promises |
+//! | sensor | [`SensorModel::envelope`] from a drawn seed: misalignment ±2° per axis, gyro bias ±0.01 rad/s, gyro noise 0.005–0.01 rad/s, accelerometer noise 0.02–0.05 m/s², engine vibration, 16 bits | envelope |
+//! | damper states | intact corners 0.85–1.0 each, oil-empty corners 0 | a new-ish damper is not exactly the model's 1.0 |
+//!
+//! Every case passes [`Vehicle::validate`] and [`Simulation::new`](crate::Simulation::new) (a test checks a few
+//! hundred); a draw that could not would be a bug of this generator, not a case to skip.
+//!
+//! [`Confusion`] counts truth × verdict (with a column for refused logs) and gives the per-axle
+//! specificity and sensitivity and the overall accuracy, each as a [`Rate`] that keeps its counts.
+
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use crate::criterion::Condition;
+use crate::estimate::{self, Concept, Level};
+use crate::math::{cos, round, sin};
+use crate::rng::Rng;
+use crate::road::{Bump, BumpShape};
+use crate::sensor::SensorModel;
+use crate::sim::Scenario;
+use crate::vehicle::{AxleConcept, Vehicle};
+
+/// The four true conditions, in the order used everywhere (index = [`condition_index`]).
+pub const CONDITIONS: [Condition; 4] =
+    [Condition::Intact, Condition::FrontDegraded, Condition::RearDegraded, Condition::BothDegraded];
+
+/// Position of `c` in [`CONDITIONS`].
+pub fn condition_index(c: Condition) -> usize {
+    match c {
+        Condition::Intact => 0,
+        Condition::FrontDegraded => 1,
+        Condition::RearDegraded => 2,
+        Condition::BothDegraded => 3,
+    }
+}
+
+/// Parses a [`Condition::name`].
+pub fn condition_from_name(name: &str) -> Option<Condition> {
+    CONDITIONS.into_iter().find(|c| c.name() == name)
+}
+
+/// Whether the front and the rear axle are degraded in condition `c`.
+pub fn degraded_axles(c: Condition) -> [bool; 2] {
+    match c {
+        Condition::Intact => [false, false],
+        Condition::FrontDegraded => [true, false],
+        Condition::RearDegraded => [false, true],
+        Condition::BothDegraded => [true, true],
+    }
+}
+
+/// One random crossing: what to simulate and the truth about it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// The vehicle (passes [`Vehicle::validate`]).
+    pub vehicle: Vehicle,
+    /// The manoeuvre, with the damper states.
+    pub scenario: Scenario,
+    /// The box.
+    pub sensor: SensorModel,
+    /// The true condition.
+    pub condition: Condition,
+    /// Everything drawn, for the labels file.
+    pub labels: Labels,
+}
+
+/// The drawn figures of a [`Case`] that are not plain to see in its vehicle and scenario, and the ones a
+/// labels file should carry.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Labels {
+    /// Seed of the set.
+    pub set_seed: u64,
+    /// Index of the case in the set.
+    pub index: u64,
+    /// Seed of this case's generator ([`case_seed`]).
+    pub case_seed: u64,
+    /// Tire section width, mm.
+    pub tire_width_mm: f64,
+    /// Tire aspect ratio.
+    pub tire_aspect_ratio: f64,
+    /// Rim diameter, inches.
+    pub rim_in: f64,
+    /// Body frequency per axle `[front, rear]`, Hz (of the estimation rule; see the module doc).
+    pub body_frequency_hz: [f64; 2],
+    /// Damping ratio per axle `[front, rear]`, before the estimation's light-vehicle correction.
+    pub damping_ratio: [f64; 2],
+    /// Factor on the width-scaled tire stiffness.
+    pub tire_stiffness_factor: f64,
+    /// Position in the NHTSA scatter of COG height and inertias (−1…+1).
+    pub mass_property_scatter: f64,
+    /// Ramp of a trapezoid bump, mm (0 for the other shapes).
+    pub bump_ramp_mm: f64,
+    /// Log length after the last rear wheel has left the bump, s.
+    pub run_out_s: f64,
+}
+
+/// Seed of case `index` of set `seed`.
+pub fn case_seed(seed: u64, index: u64) -> u64 {
+    Rng::fork(seed, index).next_u64()
+}
+
+/// Uniform choice among weighted options.
+fn pick<T: Copy>(r: &mut Rng, options: &[(f64, T)]) -> T {
+    let total: f64 = options.iter().map(|o| o.0).sum();
+    let mut u = r.uniform() * total;
+    for &(w, v) in options {
+        if u < w {
+            return v;
+        }
+        u -= w;
+    }
+    options[options.len() - 1].1
+}
+
+/// Case `index` of the validation set `seed` (see the module doc for every range).
+pub fn random_case(seed: u64, index: u64) -> Case {
+    let condition = CONDITIONS[(index % 4) as usize];
+    let cs = case_seed(seed, index);
+    let mut r = Rng::new(cs);
+    // Relative position of the mass in the envelope, for the sensible correlations.
+    let mass = round(r.range(900.0, 2600.0));
+    let size = (mass - 900.0) / 1700.0;
+
+    let wheelbase = round((2.35 + 0.38e-3 * (mass - 900.0) + r.range(-0.15, 0.15)).clamp(2.3, 3.1) * 1e3) / 1e3;
+    let track_front = round((1.40 + 0.15e-3 * (mass - 900.0) + r.range(-0.05, 0.05)) * 1e3) / 1e3;
+    let track_rear = round((track_front + r.range(-0.04, 0.04)) * 1e3) / 1e3;
+    // Tire widths of 165, 175, ..., 255 mm.
+    let width_steps = round(((165.0 + 90.0 * size + r.range(-20.0, 20.0)).clamp(165.0, 255.0) - 165.0) / 10.0);
+    let tire_width_mm = 165.0 + 10.0 * width_steps;
+    let aspect = round((0.70 - 0.25 * (tire_width_mm - 165.0) / 90.0 + r.range(-0.05, 0.05)) * 20.0) / 20.0;
+    let diameter = 0.58 + 0.14 * size + r.range(-0.02, 0.02);
+    let rim_in = round((diameter - 2.0 * aspect * tire_width_mm / 1e3) / 0.0254).clamp(14.0, 20.0);
+    let front_concept = pick(
+        &mut r,
+        &[
+            (0.55, AxleConcept::MacPherson),
+            (0.20, AxleConcept::DoubleWishbone),
+            (0.15, AxleConcept::Multilink),
+            (0.05, AxleConcept::Rigid),
+            (0.05, AxleConcept::Other),
+        ],
+    );
+    let rear_concept = pick(
+        &mut r,
+        &[
+            (0.35, AxleConcept::Multilink),
+            (0.30, AxleConcept::TwistBeam),
+            (0.10, AxleConcept::DoubleWishbone),
+            (0.10, AxleConcept::MacPherson),
+            (0.10, AxleConcept::Rigid),
+            (0.05, AxleConcept::Other),
+        ],
+    );
+    let concept = Concept {
+        mass_kg: mass,
+        wheelbase_m: wheelbase,
+        front_axle_load_share: r.range(0.50, 0.62),
+        track_front_m: track_front,
+        track_rear_m: track_rear,
+        tire_width_m: tire_width_mm / 1e3,
+        tire_aspect_ratio: aspect,
+        rim_diameter_m: rim_in * 0.0254,
+        front_concept,
+        rear_concept,
+    };
+
+    let (lo, hi) = (Level::MINIMUM, Level::MAXIMUM);
+    let f_front = r.range(lo.body_frequency_hz, hi.body_frequency_hz);
+    let f_rear = (f_front * r.range(0.95, 1.20)).clamp(lo.body_frequency_hz, hi.body_frequency_hz);
+    let z_front = r.range(lo.damping_ratio, hi.damping_ratio);
+    let z_rear = (z_front * r.range(0.85, 1.15)).clamp(lo.damping_ratio, hi.damping_ratio);
+    let tire_factor = r.range(lo.tire_stiffness_factor, hi.tire_stiffness_factor);
+    let scatter = r.range(lo.mass_property_scatter, hi.mass_property_scatter);
+    let level = |f, z| Level {
+        body_frequency_hz: f,
+        damping_ratio: z,
+        tire_stiffness_factor: tire_factor,
+        mass_property_scatter: scatter,
+    };
+    // Each axle from its own level: the estimation gives both axles one frequency and one damping ratio.
+    let mut vehicle = estimate::vehicle(&concept, &level(f_front, z_front));
+    vehicle.rear = estimate::vehicle(&concept, &level(f_rear, z_rear)).rear;
+    vehicle.name = format!(
+        "validation case {index} of set {seed} ({mass:.0} kg, {} / {})",
+        front_concept.name(),
+        rear_concept.name()
+    );
+
+    let unsprung_factor = (0.75 + 0.45 * size) * r.range(0.9, 1.1);
+    for (axle, roll_bar) in [(&mut vehicle.front, r.range(0.2, 0.6)), (&mut vehicle.rear, r.range(0.0, 0.3))] {
+        axle.unsprung_mass_kg *= unsprung_factor;
+        axle.anti_roll_bar_n_per_m = roll_bar * axle.spring_rate_n_per_m;
+        axle.friction_n = r.range(40.0, 250.0);
+        axle.friction_presliding_m = r.range(0.3e-3, 1.0e-3);
+        axle.friction_horizontal_gain = if axle.concept == AxleConcept::MacPherson { r.range(0.02, 0.06) } else { 0.0 };
+        axle.tire.vertical_damping_ns_per_m = r.range(100.0, 300.0);
+        let s = &mut axle.spring;
+        s.progression = r.range(0.0, 0.8);
+        s.progression_travel_m = r.range(0.04, 0.07);
+        s.bump_stop_clearance_m = r.range(0.045, 0.09);
+        s.rebound_stop_clearance_m = r.range(0.06, 0.11);
+        s.stop_cubic_n_per_m3 = r.range(2.0e8, 8.0e8);
+        let d = &mut axle.damper;
+        d.compression_knee_mps = r.range(0.05, 0.15);
+        d.compression_high_speed_ratio = r.range(0.04, 0.30);
+        d.rebound_knee_mps = r.range(0.20, 0.50);
+        d.rebound_high_speed_ratio = r.range(0.35, 0.80);
+        d.rebound_gain = r.range(0.8, 2.0);
+    }
+    vehicle.driver_mass_kg = r.range(60.0, 110.0);
+    let a_body = vehicle.body_cog_behind_front_axle_m();
+    vehicle.sensor_position_m =
+        [a_body - r.range(0.55, 0.75) * wheelbase, r.range(0.20, 0.45), r.range(0.20, 0.35) - vehicle.cog_height_m];
+
+    let speed_kmh = if r.uniform() < 0.7 { r.range(7.0, 9.0) } else { r.range(5.5, 11.5) };
+    let angle_deg = r.range(80.0, 90.0);
+    let height_m = r.range(0.040, 0.080);
+    let length_m = r.range(0.300, 0.600);
+    let (shape, bump_ramp_mm) = match (r.uniform() * 3.0) as u32 {
+        0 => (BumpShape::CircularSegment, 0.0),
+        1 => {
+            let ramp = length_m * r.range(0.25, 0.45);
+            (BumpShape::Trapezoid { ramp_m: ramp }, ramp * 1e3)
+        }
+        _ => (BumpShape::Cosine, 0.0),
+    };
+    let approach_s = r.range(1.0, 3.0);
+    let run_out_s = r.range(2.5, 5.0);
+    // The last rear wheel leaves the bump: the bump's span along the path plus the rear track's offset at the
+    // angle (the scenario's own truth times the mean of the two wheels).
+    let rad = angle_deg.to_radians();
+    let path = wheelbase + length_m / sin(rad) + track_rear / 2.0 * cos(rad) / sin(rad);
+    let duration_s = approach_s + path / (speed_kmh / 3.6) + run_out_s;
+    let degraded = degraded_axles(condition);
+    let mut damper_state = [0.0; 4];
+    for (i, d) in damper_state.iter_mut().enumerate() {
+        let intact = r.range(0.85, 1.0);
+        *d = if degraded[i / 2] { 0.0 } else { intact };
+    }
+    let scenario = Scenario {
+        speed_kmh,
+        angle_deg,
+        bump: Bump { shape, height_m, length_m },
+        damper_state,
+        approach_s,
+        duration_s,
+        ..Scenario::default()
+    };
+    let sensor = SensorModel::envelope(r.next_u64());
+
+    let labels = Labels {
+        set_seed: seed,
+        index,
+        case_seed: cs,
+        tire_width_mm,
+        tire_aspect_ratio: aspect,
+        rim_in,
+        body_frequency_hz: [f_front, f_rear],
+        damping_ratio: [z_front, z_rear],
+        tire_stiffness_factor: tire_factor,
+        mass_property_scatter: scatter,
+        bump_ramp_mm,
+        run_out_s,
+    };
+    Case { vehicle, scenario, sensor, condition, labels }
+}
+
+impl Case {
+    /// The labels-file columns of this case after `file`: name and value, always in the same order
+    /// ([`label_columns`]). Lengths in the units of their names; angles in degrees.
+    pub fn label_values(&self) -> Vec<(&'static str, String)> {
+        let v = &self.vehicle;
+        let s = &self.scenario;
+        let l = &self.labels;
+        let m = &self.sensor;
+        let shape = match s.bump.shape {
+            BumpShape::CircularSegment => "circular",
+            BumpShape::Trapezoid { .. } => "trapezoid",
+            BumpShape::Cosine => "cosine",
+            BumpShape::Table { .. } => "table",
+        };
+        let d = s.damper_state;
+        let deg = |rad: f64| rad.to_degrees();
+        alloc::vec![
+            ("condition", self.condition.name().into()),
+            ("damper_fl", format!("{:.4}", d[0])),
+            ("damper_fr", format!("{:.4}", d[1])),
+            ("damper_rl", format!("{:.4}", d[2])),
+            ("damper_rr", format!("{:.4}", d[3])),
+            ("mass_kg", format!("{:.0}", v.mass_kg)),
+            ("wheelbase_m", format!("{:.3}", v.wheelbase_m)),
+            ("front_axle_load_share", format!("{:.4}", v.front_axle_load_share)),
+            ("track_front_m", format!("{:.3}", v.front.track_m)),
+            ("track_rear_m", format!("{:.3}", v.rear.track_m)),
+            ("tire", format!("{:.0}/{:.0} R{:.0}", l.tire_width_mm, l.tire_aspect_ratio * 100.0, l.rim_in)),
+            ("front_concept", v.front.concept.name().into()),
+            ("rear_concept", v.rear.concept.name().into()),
+            ("body_frequency_front_hz", format!("{:.4}", l.body_frequency_hz[0])),
+            ("body_frequency_rear_hz", format!("{:.4}", l.body_frequency_hz[1])),
+            ("damping_ratio_front", format!("{:.4}", l.damping_ratio[0])),
+            ("damping_ratio_rear", format!("{:.4}", l.damping_ratio[1])),
+            ("tire_stiffness_factor", format!("{:.4}", l.tire_stiffness_factor)),
+            ("mass_property_scatter", format!("{:.4}", l.mass_property_scatter)),
+            ("unsprung_mass_kg", format!("{:.1}", v.unsprung_mass_kg())),
+            ("driver_mass_kg", format!("{:.1}", v.driver_mass_kg)),
+            ("friction_front_n", format!("{:.1}", v.front.friction_n)),
+            ("friction_rear_n", format!("{:.1}", v.rear.friction_n)),
+            ("spring_progression_front", format!("{:.3}", v.front.spring.progression)),
+            ("spring_progression_rear", format!("{:.3}", v.rear.spring.progression)),
+            ("bump_stop_gap_front_mm", format!("{:.1}", v.front.spring.bump_stop_clearance_m * 1e3)),
+            ("bump_stop_gap_rear_mm", format!("{:.1}", v.rear.spring.bump_stop_clearance_m * 1e3)),
+            ("damper_rebound_gain_front", format!("{:.3}", v.front.damper.rebound_gain)),
+            ("damper_rebound_gain_rear", format!("{:.3}", v.rear.damper.rebound_gain)),
+            ("speed_kmh", format!("{:.3}", s.speed_kmh)),
+            ("angle_deg", format!("{:.2}", s.angle_deg)),
+            ("bump_shape", shape.into()),
+            ("bump_height_mm", format!("{:.1}", s.bump.height_m * 1e3)),
+            ("bump_length_mm", format!("{:.1}", s.bump.length_m * 1e3)),
+            ("bump_ramp_mm", format!("{:.1}", l.bump_ramp_mm)),
+            ("approach_s", format!("{:.3}", s.approach_s)),
+            ("run_out_s", format!("{:.3}", l.run_out_s)),
+            ("duration_s", format!("{:.3}", s.duration_s)),
+            ("gyro_noise_rad_s", format!("{:.5}", m.gyro_noise_rad_s)),
+            ("accel_noise_m_s2", format!("{:.4}", m.accel_noise_m_s2)),
+            ("gyro_bias_wy_rad_s", format!("{:.5}", m.gyro_bias_rad_s[1])),
+            ("misalignment_roll_deg", format!("{:.3}", deg(m.misalignment_rad[0]))),
+            ("misalignment_pitch_deg", format!("{:.3}", deg(m.misalignment_rad[1]))),
+            ("misalignment_yaw_deg", format!("{:.3}", deg(m.misalignment_rad[2]))),
+            ("sensor_seed", format!("{}", m.seed)),
+            ("set_seed", format!("{}", l.set_seed)),
+            ("index", format!("{}", l.index)),
+            ("case_seed", format!("{}", l.case_seed)),
+        ]
+    }
+}
+
+/// The names of [`Case::label_values`], in order.
+pub fn label_columns() -> Vec<&'static str> {
+    random_case(0, 0).label_values().into_iter().map(|(name, _)| name).collect()
+}
+
+/// A share with the counts behind it: `hits` of `total`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Rate {
+    /// Cases counted as hits.
+    pub hits: usize,
+    /// Cases counted.
+    pub total: usize,
+}
+
+impl Rate {
+    /// `hits / total`, or `None` when nothing was counted.
+    pub fn fraction(self) -> Option<f64> {
+        (self.total > 0).then(|| self.hits as f64 / self.total as f64)
+    }
+}
+
+/// Per-axle rates of a [`Confusion`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct AxleRates {
+    /// Truly intact axles judged pass, of the truly intact axles of judged logs.
+    pub specificity: Rate,
+    /// Truly degraded axles judged fail, of the truly degraded axles of judged logs.
+    pub sensitivity: Rate,
+}
+
+/// Truth × verdict counts: rows are the true conditions ([`CONDITIONS`] order), columns the four verdicts
+/// and then "refused".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Confusion {
+    /// `counts[truth][verdict]`, verdict 4 = refused.
+    pub counts: [[usize; 5]; 4],
+}
+
+impl Confusion {
+    /// Column index of refused logs.
+    pub const REFUSED: usize = 4;
+
+    /// Counts one log: its truth and its verdict (`None` = refused).
+    pub fn add(&mut self, truth: Condition, verdict: Option<Condition>) {
+        let column = verdict.map_or(Self::REFUSED, condition_index);
+        self.counts[condition_index(truth)][column] += 1;
+    }
+
+    /// Every log counted.
+    pub fn total(&self) -> usize {
+        self.counts.iter().flatten().sum()
+    }
+
+    /// Logs refused.
+    pub fn refused(&self) -> usize {
+        self.counts.iter().map(|row| row[Self::REFUSED]).sum()
+    }
+
+    /// Logs judged (not refused).
+    pub fn judged(&self) -> usize {
+        self.total() - self.refused()
+    }
+
+    /// Specificity and sensitivity of axle `axle` (0 front, 1 rear) over the judged logs.
+    pub fn axle(&self, axle: usize) -> AxleRates {
+        let mut rates = AxleRates::default();
+        for (t, row) in self.counts.iter().enumerate() {
+            let truly_degraded = degraded_axles(CONDITIONS[t])[axle];
+            for (v, &n) in row.iter().take(4).enumerate() {
+                let judged_fail = degraded_axles(CONDITIONS[v])[axle];
+                let rate = if truly_degraded { &mut rates.sensitivity } else { &mut rates.specificity };
+                rate.total += n;
+                if judged_fail == truly_degraded {
+                    rate.hits += n;
+                }
+            }
+        }
+        rates
+    }
+
+    /// Judged logs whose verdict is exactly the true condition.
+    pub fn accuracy(&self) -> Rate {
+        Rate { hits: (0..4).map(|i| self.counts[i][i]).sum(), total: self.judged() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn confusion_rates_from_hand_made_counts() {
+        let mut c = Confusion::default();
+        // Truth intact: 8 intact, 1 front, 1 refused.
+        for _ in 0..8 {
+            c.add(Condition::Intact, Some(Condition::Intact));
+        }
+        c.add(Condition::Intact, Some(Condition::FrontDegraded));
+        c.add(Condition::Intact, None);
+        // Truth front degraded: 3 right, 2 called intact, 1 called both.
+        for _ in 0..3 {
+            c.add(Condition::FrontDegraded, Some(Condition::FrontDegraded));
+        }
+        c.add(Condition::FrontDegraded, Some(Condition::Intact));
+        c.add(Condition::FrontDegraded, Some(Condition::Intact));
+        c.add(Condition::FrontDegraded, Some(Condition::BothDegraded));
+        // Truth rear degraded: 4 right, 1 called front.
+        for _ in 0..4 {
+            c.add(Condition::RearDegraded, Some(Condition::RearDegraded));
+        }
+        c.add(Condition::RearDegraded, Some(Condition::FrontDegraded));
+        // Truth both degraded: 2 right, 1 refused.
+        c.add(Condition::BothDegraded, Some(Condition::BothDegraded));
+        c.add(Condition::BothDegraded, Some(Condition::BothDegraded));
+        c.add(Condition::BothDegraded, None);
+
+        assert_eq!(c.counts[0], [8, 1, 0, 0, 1]);
+        assert_eq!(c.counts[1], [2, 3, 0, 1, 0]);
+        assert_eq!(c.counts[2], [0, 1, 4, 0, 0]);
+        assert_eq!(c.counts[3], [0, 0, 0, 2, 1]);
+        assert_eq!((c.total(), c.refused(), c.judged()), (24, 2, 22));
+        // Front axle intact in truth intact (9 judged) and rear degraded (5): passes 8 + 4.
+        assert_eq!(c.axle(0).specificity, Rate { hits: 12, total: 14 });
+        // Front degraded in front (6) and both (2): fails 3 + 1 + 2.
+        assert_eq!(c.axle(0).sensitivity, Rate { hits: 6, total: 8 });
+        // Rear intact in intact (9) and front (6): passes 9 + 5 (the "both" verdict fails the rear).
+        assert_eq!(c.axle(1).specificity, Rate { hits: 14, total: 15 });
+        // Rear degraded in rear (5) and both (2): fails 4 + 2.
+        assert_eq!(c.axle(1).sensitivity, Rate { hits: 6, total: 7 });
+        assert_eq!(c.accuracy(), Rate { hits: 17, total: 22 });
+        assert!((c.accuracy().fraction().unwrap() - 17.0 / 22.0).abs() < 1e-15);
+        assert_eq!(Confusion::default().accuracy().fraction(), None);
+    }
+
+    #[test]
+    fn condition_names_round_trip() {
+        for c in CONDITIONS {
+            assert_eq!(condition_from_name(c.name()), Some(c));
+            assert_eq!(CONDITIONS[condition_index(c)], c);
+        }
+        assert_eq!(condition_from_name("refused"), None);
+    }
+
+    #[test]
+    fn cases_depend_on_seed_and_index_only() {
+        assert_eq!(random_case(7, 3), random_case(7, 3));
+        assert_ne!(random_case(7, 3).vehicle, random_case(7, 4).vehicle);
+        assert_ne!(random_case(7, 3).vehicle, random_case(8, 3).vehicle);
+        let names = label_columns();
+        assert_eq!(names.len(), random_case(5, 9).label_values().len());
+        assert_eq!(names[0], "condition");
+    }
+}

@@ -1,0 +1,123 @@
+//! The random validation set: every drawn case stays inside the documented envelope, varies what the
+//! estimation keeps fixed, and simulates.
+
+use std::collections::HashSet;
+
+use vdamp_core::criterion::Condition;
+use vdamp_core::estimate::Level;
+use vdamp_core::validation::{random_case, CONDITIONS};
+use vdamp_core::{AxleConcept, BumpShape, Simulation};
+
+const DRAWS: u64 = 200;
+const SEED: u64 = 2026;
+
+fn within(name: &str, v: f64, lo: f64, hi: f64) {
+    assert!(v.is_finite() && v >= lo && v <= hi, "{name} = {v} outside {lo}..{hi}");
+}
+
+#[test]
+fn two_hundred_draws_respect_the_envelope() {
+    let mut conditions = [0usize; 4];
+    let mut front_concepts = HashSet::new();
+    let mut rear_concepts = HashSet::new();
+    let mut shapes = HashSet::new();
+    let mut nominal_speed = 0;
+    let (mut min_mass, mut max_mass) = (f64::INFINITY, 0.0_f64);
+    for i in 0..DRAWS {
+        let c = random_case(SEED, i);
+        let v = &c.vehicle;
+        v.validate().unwrap_or_else(|e| panic!("case {i}: {e}"));
+        within("mass_kg", v.mass_kg, 900.0, 2600.0);
+        min_mass = min_mass.min(v.mass_kg);
+        max_mass = max_mass.max(v.mass_kg);
+        within("wheelbase_m", v.wheelbase_m, 2.3, 3.1);
+        within("front_axle_load_share", v.front_axle_load_share, 0.50, 0.62);
+        for (axle, f) in [(&v.front, c.labels.body_frequency_hz[0]), (&v.rear, c.labels.body_frequency_hz[1])] {
+            within("tire.width_m", axle.tire.width_m, 0.165, 0.255);
+            within("tire.radius_m", axle.tire.radius_m, 0.27, 0.40);
+            within("track_m", axle.track_m, 1.3, 1.75);
+            within("friction_n", axle.friction_n, 40.0, 250.0);
+            within("body frequency", f, Level::MINIMUM.body_frequency_hz, Level::MAXIMUM.body_frequency_hz);
+            within("spring.progression", axle.spring.progression, 0.0, 0.8);
+            within("damper.rebound_gain", axle.damper.rebound_gain, 0.8, 2.0);
+            within("unsprung_mass_kg", axle.unsprung_mass_kg, 10.0, 80.0);
+        }
+        for z in c.labels.damping_ratio {
+            within("damping ratio", z, Level::MINIMUM.damping_ratio, Level::MAXIMUM.damping_ratio);
+        }
+        front_concepts.insert(v.front.concept);
+        rear_concepts.insert(v.rear.concept);
+
+        let s = &c.scenario;
+        within("speed_kmh", s.speed_kmh, 5.5, 11.5);
+        if (7.0..=9.0).contains(&s.speed_kmh) {
+            nominal_speed += 1;
+        }
+        within("angle_deg", s.angle_deg, 80.0, 90.0);
+        within("bump.height_m", s.bump.height_m, 0.040, 0.080);
+        within("bump.length_m", s.bump.length_m, 0.300, 0.600);
+        within("approach_s", s.approach_s, 1.0, 3.0);
+        within("run_out_s", c.labels.run_out_s, 2.5, 5.0);
+        shapes.insert(std::mem::discriminant(&s.bump.shape));
+        if let BumpShape::Trapezoid { ramp_m } = s.bump.shape {
+            assert!(2.0 * ramp_m <= s.bump.length_m);
+        }
+
+        let m = &c.sensor;
+        within("gyro noise", m.gyro_noise_rad_s, 0.005, 0.01);
+        within("accel noise", m.accel_noise_m_s2, 0.02, 0.05);
+        for b in m.gyro_bias_rad_s {
+            within("gyro bias", b, -0.01, 0.01);
+        }
+        for a in m.misalignment_rad {
+            within("misalignment", a.to_degrees(), -2.0, 2.0);
+        }
+        assert_eq!(m.bits, 16);
+
+        conditions[CONDITIONS.iter().position(|x| *x == c.condition).unwrap()] += 1;
+        let degraded = match c.condition {
+            Condition::Intact => [false, false],
+            Condition::FrontDegraded => [true, false],
+            Condition::RearDegraded => [false, true],
+            Condition::BothDegraded => [true, true],
+        };
+        for (corner, d) in s.damper_state.iter().enumerate() {
+            if degraded[corner / 2] {
+                assert_eq!(*d, 0.0, "case {i}");
+            } else {
+                within("intact damper state", *d, 0.85, 1.0);
+            }
+        }
+    }
+    assert_eq!(conditions, [50; 4], "equal shares");
+    assert!(min_mass < 1000.0 && max_mass > 2500.0, "masses span the envelope: {min_mass}..{max_mass}");
+    assert_eq!(shapes.len(), 3);
+    assert_eq!(rear_concepts.len(), AxleConcept::ALL.len(), "{rear_concepts:?}");
+    assert!(front_concepts.len() >= 4, "{front_concepts:?}");
+    // Most crossings at the nominal speed, some outside it.
+    assert!(nominal_speed > 120 && nominal_speed < 180, "{nominal_speed} of {DRAWS} at 7-9 km/h");
+}
+
+#[test]
+fn every_drawn_case_simulates_with_its_run_out() {
+    for i in 0..DRAWS {
+        let c = random_case(SEED, i);
+        let sim = Simulation::new(&c.vehicle, &c.scenario, &c.sensor).unwrap_or_else(|e| panic!("case {i}: {e}"));
+        let samples = sim.run_to_vec().unwrap_or_else(|e| panic!("case {i}: {e}"));
+        let truth = sim.truth();
+        let end = samples.last().unwrap().t;
+        assert!(end - truth.rear_axle_off_bump_s >= 2.5, "case {i}: run-out {}", end - truth.rear_axle_off_bump_s);
+        assert!((truth.front_axle_at_bump_s - c.scenario.approach_s).abs() < 1e-12);
+        assert!(samples.iter().all(|s| s.channels().iter().all(|v| v.is_finite())), "case {i}");
+    }
+}
+
+#[test]
+fn a_case_is_rebuilt_alone_and_sets_are_prefixes() {
+    // Case 37 drawn alone equals case 37 drawn after 0..37: nothing carries over between cases.
+    let alone = random_case(SEED, 37);
+    let in_order: Vec<_> = (0..38).map(|i| random_case(SEED, i)).collect();
+    assert_eq!(in_order[37], alone);
+    assert_eq!(alone.labels.index, 37);
+    assert_eq!(alone.labels.set_seed, SEED);
+}
