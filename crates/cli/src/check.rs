@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use serde::{Deserialize, Serialize};
-use vdamp_core::criterion::{CriterionConfig, Evaluation, Evaluator, Limits};
+use vdamp_core::criterion::{CriterionConfig, Evaluation, Evaluator, Limits, Refusal};
 use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
 
 use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
@@ -74,12 +74,42 @@ pub struct LimitsFile {
     pub derivation: String,
 }
 
+/// The criterion method a run judges with. One today; a `--method` option will choose among the criterion
+/// module's methods, each with its own limit-value files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's pitch-ESD criterion ([`vdamp_core::criterion::Evaluator`]).
+    PaperEsd,
+}
+
+impl Method {
+    /// Every method, for messages.
+    pub const ALL: [Method; 1] = [Method::PaperEsd];
+
+    /// The name in limit files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::PaperEsd => "paper_esd",
+        }
+    }
+
+    /// Parses [`Method::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
 /// Parses a limits file's text, naming `source` in errors.
 pub fn parse_limits(text: &str, source: &str) -> CliResult<LimitsFile> {
     let file: LimitsFile = serde_json::from_str(text)
         .map_err(|e| CliError::input(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
-    if file.method != "paper_esd" {
-        return Err(CliError::input(format!("{source}: unknown method {:?} (known: paper_esd)", file.method)));
+    if Method::from_name(&file.method).is_none() {
+        let known: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        return Err(CliError::input(format!(
+            "{source}: unknown method {:?} (known: {})",
+            file.method,
+            known.join(", ")
+        )));
     }
     for (name, v) in [("front", file.front), ("rear", file.rear)] {
         if !(v.is_finite() && v > 0.0) {
@@ -87,6 +117,19 @@ pub fn parse_limits(text: &str, source: &str) -> CliResult<LimitsFile> {
         }
     }
     Ok(file)
+}
+
+/// Loads the limits file at `path`, or the compiled-in default; returns it with a description of its source.
+pub fn load_limits(path: Option<&Path>) -> CliResult<(LimitsFile, String)> {
+    let (text, source) = match path {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
+            (text, path.display().to_string())
+        }
+        None => (DEFAULT_LIMITS.to_string(), "built-in (fixtures/limits/default.json)".to_string()),
+    };
+    Ok((parse_limits(&text, &source)?, source))
 }
 
 /// One log's outcome.
@@ -143,67 +186,75 @@ fn read_options(args: &CheckArgs) -> CliResult<ReadOptions> {
     Ok(opts)
 }
 
-/// Judges one log; `Err` holds the refusal message (file-prefixed).
-fn judge(
-    path: &Path,
-    opts: &ReadOptions,
-    wheelbase: Option<f64>,
-    evaluator: &mut Evaluator,
-) -> Result<(Evaluation, Vec<vdamp_core::Sample>, Vec<String>), String> {
-    let name = path.display();
-    let meta = std::fs::metadata(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
-    if meta.len() > opts.max_bytes as u64 {
-        return Err(format!("{name}: file of {} bytes is over the {} byte limit", meta.len(), opts.max_bytes));
+/// A short, stable name for why a log was refused, for counting refusals by reason.
+pub fn refusal_kind(r: &Refusal) -> &'static str {
+    match r {
+        Refusal::TooShort { .. } => "too_short",
+        Refusal::TooLong { .. } => "too_long",
+        Refusal::BadWheelbase { .. } => "bad_wheelbase",
+        Refusal::NoisyApproach { .. } => "noisy_approach",
+        Refusal::NoCrossing => "no_crossing",
+        Refusal::WrongDirection => "wrong_direction",
+        Refusal::OnlyOneAxle => "only_one_axle",
+        Refusal::SpeedOutOfRange { .. } => "speed_out_of_range",
+        Refusal::Truncated { .. } => "truncated",
+        // The criterion may learn new refusals; they are counted together until named here.
+        _ => "other_refusal",
     }
-    let bytes = std::fs::read(path).map_err(|e| format!("{name}: cannot read: {e}"))?;
-    let log = read(&bytes, opts).map_err(|e| format!("{name}: {e}"))?;
-    let l = log.wheelbase(wheelbase).map_err(|e| format!("{name}: {e}"))?;
-    if log.samples.len() > EVALUATOR_CAPACITY {
-        *evaluator = Evaluator::new(*evaluator.config(), *evaluator.limits(), log.samples.len());
-    }
-    let mut warnings = Vec::new();
-    if !log.present[2] {
-        warnings.push("no az column: axles located from the pitch rate alone (less precise)".into());
-    }
-    let evaluation =
-        evaluator.evaluate_with_speed(&log.samples, l, log.speed_mps.as_deref()).map_err(|r| format!("{name}: {r}"))?;
-    warnings.extend(evaluation.warnings.messages().map(String::from));
-    Ok((evaluation, log.samples, warnings))
 }
 
-/// Samples the evaluator is set up for (60 s); longer logs get a larger one.
-const EVALUATOR_CAPACITY: usize = 6000;
+/// The outcome of the check path on one log.
+#[derive(Debug)]
+pub struct Checked {
+    /// What `vdamp check` reports for it.
+    pub result: FileResult,
+    /// For a judged log: the evaluation and the samples it was made from.
+    pub judged: Option<(Evaluation, Vec<vdamp_core::Sample>)>,
+    /// For a refused log: [`refusal_kind`] of the criterion's refusal, or `unreadable` / `bad_log` when the
+    /// file could not be read or parsed.
+    pub refusal_kind: Option<&'static str>,
+}
 
-/// Runs `vdamp check`; returns the exit code.
-pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> CliResult<u8> {
-    let (limits_text, limits_source) = match &args.limits {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
-            (text, path.display().to_string())
-        }
-        None => (DEFAULT_LIMITS.to_string(), "built-in (fixtures/limits/default.json)".to_string()),
-    };
-    let limits_file = parse_limits(&limits_text, &limits_source)?;
-    if let Some(l) = args.wheelbase {
-        if !(1.5..=4.5).contains(&l) {
-            return Err(CliError::input(format!("--wheelbase {l}: must be between 1.5 and 4.5 m")));
+/// The check path, set up once (limits, reader options, evaluator) for any number of logs. `vdamp check` and
+/// `vdamp validate` both judge every log through [`Checker::check`].
+#[derive(Debug)]
+pub struct Checker {
+    method: Method,
+    opts: ReadOptions,
+    wheelbase: Option<f64>,
+    evaluator: Evaluator,
+}
+
+impl Checker {
+    /// Sets up the check path. `limits` must have passed [`parse_limits`]; `wheelbase` overrides the logs'.
+    pub fn new(limits: &LimitsFile, wheelbase: Option<f64>, opts: ReadOptions) -> Self {
+        let method = Method::from_name(&limits.method).unwrap_or(Method::PaperEsd);
+        let limits = Limits { front: limits.front, rear: limits.rear };
+        Self {
+            method,
+            opts,
+            wheelbase,
+            evaluator: Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY),
         }
     }
-    let opts = read_options(args)?;
-    let limits = Limits { front: limits_file.front, rear: limits_file.rear };
-    let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
-    let mut results = Vec::new();
-    let mut plotted = false;
-    for path in &args.logs {
-        match judge(path, &opts, args.wheelbase, &mut evaluator) {
-            Ok((e, samples, warnings)) => {
-                if let (Some(out), false) = (&args.plot, plotted) {
-                    crate::plot::crossing(out, &path.display().to_string(), &samples, &e, &evaluator)?;
-                    plotted = true;
-                }
-                results.push(FileResult {
-                    file: path.display().to_string(),
+
+    /// The method the logs are judged with.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The evaluator (its last spectra, for plots).
+    pub fn evaluator(&self) -> &Evaluator {
+        &self.evaluator
+    }
+
+    /// Reads and judges one log. A log that cannot be read or judged is a refused result, not an error.
+    pub fn check(&mut self, path: &Path) -> Checked {
+        let file = path.display().to_string();
+        match self.judge(path) {
+            Ok((e, samples, warnings)) => Checked {
+                result: FileResult {
+                    file,
                     verdict: e.condition.name().into(),
                     reason: None,
                     speed_kmh: Some(e.speed_mps * 3.6),
@@ -215,30 +266,96 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
                         noise_rad_s: e.noise_rad_s,
                     }),
                     warnings,
-                });
-            }
-            Err(message) => {
-                if !quiet {
-                    eprintln!("error: {message} (refused)");
-                }
-                let prefix = format!("{}: ", path.display());
-                results.push(FileResult {
-                    file: path.display().to_string(),
+                },
+                judged: Some((e, samples)),
+                refusal_kind: None,
+            },
+            Err((kind, reason)) => Checked {
+                result: FileResult {
+                    file,
                     verdict: "refused".into(),
-                    reason: Some(message.strip_prefix(&prefix).unwrap_or(&message).to_string()),
+                    reason: Some(reason),
                     speed_kmh: None,
                     evaluation: None,
                     warnings: Vec::new(),
-                });
+                },
+                judged: None,
+                refusal_kind: Some(kind),
+            },
+        }
+    }
+
+    /// Judges one log; `Err` holds the refusal's kind and message.
+    fn judge(&mut self, path: &Path) -> Result<Judged, (&'static str, String)> {
+        let opts = &self.opts;
+        let meta = std::fs::metadata(path).map_err(|e| ("unreadable", format!("cannot read: {e}")))?;
+        if meta.len() > opts.max_bytes as u64 {
+            return Err((
+                "unreadable",
+                format!("file of {} bytes is over the {} byte limit", meta.len(), opts.max_bytes),
+            ));
+        }
+        let bytes = std::fs::read(path).map_err(|e| ("unreadable", format!("cannot read: {e}")))?;
+        let log = read(&bytes, opts).map_err(|e| ("bad_log", e.to_string()))?;
+        let l = log.wheelbase(self.wheelbase).map_err(|e| ("bad_log", e.to_string()))?;
+        if log.samples.len() > EVALUATOR_CAPACITY {
+            self.evaluator = Evaluator::new(*self.evaluator.config(), *self.evaluator.limits(), log.samples.len());
+        }
+        let mut warnings = Vec::new();
+        if !log.present[2] {
+            warnings.push("no az column: axles located from the pitch rate alone (less precise)".into());
+        }
+        let evaluation = self
+            .evaluator
+            .evaluate_with_speed(&log.samples, l, log.speed_mps.as_deref())
+            .map_err(|r| (refusal_kind(&r), r.to_string()))?;
+        warnings.extend(evaluation.warnings.messages().map(String::from));
+        Ok((evaluation, log.samples, warnings))
+    }
+}
+
+/// A judged log: the evaluation, the samples it was made from, and the warnings.
+type Judged = (Evaluation, Vec<vdamp_core::Sample>, Vec<String>);
+
+/// Samples the evaluator is set up for (60 s); longer logs get a larger one.
+const EVALUATOR_CAPACITY: usize = 6000;
+
+/// Runs `vdamp check`; returns the exit code.
+pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> CliResult<u8> {
+    let (limits_file, limits_source) = load_limits(args.limits.as_deref())?;
+    if let Some(l) = args.wheelbase {
+        if !(1.5..=4.5).contains(&l) {
+            return Err(CliError::input(format!("--wheelbase {l}: must be between 1.5 and 4.5 m")));
+        }
+    }
+    let opts = read_options(args)?;
+    let mut checker = Checker::new(&limits_file, args.wheelbase, opts);
+    let mut results = Vec::new();
+    let mut plotted = false;
+    for path in &args.logs {
+        let checked = checker.check(path);
+        match &checked.judged {
+            Some((e, samples)) => {
+                if let (Some(out), false) = (&args.plot, plotted) {
+                    crate::plot::crossing(out, &path.display().to_string(), samples, e, checker.evaluator())?;
+                    plotted = true;
+                }
+            }
+            None => {
+                if !quiet {
+                    let reason = checked.result.reason.as_deref().unwrap_or_default();
+                    eprintln!("error: {}: {reason} (refused)", path.display());
+                }
             }
         }
+        results.push(checked.result);
     }
     let write_err = |e: std::io::Error| CliError::output(format!("stdout: {e}"));
     match args.format {
         Format::Json => {
             let report = Report {
                 schema: "vdamp-check-1",
-                method: "paper_esd",
+                method: checker.method().name(),
                 limits_source: &limits_source,
                 results: &results,
             };
