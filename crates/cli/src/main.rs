@@ -7,6 +7,7 @@ mod error;
 mod fleet;
 mod plot;
 mod simulate;
+mod validate;
 
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -33,6 +34,9 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Judge the shock absorbers of logged bump crossings (exit 0 all pass, 1 an axle fails, 2 refused).
     Check(check::CheckArgs),
+    /// Judge every log of a labelled set (e.g. from `simulate --random`) and report the confusion matrix,
+    /// per-axle specificity and sensitivity, accuracy and refusals (exit 0 when the report was made).
+    Validate(validate::ValidateArgs),
     /// The fleet's parameter space: distributions and the top-N parameter sets with estimated figures.
     Fleet(fleet::FleetArgs),
 }
@@ -50,7 +54,8 @@ fn main() -> ExitCode {
     let mut out = stdout.lock();
     let result = match &cli.command {
         Command::Check(args) => check::run(args, cli.quiet, &mut out).map(ExitCode::from),
-        Command::Simulate(args) => simulate::run(args, &mut out).map(|()| ExitCode::SUCCESS),
+        Command::Simulate(args) => simulate::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
+        Command::Validate(args) => validate::run(args, cli.quiet, &mut out).map(ExitCode::from),
         Command::Fleet(args) => fleet::run(args, &mut out).map(|()| ExitCode::SUCCESS).map_err(|e| {
             let code = if e.exit_code() == 2 { error::EXIT_INPUT } else { error::EXIT_OUTPUT };
             error::CliError { message: e.to_string(), code }

@@ -1,9 +1,11 @@
-//! `vdamp simulate`: one bump crossing of the five-mass model, written as a vdamp-log-1 file.
+//! `vdamp simulate`: one bump crossing of the five-mass model, written as a vdamp-log-1 file; or, with
+//! `--random N`, a validation set of N random crossings across the operating envelope
+//! ([`vdamp_core::validation`]) with their truth in `labels.csv`.
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use vdamp_core::{Bump, BumpShape, Log, Scenario, SensorModel, Simulation, Vehicle};
+use vdamp_core::{Bump, BumpShape, Log, Sample, Scenario, SensorModel, Simulation, Truth, Vehicle};
 
 use crate::error::{read_file, write_file, CliError, CliResult};
 
@@ -113,7 +115,19 @@ pub struct SimulateArgs {
     /// Seed of the sensor effects.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output file (`-` for stdout).
+    /// Write N random crossings drawn across the operating envelope (set --seed) into the directory --out,
+    /// as log-0000.csv, ... with their truth in labels.csv. Case i depends only on the seed and i.
+    #[arg(
+        long,
+        value_name = "N",
+        conflicts_with_all = [
+            "vehicle", "print_vehicle", "condition", "damper", "speed_kmh", "bump", "bump_height_mm",
+            "bump_length_mm", "bump_ramp_mm", "bump_table", "angle_deg", "approach_s", "duration_s", "step_ms",
+            "noise",
+        ]
+    )]
+    pub random: Option<u64>,
+    /// Output file (`-` for stdout); with --random the output directory.
     #[arg(long, value_name = "FILE.csv", required_unless_present = "print_vehicle")]
     pub out: Option<PathBuf>,
 }
@@ -178,8 +192,34 @@ pub fn scenario(args: &SimulateArgs) -> CliResult<Scenario> {
     })
 }
 
+/// The log of a simulated crossing, with the header keys every simulated log carries.
+fn simulated_log(
+    vehicle: &Vehicle,
+    samples: Vec<Sample>,
+    truth: &Truth,
+    condition: String,
+    scenario: &Scenario,
+    sensor: String,
+) -> Log {
+    let name = if vehicle.name.is_empty() { None } else { Some(vehicle.name.clone()) };
+    let mut log = Log::from_samples(samples, Some(vehicle.wheelbase_m), name);
+    log.meta.extra = vec![
+        ("condition".into(), condition),
+        ("speed_kmh".into(), format!("{}", scenario.speed_kmh)),
+        ("angle_deg".into(), format!("{}", scenario.angle_deg)),
+        ("sensor".into(), sensor),
+        ("truth_front_axle_at_bump_s".into(), format!("{:.4}", truth.front_axle_at_bump_s)),
+        ("truth_rear_axle_at_bump_s".into(), format!("{:.4}", truth.rear_axle_at_bump_s)),
+    ];
+    log
+}
+
 /// Runs `vdamp simulate`.
-pub fn run(args: &SimulateArgs, stdout: &mut dyn std::io::Write) -> CliResult<()> {
+pub fn run(args: &SimulateArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> CliResult<()> {
+    if let Some(n) = args.random {
+        let dir = args.out.as_deref().unwrap_or(Path::new("-"));
+        return run_random(n, args.seed, dir, quiet);
+    }
     let vehicle = load_vehicle(args.vehicle.as_deref())?;
     if args.print_vehicle {
         let json = serde_json::to_string_pretty(&vehicle).map_err(|e| CliError::output(e.to_string()))?;
@@ -189,21 +229,61 @@ pub fn run(args: &SimulateArgs, stdout: &mut dyn std::io::Write) -> CliResult<()
     let sensor = if args.noise { SensorModel::envelope(args.seed) } else { SensorModel::ideal() };
     let sim = Simulation::new(&vehicle, &scenario, &sensor).map_err(|e| CliError::input(e.to_string()))?;
     let samples = sim.run_to_vec().map_err(|e| CliError::input(e.to_string()))?;
-    let name = if vehicle.name.is_empty() { None } else { Some(vehicle.name.clone()) };
-    let mut log = Log::from_samples(samples, Some(vehicle.wheelbase_m), name);
-    let truth = sim.truth();
     let condition = match &args.damper {
         Some(d) => format!("damper {}", d.iter().map(f64::to_string).collect::<Vec<_>>().join(",")),
         None => args.condition.name(),
     };
-    log.meta.extra = vec![
-        ("condition".into(), condition),
-        ("speed_kmh".into(), format!("{}", args.speed_kmh)),
-        ("angle_deg".into(), format!("{}", args.angle_deg)),
-        ("sensor".into(), if args.noise { format!("envelope seed {}", args.seed) } else { "ideal".into() }),
-        ("truth_front_axle_at_bump_s".into(), format!("{:.4}", truth.front_axle_at_bump_s)),
-        ("truth_rear_axle_at_bump_s".into(), format!("{:.4}", truth.rear_axle_at_bump_s)),
-    ];
+    let sensor = if args.noise { format!("envelope seed {}", args.seed) } else { "ideal".into() };
+    let log = simulated_log(&vehicle, samples, &sim.truth(), condition, &scenario, sensor);
     let out = args.out.as_deref().unwrap_or(Path::new("-"));
     write_file(out, log.to_csv().as_bytes(), stdout)
+}
+
+/// Name of log `index` of a random set: fixed width, so that a smaller set's names are a prefix of a larger's.
+pub fn random_log_name(index: u64) -> String {
+    format!("log-{index:04}.csv")
+}
+
+/// Writes `n` random crossings of set `seed` and their `labels.csv` into `dir`.
+fn run_random(n: u64, seed: u64, dir: &Path, quiet: bool) -> CliResult<()> {
+    if dir.as_os_str() == "-" {
+        return Err(CliError::input("--random writes a directory: --out DIR, not -"));
+    }
+    if n == 0 {
+        return Err(CliError::input("--random: N must be at least 1"));
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::output(format!("{}: cannot create directory: {e}", dir.display())))?;
+    let mut labels = String::from("file");
+    for name in vdamp_core::validation::label_columns() {
+        labels.push(',');
+        labels.push_str(name);
+    }
+    labels.push('\n');
+    let step = (n / 10).max(1);
+    let mut sink = std::io::sink();
+    for i in 0..n {
+        let case = vdamp_core::validation::random_case(seed, i);
+        // The generator promises simulable cases; a failure here is its bug, reported with the case to rebuild.
+        let fail = |e: vdamp_core::Error| {
+            CliError::input(format!("random case {i} of seed {seed} cannot be simulated (generator bug): {e}"))
+        };
+        let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).map_err(fail)?;
+        let samples = sim.run_to_vec().map_err(fail)?;
+        let sensor = format!("envelope seed {}", case.sensor.seed);
+        let log =
+            simulated_log(&case.vehicle, samples, &sim.truth(), case.condition.name().into(), &case.scenario, sensor);
+        let name = random_log_name(i);
+        write_file(&dir.join(&name), log.to_csv().as_bytes(), &mut sink)?;
+        labels.push_str(&name);
+        for (_, value) in case.label_values() {
+            labels.push(',');
+            labels.push_str(&value);
+        }
+        labels.push('\n');
+        if !quiet && ((i + 1) % step == 0 || i + 1 == n) {
+            eprintln!("simulate: {}/{n} crossings", i + 1);
+        }
+    }
+    write_file(&dir.join("labels.csv"), labels.as_bytes(), &mut sink)
 }

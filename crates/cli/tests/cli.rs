@@ -248,3 +248,168 @@ fn fleet_table_json_and_bad_registry() {
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("broken_registry.csv:3:11"), "{err}");
 }
+
+/// Every file of a directory, sorted by name, with its bytes.
+fn dir_files(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().into_string().unwrap(), std::fs::read(e.path()).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn simulate_random(n: &str, seed: &str, dir: &std::path::Path) {
+    let _ = std::fs::remove_dir_all(dir);
+    let run = vdamp(&["simulate", "--quiet", "--random", n, "--seed", seed, "--out", dir.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(run.stderr.is_empty(), "--quiet");
+}
+
+#[test]
+fn simulate_random_is_deterministic_labelled_and_a_prefix() {
+    let (a, b, short) = (tmp("random-a"), tmp("random-b"), tmp("random-short"));
+    simulate_random("8", "7", &a);
+    simulate_random("8", "7", &b);
+    simulate_random("3", "7", &short);
+    let files = dir_files(&a);
+    assert_eq!(files.len(), 9, "8 logs and labels.csv");
+    assert_eq!(files, dir_files(&b), "same N and seed: byte-identical files");
+    // A smaller set is a prefix of a larger one: same logs, same first label rows.
+    for (name, bytes) in dir_files(&short) {
+        let other = &files.iter().find(|f| f.0 == name).unwrap().1;
+        if name == "labels.csv" {
+            assert!(other.starts_with(&bytes), "labels of 3 are a prefix of labels of 8");
+        } else {
+            assert_eq!(&bytes, other, "{name}");
+        }
+    }
+    let labels = std::fs::read_to_string(a.join("labels.csv")).unwrap();
+    let lines: Vec<&str> = labels.lines().collect();
+    assert_eq!(lines.len(), 9);
+    let header: Vec<&str> = lines[0].split(',').collect();
+    for column in [
+        "file",
+        "condition",
+        "damper_fl",
+        "damper_fr",
+        "damper_rl",
+        "damper_rr",
+        "mass_kg",
+        "wheelbase_m",
+        "speed_kmh",
+        "angle_deg",
+        "bump_shape",
+        "bump_height_mm",
+        "bump_length_mm",
+        "friction_front_n",
+        "gyro_noise_rad_s",
+        "misalignment_pitch_deg",
+        "case_seed",
+    ] {
+        assert!(header.contains(&column), "labels.csv has no {column}");
+    }
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for (i, line) in lines[1..].iter().enumerate() {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), header.len());
+        assert_eq!(cells[col("file")], format!("log-{i:04}.csv"));
+        let condition = ["intact", "front_degraded", "rear_degraded", "both_degraded"][i % 4];
+        assert_eq!(cells[col("condition")], condition);
+        let front: f64 = cells[col("damper_fl")].parse().unwrap();
+        assert_eq!(front == 0.0, condition.starts_with("front") || condition.starts_with("both"));
+        let mass: f64 = cells[col("mass_kg")].parse().unwrap();
+        assert!((900.0..=2600.0).contains(&mass));
+        // Sorted by name: labels.csv first, then the logs.
+        let log = std::str::from_utf8(&files[i + 1].1).unwrap();
+        assert!(log.starts_with("# format: vdamp-log-1\n"));
+        assert!(log.contains(&format!("# condition: {condition}\n")));
+    }
+    let bad = vdamp(&["simulate", "--random", "2", "--speed-kmh", "9", "--out", a.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2), "--random draws its own speeds");
+    let bad = vdamp(&["simulate", "--random", "2", "--out", "-"]);
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn validate_counts_every_log_of_a_random_set() {
+    let dir = tmp("random-validate");
+    simulate_random("8", "7", &dir);
+    let run = vdamp(&["validate", dir.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("validate: 8/8 logs"), "progress on stderr");
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(json["schema"], "vdamp-validate-1");
+    assert_eq!(json["method"], "paper_esd");
+    assert_eq!(json["logs"], 8);
+    let rows = json["confusion"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    let mut sum = 0;
+    for (row, truth) in rows.iter().zip(["intact", "front_degraded", "rear_degraded", "both_degraded"]) {
+        assert_eq!(row["truth"], truth);
+        let counts = row["counts"].as_object().unwrap();
+        assert_eq!(counts.len(), 5);
+        let total: u64 = counts.values().map(|v| v.as_u64().unwrap()).sum();
+        assert_eq!(row["total"].as_u64().unwrap(), total);
+        assert_eq!(total, 2, "two logs of each condition in a set of 8");
+        sum += total;
+    }
+    assert_eq!(sum, 8);
+    let (judged, refused) = (json["judged"].as_u64().unwrap(), json["refused"].as_u64().unwrap());
+    assert_eq!(judged + refused, 8);
+    assert_eq!(json["refusals"]["logs"].as_array().unwrap().len() as u64, refused);
+    // Each axle is intact in half the judged logs' truths and degraded in the other half.
+    for axle in ["front", "rear"] {
+        let a = &json["axles"][axle];
+        let totals = a["specificity"]["total"].as_u64().unwrap() + a["sensitivity"]["total"].as_u64().unwrap();
+        assert_eq!(totals, judged);
+    }
+    assert_eq!(json["accuracy"]["total"].as_u64().unwrap(), judged);
+    // --quiet: no progress.
+    let quiet = vdamp(&["validate", "--quiet", dir.to_str().unwrap()]);
+    assert_eq!(quiet.status.code(), Some(0));
+    assert!(quiet.stderr.is_empty());
+}
+
+#[test]
+fn validate_text_golden_on_the_committed_set() {
+    let run = vdamp_at_root(&["validate", "--quiet", "fixtures/validation"]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    golden("validate.txt", &String::from_utf8(run.stdout).unwrap());
+}
+
+#[test]
+fn validate_refuses_bad_labels_with_row_and_column_and_counts_unjudgeable_logs() {
+    let dir = tmp("validate-labels");
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    std::fs::copy(root.join("logs/intact.csv"), dir.join("intact.csv")).unwrap();
+    std::fs::copy(root.join("bad/gap.csv"), dir.join("gap.csv")).unwrap();
+    let labels = dir.join("labels.csv");
+    let d = dir.to_str().unwrap();
+    for (text, needle) in [
+        ("file,condition\nintact.csv,intact\ngap.csv,worn\n", "labels.csv:3:2: unknown condition \"worn\""),
+        ("condition,file\nintact,intact.csv\nintact,missing.csv\n", "labels.csv:3:2: "),
+        ("file,condition\nintact.csv\n", "labels.csv:2:2: 1 cells"),
+        ("file,speed\nintact.csv,8\n", "labels.csv:1:1: the header has no `condition` column"),
+    ] {
+        std::fs::write(&labels, text).unwrap();
+        let run = vdamp(&["validate", d]);
+        assert_eq!(run.status.code(), Some(2), "{text}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(needle), "{text}: {err}");
+        assert!(run.stdout.is_empty());
+    }
+    let run = vdamp(&["validate", d, "--labels", "/nonexistent/labels.csv"]);
+    assert_eq!(run.status.code(), Some(2));
+    // A log that is there but cannot be judged is data: refused and counted, exit 0.
+    std::fs::write(&labels, "file,condition\nintact.csv,intact\ngap.csv,rear_degraded\n").unwrap();
+    let run = vdamp(&["validate", "--quiet", d]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8(run.stdout).unwrap();
+    assert!(text.contains("judged 1 of 2 logs, refused 1"), "{text}");
+    assert!(text.contains("  gap.csv (rear_degraded): row 11, column 1"), "{text}");
+}
