@@ -2,9 +2,9 @@
 //!
 //! | code | meaning |
 //! |---|---|
-//! | 0 | success; for `check`: every axle of every log passes |
+//! | 0 | success; for `check`: every axle of every log passes; for `validate`: the report was made |
 //! | 1 | `check`: at least one axle of one log fails its limit |
-//! | 2 | bad input: a usage error, an invalid parameter, a log or file that cannot be read or judged |
+//! | 2 | bad input: a usage error, an invalid parameter, a log or file that cannot be read or judged (`validate`: a bad labels row or a listed log that is missing; logs it cannot judge are data) |
 //! | 3 | the output could not be written |
 
 use std::fmt;

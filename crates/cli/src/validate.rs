@@ -19,7 +19,9 @@
 //! - `accuracy`: judged logs whose verdict is exactly the true condition;
 //! - `refusals`: `by_reason` (an object: refusal kind → count; kinds as in the criterion's refusals, e.g.
 //!   `truncated`, `only_one_axle`, `speed_out_of_range`, or `unreadable` / `bad_log`) and `logs` (one entry per
-//!   refused log: `file`, `row` of the labels file, `truth`, `kind`, `reason`).
+//!   refused log: `file`, `row` of the labels file, `truth`, `kind`, `reason`);
+//! - `results`: one entry per log in labels order: `file`, `row`, `truth`, `verdict` (or `refused`), and for
+//!   judged logs `k` (`[front, rear]` criterion values) and `speed_kmh` (detected).
 //!
 //! Every rate is an object `{"hits": n, "total": n, "rate": hits / total or null when total is 0}`.
 
@@ -129,6 +131,25 @@ pub struct RefusedLog {
     pub reason: String,
 }
 
+/// The outcome of one log of the set, for finding what the misjudged ones have in common.
+#[derive(Debug, Serialize)]
+pub struct LogOutcome {
+    /// The `file` cell.
+    pub file: String,
+    /// Its row in the labels file.
+    pub row: usize,
+    /// The true condition.
+    pub truth: &'static str,
+    /// The verdict, or `refused`.
+    pub verdict: &'static str,
+    /// Criterion values `[front, rear]` of a judged log.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<[f64; 2]>,
+    /// Detected speed of a judged log, km/h.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_kmh: Option<f64>,
+}
+
 /// Everything a validation run found.
 #[derive(Debug, Default)]
 pub struct Tally {
@@ -136,6 +157,8 @@ pub struct Tally {
     pub confusion: Confusion,
     /// Refused logs, in labels order.
     pub refused: Vec<RefusedLog>,
+    /// Every log, in labels order.
+    pub logs: Vec<LogOutcome>,
 }
 
 impl Tally {
@@ -168,10 +191,20 @@ struct AxleJson {
     sensitivity: RateJson,
 }
 
+/// A row of the confusion matrix, its verdicts in [`VERDICTS`] order.
+#[derive(Serialize)]
+struct CountsJson {
+    intact: usize,
+    front_degraded: usize,
+    rear_degraded: usize,
+    both_degraded: usize,
+    refused: usize,
+}
+
 #[derive(Serialize)]
 struct RowJson {
     truth: &'static str,
-    counts: BTreeMap<&'static str, usize>,
+    counts: CountsJson,
     total: usize,
 }
 
@@ -194,6 +227,7 @@ struct ReportJson<'a> {
     axles: BTreeMap<&'static str, AxleJson>,
     accuracy: RateJson,
     refusals: RefusalsJson<'a>,
+    results: &'a [LogOutcome],
 }
 
 /// Column names of the confusion matrix: the four verdicts and `refused`.
@@ -226,6 +260,14 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
         let checked = checker.check(path);
         let verdict = checked.judged.as_ref().map(|(e, _)| e.condition);
         tally.confusion.add(r.truth, verdict);
+        tally.logs.push(LogOutcome {
+            file: r.file.clone(),
+            row: r.row,
+            truth: r.truth.name(),
+            verdict: verdict.map_or("refused", Condition::name),
+            k: checked.judged.as_ref().map(|(e, _)| [e.front.k, e.rear.k]),
+            speed_kmh: checked.judged.as_ref().map(|(e, _)| e.speed_mps * 3.6),
+        });
         if verdict.is_none() {
             tally.refused.push(RefusedLog {
                 file: r.file.clone(),
@@ -267,7 +309,13 @@ fn report_json<'a>(tally: &'a Tally, method: &'static str, limits_source: &'a st
         .zip(&c.counts)
         .map(|(truth, row)| RowJson {
             truth: truth.name(),
-            counts: VERDICTS.iter().copied().zip(row.iter().copied()).collect(),
+            counts: CountsJson {
+                intact: row[0],
+                front_degraded: row[1],
+                rear_degraded: row[2],
+                both_degraded: row[3],
+                refused: row[Confusion::REFUSED],
+            },
             total: row.iter().sum(),
         })
         .collect();
@@ -291,6 +339,7 @@ fn report_json<'a>(tally: &'a Tally, method: &'static str, limits_source: &'a st
         axles,
         accuracy: c.accuracy().into(),
         refusals: RefusalsJson { by_reason: tally.by_reason(), logs: &tally.refused },
+        results: &tally.logs,
     }
 }
 

@@ -368,6 +368,11 @@ fn validate_counts_every_log_of_a_random_set() {
         assert_eq!(totals, judged);
     }
     assert_eq!(json["accuracy"]["total"].as_u64().unwrap(), judged);
+    let results = json["results"].as_array().unwrap();
+    assert_eq!(results.len(), 8);
+    assert_eq!(results[5]["file"], "log-0005.csv");
+    assert_eq!(results[5]["truth"], "front_degraded");
+    assert_eq!(results.iter().filter(|r| r["k"].is_array()).count() as u64, judged);
     // --quiet: no progress.
     let quiet = vdamp(&["validate", "--quiet", dir.to_str().unwrap()]);
     assert_eq!(quiet.status.code(), Some(0));
