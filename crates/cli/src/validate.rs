@@ -18,10 +18,11 @@
 //!   `sensitivity` (truly degraded axles of judged logs that fail);
 //! - `accuracy`: judged logs whose verdict is exactly the true condition;
 //! - `refusals`: `by_reason` (an object: refusal kind → count; kinds as in the criterion's refusals, e.g.
-//!   `truncated`, `only_one_axle`, `speed_out_of_range`, or `unreadable` / `bad_log`) and `logs` (one entry per
-//!   refused log: `file`, `row` of the labels file, `truth`, `kind`, `reason`);
-//! - `results`: one entry per log in labels order: `file`, `row`, `truth`, `verdict` (or `refused`), and for
-//!   judged logs `k` (`[front, rear]` criterion values) and `speed_kmh` (detected).
+//!   `truncated`, `only_one_axle`, `speed_out_of_range`, or `unreadable` / `bad_log`) and `logs` (the
+//!   `results` entries of the refused logs);
+//! - `results`: one entry per log in labels order: `file`, `row` of the labels file, `truth`, `verdict` (or
+//!   `refused`); for judged logs `k` (`[front, rear]` criterion values) and `speed_kmh` (detected), for
+//!   refused logs `kind` and `reason`.
 //!
 //! Every rate is an object `{"hits": n, "total": n, "rate": hits / total or null when total is 0}`.
 
@@ -116,21 +117,6 @@ pub fn parse_labels(text: &str, source: &str) -> CliResult<Vec<LabelRow>> {
     Ok(rows)
 }
 
-/// A refused log of the set.
-#[derive(Debug, Serialize)]
-pub struct RefusedLog {
-    /// The `file` cell.
-    pub file: String,
-    /// Its row in the labels file.
-    pub row: usize,
-    /// The true condition.
-    pub truth: &'static str,
-    /// Short kind of the refusal.
-    pub kind: &'static str,
-    /// The refusal's message.
-    pub reason: String,
-}
-
 /// The outcome of one log of the set, for finding what the misjudged ones have in common.
 #[derive(Debug, Serialize)]
 pub struct LogOutcome {
@@ -148,6 +134,12 @@ pub struct LogOutcome {
     /// Detected speed of a judged log, km/h.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub speed_kmh: Option<f64>,
+    /// Short kind of a refusal ([`crate::check::refusal_kind`], or `unreadable` / `bad_log`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kind: Option<&'static str>,
+    /// The refusal's message.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// Everything a validation run found.
@@ -155,18 +147,21 @@ pub struct LogOutcome {
 pub struct Tally {
     /// Truth × verdict.
     pub confusion: Confusion,
-    /// Refused logs, in labels order.
-    pub refused: Vec<RefusedLog>,
     /// Every log, in labels order.
     pub logs: Vec<LogOutcome>,
 }
 
 impl Tally {
+    /// The refused logs, in labels order.
+    pub fn refused(&self) -> impl Iterator<Item = &LogOutcome> {
+        self.logs.iter().filter(|l| l.kind.is_some())
+    }
+
     /// Refusals counted by kind.
     pub fn by_reason(&self) -> BTreeMap<&'static str, usize> {
         let mut map = BTreeMap::new();
-        for r in &self.refused {
-            *map.entry(r.kind).or_insert(0) += 1;
+        for kind in self.refused().filter_map(|l| l.kind) {
+            *map.entry(kind).or_insert(0) += 1;
         }
         map
     }
@@ -211,7 +206,7 @@ struct RowJson {
 #[derive(Serialize)]
 struct RefusalsJson<'a> {
     by_reason: BTreeMap<&'static str, usize>,
-    logs: &'a [RefusedLog],
+    logs: Vec<&'a LogOutcome>,
 }
 
 #[derive(Serialize)]
@@ -267,16 +262,9 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
             verdict: verdict.map_or("refused", Condition::name),
             k: checked.judged.as_ref().map(|(e, _)| [e.front.k, e.rear.k]),
             speed_kmh: checked.judged.as_ref().map(|(e, _)| e.speed_mps * 3.6),
+            kind: verdict.is_none().then(|| checked.refusal_kind.unwrap_or("other_refusal")),
+            reason: checked.result.reason,
         });
-        if verdict.is_none() {
-            tally.refused.push(RefusedLog {
-                file: r.file.clone(),
-                row: r.row,
-                truth: r.truth.name(),
-                kind: checked.refusal_kind.unwrap_or("other_refusal"),
-                reason: checked.result.reason.unwrap_or_default(),
-            });
-        }
         if !quiet && ((k + 1) % step == 0 || k + 1 == rows.len()) {
             eprintln!("validate: {}/{} logs", k + 1, rows.len());
         }
@@ -338,7 +326,7 @@ fn report_json<'a>(tally: &'a Tally, method: &'static str, limits_source: &'a st
         confusion,
         axles,
         accuracy: c.accuracy().into(),
-        refusals: RefusalsJson { by_reason: tally.by_reason(), logs: &tally.refused },
+        refusals: RefusalsJson { by_reason: tally.by_reason(), logs: tally.refused().collect() },
         results: &tally.logs,
     }
 }
@@ -383,10 +371,10 @@ pub fn report_text(tally: &Tally) -> String {
     for (kind, n) in tally.by_reason() {
         let _ = writeln!(s, "  {kind:<20}{n:>6}");
     }
-    if !tally.refused.is_empty() {
+    if tally.refused().next().is_some() {
         let _ = writeln!(s, "refused logs:");
-        for r in &tally.refused {
-            let _ = writeln!(s, "  {} ({}): {}", r.file, r.truth, r.reason);
+        for r in tally.refused() {
+            let _ = writeln!(s, "  {} ({}): {}", r.file, r.truth, r.reason.as_deref().unwrap_or_default());
         }
     }
     s
@@ -418,12 +406,15 @@ mod tests {
         tally.confusion.add(Condition::Intact, Some(Condition::Intact));
         tally.confusion.add(Condition::FrontDegraded, Some(Condition::Intact));
         tally.confusion.add(Condition::RearDegraded, None);
-        tally.refused.push(RefusedLog {
+        tally.logs.push(LogOutcome {
             file: "x.csv".into(),
             row: 4,
             truth: "rear_degraded",
-            kind: "truncated",
-            reason: "too short".into(),
+            verdict: "refused",
+            k: None,
+            speed_kmh: None,
+            kind: Some("truncated"),
+            reason: Some("too short".into()),
         });
         let text = report_text(&tally);
         assert!(text.contains("front  100.0 % (1/1)"), "{text}");
