@@ -1,4 +1,5 @@
-//! The `vdamp` command line: simulate bump crossings, check logs for worn dampers, explore the fleet.
+//! The `vdamp` command line: simulate bump crossings, check logs for worn dampers, explore the fleet, study
+//! the model's sensitivity.
 //!
 //! Data goes to stdout, messages to stderr. Exit codes: see [`error`].
 
@@ -6,6 +7,7 @@ mod check;
 mod error;
 mod fleet;
 mod plot;
+mod sensitivity;
 mod simulate;
 
 use std::io::Write as _;
@@ -35,6 +37,8 @@ enum Command {
     Check(check::CheckArgs),
     /// The fleet's parameter space: distributions and the top-N parameter sets with estimated figures.
     Fleet(fleet::FleetArgs),
+    /// The paper's elementary effect analysis: each parameter ±10 %, effect on the ESD maxima and K.
+    Sensitivity(sensitivity::SensitivityArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +55,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(args) => check::run(args, cli.quiet, &mut out).map(ExitCode::from),
         Command::Simulate(args) => simulate::run(args, &mut out).map(|()| ExitCode::SUCCESS),
+        Command::Sensitivity(args) => sensitivity::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Fleet(args) => fleet::run(args, &mut out).map(|()| ExitCode::SUCCESS).map_err(|e| {
             let code = if e.exit_code() == 2 { error::EXIT_INPUT } else { error::EXIT_OUTPUT };
             error::CliError { message: e.to_string(), code }

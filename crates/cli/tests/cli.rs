@@ -248,3 +248,46 @@ fn fleet_table_json_and_bad_registry() {
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("broken_registry.csv:3:11"), "{err}");
 }
+
+#[test]
+fn sensitivity_csv_shape_plot_and_table_golden() {
+    let svg = tmp("sensitivity.svg");
+    let run = vdamp(&["sensitivity", "--quiet", "--format", "csv", "--plot", svg.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(run.stderr.is_empty(), "--quiet keeps stderr empty");
+    let csv = String::from_utf8(run.stdout).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("condition,parameter,unit,base_value,metric,base,low,high,effect,error"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let parameters: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[1]).collect();
+    assert!(parameters.len() >= 40, "{} parameters", parameters.len());
+    assert_eq!(rows.len(), 6 * parameters.len(), "six metrics per parameter");
+    for r in &rows {
+        assert_eq!(r.len(), 10, "{r:?}");
+        assert_eq!(r[0], "intact");
+        assert!(r[8].parse::<f64>().is_ok_and(f64::is_finite), "{r:?}");
+    }
+    // Rows come sorted by the largest |effect| of their parameter.
+    let largest = |name: &str| {
+        rows.iter().filter(|r| r[1] == name).map(|r| r[8].parse::<f64>().unwrap().abs()).fold(0.0, f64::max)
+    };
+    let order: Vec<&str> = rows.iter().step_by(6).map(|r| r[1]).collect();
+    assert!(order.windows(2).all(|w| largest(w[0]) >= largest(w[1])), "{order:?}");
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("k_front") && svg.contains("<rect"));
+
+    let run = vdamp(&["sensitivity"]);
+    assert_eq!(run.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("intact: "), "progress on stderr");
+    golden("sensitivity.txt", &String::from_utf8(run.stdout).unwrap());
+
+    for bad in [
+        ["sensitivity", "--step-percent", "0"],
+        ["sensitivity", "--plot", "out.pdf"],
+        ["sensitivity", "--speed-kmh", "0.1"],
+    ] {
+        let run = vdamp(&bad);
+        assert_eq!(run.status.code(), Some(2), "{bad:?}");
+        assert!(run.stdout.is_empty(), "{bad:?}");
+    }
+}

@@ -3,7 +3,7 @@
 //! The engine of vdamp, which tells from one slow drive over a speed bump whether a car's shock absorbers
 //! are worn. It holds the five-mass full-vehicle model and its simulation ([`model`], [`sim`]), the road
 //! ([`road`]), the box's sensor effects ([`sensor`]) and the fleet parameter space ([`fleet`]) and the estimation rules for fleet vehicles
-//! ([`estimate`]).
+//! ([`estimate`]), and the paper's elementary effect analysis ([`sensitivity`]).
 //!
 //! The core is pure: no files, no printing, no threads. Set-up allocates; running a simulation does not
 //! allocate inside its steps. Without the default `std` feature it builds as `no_std` + `alloc`.
@@ -22,6 +22,7 @@ pub mod model;
 pub mod rng;
 pub mod road;
 pub mod sample;
+pub mod sensitivity;
 pub mod sensor;
 pub mod signal;
 pub mod sim;

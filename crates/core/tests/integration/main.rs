@@ -4,3 +4,4 @@ mod fleet_registry;
 mod log_reader;
 mod model;
 mod nhtsa;
+mod sensitivity;
