@@ -267,6 +267,28 @@ impl EffectiveRoad {
         (z, dz)
     }
 
+    /// Road coordinate of the first node of the table, m (for exporting the table, e.g. to a reference
+    /// implementation that must see the identical road).
+    pub fn start_m(&self) -> f64 {
+        self.start_m
+    }
+
+    /// Spacing of the table's nodes, m.
+    pub fn grid_m(&self) -> f64 {
+        GRID_M
+    }
+
+    /// Effective heights at the nodes, m; [`EffectiveRoad::sample`] interpolates them (cubic Hermite with
+    /// [`EffectiveRoad::slopes`]) and returns 0 before the first node and from the last but one on.
+    pub fn heights(&self) -> &[f64] {
+        &self.height
+    }
+
+    /// Effective slopes dz/ds at the nodes.
+    pub fn slopes(&self) -> &[f64] {
+        &self.slope
+    }
+
     /// Highest effective height, m.
     pub fn peak_m(&self) -> f64 {
         self.height.iter().copied().fold(0.0, f64::max)

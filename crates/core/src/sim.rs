@@ -232,6 +232,22 @@ impl Simulation {
         Ok(v)
     }
 
+    /// The effective roads of the front and the rear tires.
+    pub fn roads(&self) -> &[EffectiveRoad; 2] {
+        &self.roads
+    }
+
+    /// Distance of each wheel centre (FL, FR, RL, RR) to the bump's leading edge at t = 0, along the path, m:
+    /// corner `i` reads `roads()[i / 2]` at `speed · t − start_distances()[i]`.
+    pub fn start_distances(&self) -> [f64; 4] {
+        self.start_distance
+    }
+
+    /// Road input at time `t` for every corner, as the integrator sees it.
+    pub fn road_input(&self, t: f64) -> [RoadInput; 4] {
+        self.road(t)
+    }
+
     /// Road input at time `t` for every corner.
     #[inline]
     fn road(&self, t: f64) -> [RoadInput; 4] {
