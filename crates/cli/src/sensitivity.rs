@@ -353,3 +353,41 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, studies: &[Study]) ->
     root.present().map_err(|e| fail(&e))?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_has_every_parameter_with_values_and_effects() {
+        let args = SensitivityArgs {
+            condition: vec![Condition::FrontDegraded],
+            speed_kmh: 8.73,
+            step_percent: 10.0,
+            vehicle: None,
+            format: Format::Json,
+            plot: None,
+        };
+        let mut out = Vec::new();
+        run(&args, true, &mut out).expect("the study runs");
+        let doc: Value = serde_json::from_slice(&out).expect("JSON");
+        assert_eq!(doc["schema"], "vdamp-sensitivity-1");
+        let condition = &doc["conditions"][0];
+        assert_eq!(condition["condition"], "front_degraded");
+        let params = condition["parameters"].as_array().unwrap();
+        let names: Vec<&str> = params.iter().map(|p| p["name"].as_str().unwrap()).collect();
+        let table: Vec<String> = vdamp_core::sensitivity::parameters().into_iter().map(|p| p.name).collect();
+        assert_eq!(names, table, "table order");
+        for p in params {
+            assert!(p["error"].is_null(), "{p}");
+            for (metric, _) in METRICS {
+                for part in ["low", "high", "effect"] {
+                    assert!(p[part][metric].as_f64().is_some_and(f64::is_finite), "{p}");
+                }
+            }
+        }
+        // Oil-empty front dampers: their rate has no effect at all.
+        let damping = params.iter().find(|p| p["name"] == "front.damping_ns_per_m").unwrap();
+        assert_eq!(damping["effect"]["k_front"].as_f64(), Some(0.0));
+    }
+}
