@@ -105,7 +105,9 @@ impl LimitsFile {
         match choice {
             MethodArg::PaperEsd => Ok(Method::PaperEsd),
             MethodArg::Combined => self.combined.map(Method::Combined).ok_or_else(|| {
-                CliError::input(format!("{source}: the combined method needs a `combined` model (vdamp sweep writes one)"))
+                CliError::input(format!(
+                    "{source}: the combined method needs a `combined` model (vdamp sweep writes one)"
+                ))
             }),
         }
     }
@@ -116,7 +118,10 @@ pub fn parse_limits(text: &str, source: &str) -> CliResult<LimitsFile> {
     let file: LimitsFile = serde_json::from_str(text)
         .map_err(|e| CliError::input(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
     if file.method != "paper_esd" && file.method != "combined" {
-        return Err(CliError::input(format!("{source}: unknown method {:?} (known: paper_esd, combined)", file.method)));
+        return Err(CliError::input(format!(
+            "{source}: unknown method {:?} (known: paper_esd, combined)",
+            file.method
+        )));
     }
     if file.method == "combined" && file.combined.is_none() {
         return Err(CliError::input(format!("{source}: method combined needs a `combined` model")));
@@ -238,11 +243,11 @@ pub struct Checker {
 impl Checker {
     /// Sets up the check path with `method`. `limits` must have passed [`parse_limits`]; `wheelbase`
     /// overrides the logs'.
-    pub fn new(limits: &LimitsFile, method: Method, wheelbase: Option<f64>, opts: ReadOptions) -> Self {
+    pub fn new(limits: &LimitsFile, method: &Method, wheelbase: Option<f64>, opts: ReadOptions) -> Self {
         let limits = Limits { front: limits.front, rear: limits.rear };
         let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
-        evaluator.set_method(method);
-        Self { method, opts, wheelbase, evaluator }
+        evaluator.set_method(*method);
+        Self { method: *method, opts, wheelbase, evaluator }
     }
 
     /// The method the logs are judged with.
@@ -338,7 +343,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     }
     let opts = read_options(args)?;
     let method = limits_file.method(args.method, &limits_source)?;
-    let mut checker = Checker::new(&limits_file, method, args.wheelbase, opts);
+    let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts);
     let mut results = Vec::new();
     let mut plotted = false;
     for path in &args.logs {

@@ -1,4 +1,5 @@
-//! The `vdamp` command line: simulate bump crossings, check logs for worn dampers, explore the fleet.
+//! The `vdamp` command line: simulate bump crossings, check logs for worn dampers, explore the fleet, study
+//! the model's sensitivity.
 //!
 //! Data goes to stdout, messages to stderr. Exit codes: see [`error`].
 
@@ -6,6 +7,7 @@ mod check;
 mod error;
 mod fleet;
 mod plot;
+mod sensitivity;
 mod simulate;
 mod sweep;
 mod validate;
@@ -42,6 +44,8 @@ enum Command {
     Fleet(fleet::FleetArgs),
     /// Simulate the fleet's most common parameter sets intact and worn, and derive the limit values.
     Sweep(sweep::SweepArgs),
+    /// The paper's elementary effect analysis: each parameter ±10 %, effect on the ESD maxima and K.
+    Sensitivity(sensitivity::SensitivityArgs),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +64,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Simulate(args) => simulate::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Validate(args) => validate::run(args, cli.quiet, &mut out).map(ExitCode::from),
+        Command::Sensitivity(args) => sensitivity::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Fleet(args) => fleet::run(args, &mut out).map(|()| ExitCode::SUCCESS).map_err(|e| {
             let code = if e.exit_code() == 2 { error::EXIT_INPUT } else { error::EXIT_OUTPUT };
             error::CliError { message: e.to_string(), code }

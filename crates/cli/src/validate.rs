@@ -252,7 +252,7 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
         }
     }
     let method = limits_file.method(args.method, &limits_source)?;
-    let mut checker = Checker::new(&limits_file, method, None, ReadOptions::default());
+    let mut checker = Checker::new(&limits_file, &method, None, ReadOptions::default());
     let mut tally = Tally::default();
     let step = (rows.len() / 10).max(1);
     for (k, (r, path)) in rows.iter().zip(&paths).enumerate() {

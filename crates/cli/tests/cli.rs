@@ -249,85 +249,6 @@ fn fleet_table_json_and_bad_registry() {
     assert!(err.contains("broken_registry.csv:3:11"), "{err}");
 }
 
-/// Runs `vdamp sweep` with `args` into a fresh directory `name` and returns it.
-fn sweep(name: &str, args: &[&str]) -> PathBuf {
-    let dir = tmp(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    let mut all = vec!["sweep", "--quiet", "--out", dir.to_str().unwrap()];
-    all.extend_from_slice(args);
-    let run = vdamp(&all);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    dir
-}
-
-fn read(dir: &std::path::Path, file: &str) -> String {
-    std::fs::read_to_string(dir.join(file)).unwrap()
-}
-
-#[test]
-fn default_sweep_reproduces_the_compiled_in_limits() {
-    let dir = sweep("sweep-default", &[]);
-    let committed =
-        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits/default.json"))
-            .unwrap();
-    assert_eq!(
-        read(&dir, "limits.json"),
-        committed,
-        "regenerate with `vdamp sweep --out DIR` and copy DIR/limits.json"
-    );
-    let csv = read(&dir, "crossings.csv");
-    // 178 parameter sets x 3 levels x 3 cases, plus the header.
-    assert_eq!(csv.lines().count(), 178 * 9 + 1);
-    assert!(read(&dir, "summary.txt").contains("front limit"));
-}
-
-#[test]
-fn sweep_output_does_not_depend_on_threads_or_shards() {
-    let args = ["--top", "4", "--speeds-kmh", "7,9.5", "--partial", "0.5", "--single"];
-    let one = sweep("sweep-1-thread", &[&args[..], &["--threads", "1"]].concat());
-    let two = sweep("sweep-2-threads", &[&args[..], &["--threads", "2"]].concat());
-    assert_eq!(read(&one, "crossings.csv"), read(&two, "crossings.csv"));
-    assert_eq!(read(&one, "limits.json"), read(&two, "limits.json"));
-    // 4 sets x 3 levels x (3 + 2 partial + 4 single cases) x 2 speeds.
-    assert_eq!(read(&one, "crossings.csv").lines().count(), 4 * 3 * 9 * 2 + 1);
-    let mut union = String::new();
-    for shard in ["0/3", "1/3", "2/3"] {
-        let part = read(
-            &sweep(&format!("sweep-shard-{}", &shard[..1]), &[&args[..], &["--shard", shard]].concat()),
-            "crossings.csv",
-        );
-        let mut lines = part.lines();
-        let header = lines.next().unwrap();
-        if union.is_empty() {
-            union.push_str(header);
-            union.push('\n');
-        }
-        for l in lines {
-            union.push_str(l);
-            union.push('\n');
-        }
-    }
-    assert_eq!(union, read(&one, "crossings.csv"));
-}
-
-#[test]
-fn sweep_refuses_bad_options() {
-    for (args, needle) in [
-        (vec!["--top", "0"], "--top must be at least 1"),
-        (vec!["--partial", "1.5"], "--partial 1.5"),
-        (vec!["--speeds-kmh", "-3"], "speed_kmh"),
-        (vec!["--shard", "3/3"], "needs 0 <= I < N"),
-    ] {
-        let mut all = vec!["sweep", "--out", "/nonexistent-never-written"];
-        all.extend(args);
-        let run = vdamp(&all);
-        assert_eq!(run.status.code(), Some(2), "{all:?}");
-        assert!(
-            String::from_utf8_lossy(&run.stderr).contains(needle),
-            "{all:?}: {}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-    }
 /// Every file of a directory, sorted by name, with its bytes.
 fn dir_files(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
     let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
@@ -422,7 +343,7 @@ fn validate_counts_every_log_of_a_random_set() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("validate: 8/8 logs"), "progress on stderr");
     let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(json["schema"], "vdamp-validate-1");
-    assert_eq!(json["method"], "paper_esd");
+    assert_eq!(json["method"], "combined");
     assert_eq!(json["logs"], 8);
     let rows = json["confusion"].as_array().unwrap();
     assert_eq!(rows.len(), 4);
@@ -496,4 +417,147 @@ fn validate_refuses_bad_labels_with_row_and_column_and_counts_unjudgeable_logs()
     let text = String::from_utf8(run.stdout).unwrap();
     assert!(text.contains("judged 1 of 2 logs, refused 1"), "{text}");
     assert!(text.contains("  gap.csv (rear_degraded): row 11, column 1"), "{text}");
+}
+
+/// Runs `vdamp sweep` with `args` into a fresh directory `name` and returns it.
+fn sweep(name: &str, args: &[&str]) -> PathBuf {
+    let dir = tmp(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut all = vec!["sweep", "--quiet", "--out", dir.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let run = vdamp(&all);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    dir
+}
+
+fn read(dir: &std::path::Path, file: &str) -> String {
+    std::fs::read_to_string(dir.join(file)).unwrap()
+}
+
+#[test]
+fn default_sweep_reproduces_the_compiled_in_limits() {
+    let dir = sweep("sweep-default", &[]);
+    let committed =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits/default.json"))
+            .unwrap();
+    assert_eq!(
+        read(&dir, "limits.json"),
+        committed,
+        "regenerate with `vdamp sweep --out DIR` and copy DIR/limits.json"
+    );
+    let csv = read(&dir, "crossings.csv");
+    // 178 parameter sets x 3 levels x 3 cases, plus the header.
+    assert_eq!(csv.lines().count(), 178 * 9 + 1);
+    assert!(read(&dir, "summary.txt").contains("front limit"));
+}
+
+#[test]
+fn sweep_output_does_not_depend_on_threads_or_shards() {
+    let args = ["--top", "4", "--speeds-kmh", "7,9.5", "--partial", "0.5", "--single"];
+    let one = sweep("sweep-1-thread", &[&args[..], &["--threads", "1"]].concat());
+    let two = sweep("sweep-2-threads", &[&args[..], &["--threads", "2"]].concat());
+    assert_eq!(read(&one, "crossings.csv"), read(&two, "crossings.csv"));
+    assert_eq!(read(&one, "limits.json"), read(&two, "limits.json"));
+    // 4 sets x 3 levels x (3 + 2 partial + 4 single cases) x 2 speeds.
+    assert_eq!(read(&one, "crossings.csv").lines().count(), 4 * 3 * 9 * 2 + 1);
+    let mut union = String::new();
+    for shard in ["0/3", "1/3", "2/3"] {
+        let part = read(
+            &sweep(&format!("sweep-shard-{}", &shard[..1]), &[&args[..], &["--shard", shard]].concat()),
+            "crossings.csv",
+        );
+        let mut lines = part.lines();
+        let header = lines.next().unwrap();
+        if union.is_empty() {
+            union.push_str(header);
+            union.push('\n');
+        }
+        for l in lines {
+            union.push_str(l);
+            union.push('\n');
+        }
+    }
+    assert_eq!(union, read(&one, "crossings.csv"));
+}
+
+#[test]
+fn sweep_refuses_bad_options() {
+    for (args, needle) in [
+        (vec!["--top", "0"], "--top must be at least 1"),
+        (vec!["--partial", "1.5"], "--partial 1.5"),
+        (vec!["--speeds-kmh", "-3"], "speed_kmh"),
+        (vec!["--shard", "3/3"], "needs 0 <= I < N"),
+    ] {
+        let mut all = vec!["sweep", "--out", "/nonexistent-never-written"];
+        all.extend(args);
+        let run = vdamp(&all);
+        assert_eq!(run.status.code(), Some(2), "{all:?}");
+        assert!(
+            String::from_utf8_lossy(&run.stderr).contains(needle),
+            "{all:?}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+}
+
+#[test]
+fn sensitivity_csv_shape_plot_and_table_golden() {
+    let svg = tmp("sensitivity.svg");
+    let run = vdamp(&["sensitivity", "--quiet", "--format", "csv", "--plot", svg.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(run.stderr.is_empty(), "--quiet keeps stderr empty");
+    let csv = String::from_utf8(run.stdout).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("condition,parameter,unit,base_value,metric,base,low,high,effect,error"));
+    // Fields may be quoted (an error message with a comma).
+    let split = |l: &str| -> Vec<String> {
+        let (mut fields, mut cur, mut quoted) = (Vec::new(), String::new(), false);
+        for c in l.chars() {
+            match c {
+                '"' => quoted = !quoted,
+                ',' if !quoted => fields.push(std::mem::take(&mut cur)),
+                _ => cur.push(c),
+            }
+        }
+        fields.push(cur);
+        fields
+    };
+    let owned: Vec<Vec<String>> = lines.map(split).collect();
+    let rows: Vec<Vec<&str>> = owned.iter().map(|r| r.iter().map(String::as_str).collect()).collect();
+    let parameters: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[1]).collect();
+    assert!(parameters.len() >= 40, "{} parameters", parameters.len());
+    assert_eq!(rows.len(), 6 * parameters.len(), "six metrics per parameter");
+    for r in &rows {
+        assert_eq!(r.len(), 10, "{r:?}");
+        assert_eq!(r[0], "intact");
+        // A refused perturbed crossing has no effect, and says why in the error column.
+        assert!(r[8].parse::<f64>().is_ok_and(f64::is_finite) || r[9].contains("refused"), "{r:?}");
+    }
+    // Rows come sorted by the largest |effect| of their parameter, parameters with a refused crossing first.
+    let largest = |name: &str| {
+        let mut rows = rows.iter().filter(|r| r[1] == name);
+        if rows.clone().any(|r| r[8].parse::<f64>().is_err()) {
+            return f64::INFINITY;
+        }
+        rows.try_fold(0.0_f64, |m, r| r[8].parse::<f64>().ok().map(|e| m.max(e.abs()))).unwrap_or(f64::INFINITY)
+    };
+    let order: Vec<&str> = rows.iter().step_by(6).map(|r| r[1]).collect();
+    assert!(order.windows(2).all(|w| largest(w[0]) >= largest(w[1])), "{order:?}");
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("k_front") && svg.contains("<rect"));
+
+    let run = vdamp(&["sensitivity"]);
+    assert_eq!(run.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("intact: "), "progress on stderr");
+    golden("sensitivity.txt", &String::from_utf8(run.stdout).unwrap());
+
+    for bad in [
+        ["sensitivity", "--step-percent", "0"],
+        ["sensitivity", "--plot", "out.pdf"],
+        ["sensitivity", "--speed-kmh", "0.1"],
+    ] {
+        let run = vdamp(&bad);
+        assert_eq!(run.status.code(), Some(2), "{bad:?}");
+        assert!(run.stdout.is_empty(), "{bad:?}");
+    }
 }

@@ -4,4 +4,5 @@ mod fleet_registry;
 mod log_reader;
 mod model;
 mod nhtsa;
+mod sensitivity;
 mod validation;
