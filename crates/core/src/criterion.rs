@@ -703,9 +703,9 @@ impl Evaluator {
             let climb_to_landing = landing.map_or(f64::INFINITY, |i| argmax(jerk, i - 1, i + 2).0 - front.0);
             let earlier = first as f64 - climb_to_landing;
             if earlier >= lo as f64 {
-                let at = earlier.round() as usize;
+                let at = crate::math::round(earlier) as usize;
                 let climb = argmax(jerk, at.saturating_sub(3), (at + 4).min(n));
-                let c = climb.0.round() as usize;
+                let c = crate::math::round(climb.0) as usize;
                 let kink = c >= 10 && c + 10 < n && (smooth[c + 10] - smooth[c]) > (smooth[c] - smooth[c - 10]);
                 if climb.1 > 6.0 * jerk_noise && climb.1 > 0.25 * jerk[first] && kink {
                     first = c;
