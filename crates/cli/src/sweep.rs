@@ -87,6 +87,9 @@ pub struct SweepArgs {
     /// Add the four cases of one oil-empty absorber (reported; not used for the limits).
     #[arg(long)]
     pub single: bool,
+    /// Add the case of all four absorbers oil-empty (labelled degraded on both axles, so used for the limits).
+    #[arg(long)]
+    pub both: bool,
     /// Bump cross-section.
     #[arg(long, value_enum, default_value = "circular")]
     pub bump: BumpKind,
@@ -147,6 +150,9 @@ fn spec(args: &SweepArgs) -> CliResult<(SweepSpec, String)> {
         cases.push(DamperCase::partial(true, f));
         cases.push(DamperCase::partial(false, f));
     }
+    if args.both {
+        cases.push(DamperCase::new("both_oil_empty", [0.0; 4]));
+    }
     if args.single {
         cases.extend((0..4).map(DamperCase::single));
     }
@@ -203,13 +209,10 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
     let mut csv = BufWriter::new(std::fs::File::create(&csv_path).map_err(csv_err)?);
     writeln!(csv, "{CSV_HEADER}").map_err(csv_err)?;
 
+    let visible = !quiet && std::io::stderr().is_terminal();
     let bar = ProgressBar::with_draw_target(
         Some(range.len() as u64),
-        if quiet || !std::io::stderr().is_terminal() {
-            ProgressDrawTarget::hidden()
-        } else {
-            ProgressDrawTarget::stderr()
-        },
+        if visible { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() },
     );
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} crossings ({per_sec}, {eta} left)")
@@ -217,6 +220,8 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
             .progress_chars("=> "),
     );
     let bar = Bar(bar);
+    // A hidden bar still takes its lock on every crossing; without one nothing is shared between threads.
+    let progress: &dyn Progress = if visible { &bar } else { &vdamp_core::sweep::NoProgress };
     let started = std::time::Instant::now();
 
     // Blocks of crossings that share a vehicle and its road (consecutive indices), processed a bounded
@@ -240,7 +245,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
                     || Worker::new(&spec),
                     |worker, r| {
                         let mut rows = Vec::with_capacity(r.len());
-                        worker.run_range(&spec, r.clone(), &bar, |i, row| rows.push((i, row)));
+                        worker.run_range(&spec, r.clone(), progress, |i, row| rows.push((i, row)));
                         rows
                     },
                 )

@@ -173,48 +173,84 @@ pub struct EffectiveRoad {
     slope: Vec<f64>,
 }
 
+/// The rigid-ring envelope of a bump for one tire radius and crossing angle: the expensive half of an
+/// [`EffectiveRoad`], which depends on neither the contact patch nor the load, so a sweep computes it once per
+/// tire size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RingEnvelope {
+    /// Road coordinate of the first node, m.
+    start_m: f64,
+    /// Envelope height at the nodes, m.
+    height: Vec<f64>,
+    /// Largest contact half-length the margins allow, m.
+    max_half_patch_m: f64,
+}
+
+/// Contact half-length the ring's margins are laid out for (passenger-car patches are 0.05–0.1 m long each
+/// side); a longer patch gets a ring of its own.
+const RING_HALF_PATCH_M: f64 = 0.15;
+
+impl RingEnvelope {
+    /// The envelope of a rigid ring of `radius_m` rolling over `bump` crossed at `angle_deg`, with margins
+    /// for a contact patch of half-length up to `max_half_patch_m` (at least [`RING_HALF_PATCH_M`]).
+    pub fn new(bump: &Bump, radius_m: f64, angle_deg: f64, max_half_patch_m: f64) -> Self {
+        let max_half_patch_m = max_half_patch_m.max(RING_HALF_PATCH_M);
+        let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
+        let span = bump.span_m() * stretch;
+        // The bump sampled along the path every half grid step, from the leading edge (s = 0).
+        let fine = GRID_M / 2.0;
+        let n_fine = (span / fine) as usize + 2;
+        let profile: Vec<f64> = (0..n_fine).map(|j| bump.height_at(j as f64 * fine / stretch)).collect();
+        // The grid starts a whole number of grid steps before the leading edge, so that every offset between
+        // a grid node and a profile point is a whole number of half steps.
+        let margin_steps = crate::math::ceil((radius_m + max_half_patch_m) / GRID_M) as usize + 4;
+        let start = -(margin_steps as f64) * GRID_M;
+        let n = ((span + 2.0 * margin_steps as f64 * GRID_M) / GRID_M) as usize + 2;
+        // A profile point further than `reach` from the ring's centre line is lifted by more than the bump's
+        // height and cannot touch the ring, so only the points within it are scanned; their lift is
+        // tabulated once by offset.
+        let top = profile.iter().copied().fold(0.0_f64, f64::max);
+        let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
+        let reach_steps = (reach / fine) as usize + 1;
+        let lift: Vec<f64> = (0..=reach_steps)
+            .map(|k| {
+                let u = (k as f64 * fine).min(radius_m);
+                radius_m - sqrt(radius_m * radius_m - u * u)
+            })
+            .collect();
+        let mut height = alloc::vec![0.0_f64; n];
+        for (i, w) in height.iter_mut().enumerate() {
+            // Profile index of this node's centre line: x = start + i·GRID = (2i − 2·margin_steps)·fine.
+            let centre = 2 * i as isize - 2 * margin_steps as isize;
+            let lo = (centre - reach_steps as isize).max(0);
+            let hi = (centre + reach_steps as isize).min(n_fine as isize - 1);
+            let mut best = 0.0_f64;
+            for j in lo..=hi {
+                let z = profile[j as usize];
+                if z > best {
+                    best = best.max(z - lift[(j - centre).unsigned_abs()]);
+                }
+            }
+            *w = best;
+        }
+        Self { start_m: start, height, max_half_patch_m }
+    }
+}
+
 impl EffectiveRoad {
     /// Tabulates the road seen by a tire of `radius_m` with a contact patch of `contact_length_m` that
     /// crosses `bump` at `angle_deg` between the vehicle's axis and the bump's crest (90° = square on).
     pub fn new(bump: &Bump, radius_m: f64, contact_length_m: f64, angle_deg: f64) -> Self {
-        let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
-        let span = bump.span_m() * stretch;
-        // The bump sampled along the path, one point per grid step (0.5 mm below).
-        let fine = GRID_M / 2.0;
-        let n_fine = (span / fine) as usize + 2;
-        let mut profile: Vec<(f64, f64)> = Vec::with_capacity(n_fine);
-        for j in 0..n_fine {
-            let s = j as f64 * fine;
-            let z = bump.height_at(s / stretch);
-            if z != 0.0 {
-                profile.push((s, z));
-            }
-        }
-        let half_patch = (contact_length_m / 2.0).max(GRID_M);
-        let margin = radius_m + half_patch + 4.0 * GRID_M;
-        let start = -margin;
-        let n = ((span + 2.0 * margin) / GRID_M) as usize + 2;
+        let ring = RingEnvelope::new(bump, radius_m, angle_deg, contact_length_m / 2.0);
+        Self::from_ring(&ring, contact_length_m)
+    }
 
-        // Rigid-ring envelope (morphological dilation of the profile by the tire circle). A profile point
-        // further than `reach` from the ring's centre line is lifted by more than the bump's height and cannot
-        // touch the ring, so only the points within it are scanned.
-        let top = profile.iter().fold(0.0_f64, |m, p| m.max(p.1));
-        let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
-        let mut ring = alloc::vec![0.0_f64; n];
-        let mut lo = 0usize;
-        for (i, w) in ring.iter_mut().enumerate() {
-            let x = start + i as f64 * GRID_M;
-            while lo < profile.len() && profile[lo].0 < x - reach {
-                lo += 1;
-            }
-            let mut best = 0.0_f64;
-            for &(s, z) in profile[lo..].iter().take_while(|p| p.0 <= x + reach) {
-                let u = s - x;
-                let lift = radius_m - sqrt(radius_m * radius_m - u * u);
-                best = best.max(z - lift);
-            }
-            *w = best;
-        }
+    /// The road from a ring envelope (of this tire's radius, bump and angle) and the contact patch.
+    pub fn from_ring(ring_envelope: &RingEnvelope, contact_length_m: f64) -> Self {
+        let half_patch = (contact_length_m / 2.0).max(GRID_M).min(ring_envelope.max_half_patch_m);
+        let ring = &ring_envelope.height;
+        let n = ring.len();
+        let start = ring_envelope.start_m;
 
         // Contact-patch average with a raised-cosine weight.
         let taps = crate::math::round(half_patch / GRID_M) as usize;

@@ -11,7 +11,7 @@ use alloc::vec::Vec;
 use crate::error::{in_range, positive, Error, Result};
 use crate::math::{cos, sin, G};
 use crate::model::{CornerForces, FrictionBranch, Model, RoadInput, DOF, STATE};
-use crate::road::{Bump, EffectiveRoad};
+use crate::road::{Bump, EffectiveRoad, RingEnvelope};
 use crate::sample::{Sample, SAMPLE_RATE_HZ};
 use crate::sensor::{SensorModel, SensorState};
 use crate::vehicle::Vehicle;
@@ -102,41 +102,70 @@ pub struct Truth {
     pub speed_mps: f64,
 }
 
-/// The effective roads of the last set-up, reused while the bump, the crossing angle and the tires stay the
-/// same: a sweep sets up many crossings of one vehicle, and tabulating the roads is most of a set-up.
+/// The rigid-ring envelopes of the last set-ups, reused while the bump, the crossing angle and the tire
+/// radius stay the same: a sweep sets up many crossings of one tire size (the levels change the load and so
+/// the contact patch, not the radius), and the envelope is most of a set-up.
 #[derive(Clone, Debug, Default)]
 pub struct RoadCache {
-    last: Option<(RoadKey, [EffectiveRoad; 2])>,
+    rings: Vec<(RoadKey, RingEnvelope)>,
+    /// The last pair of roads with their contact lengths (the damper cases of one level share them).
+    last: Option<([RoadKey; 2], [f64; 2], [EffectiveRoad; 2])>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 struct RoadKey {
     bump: Bump,
     angle_deg: f64,
-    tires: [f64; 4],
+    radius_m: f64,
+    half_patch_m: f64,
 }
 
+/// Envelopes kept (front and rear tire sizes of one vehicle, with room to spare).
+const CACHED_RINGS: usize = 4;
+
 impl RoadCache {
-    /// The roads of the front and rear tires of `vehicle` for `scenario`, from the cache or tabulated.
+    fn ring(&mut self, bump: &Bump, angle_deg: f64, radius_m: f64, contact_length_m: f64) -> &RingEnvelope {
+        // Rings are laid out for a patch up to the default allowance; a longer one is a key of its own.
+        let half_patch_m = if contact_length_m / 2.0 > 0.15 { contact_length_m / 2.0 } else { 0.0 };
+        let key = RoadKey { bump: bump.clone(), angle_deg, radius_m, half_patch_m };
+        if let Some(at) = self.rings.iter().position(|(k, _)| *k == key) {
+            return &self.rings[at].1;
+        }
+        if self.rings.len() == CACHED_RINGS {
+            self.rings.remove(0);
+        }
+        let ring = RingEnvelope::new(bump, radius_m, angle_deg, contact_length_m / 2.0);
+        self.rings.push((key, ring));
+        &self.rings[self.rings.len() - 1].1
+    }
+
+    /// The roads of the front and rear tires of `vehicle` for `scenario`, from cached envelopes.
     fn roads(&mut self, vehicle: &Vehicle, scenario: &Scenario) -> [EffectiveRoad; 2] {
         let (front, rear) = (&vehicle.front.tire, &vehicle.rear.tire);
-        let key = RoadKey {
-            bump: scenario.bump.clone(),
-            angle_deg: scenario.angle_deg,
-            tires: [front.radius_m, front.contact_length_m, rear.radius_m, rear.contact_length_m],
+        let (bump, angle) = (&scenario.bump, scenario.angle_deg);
+        let key = |radius_m: f64, contact: f64| RoadKey {
+            bump: bump.clone(),
+            angle_deg: angle,
+            radius_m,
+            half_patch_m: if contact / 2.0 > 0.15 { contact / 2.0 } else { 0.0 },
         };
-        match &self.last {
-            Some((k, roads)) if *k == key => roads.clone(),
-            _ => {
-                let angle = scenario.angle_deg;
-                let roads = [
-                    EffectiveRoad::new(&scenario.bump, front.radius_m, front.contact_length_m, angle),
-                    EffectiveRoad::new(&scenario.bump, rear.radius_m, rear.contact_length_m, angle),
-                ];
-                self.last = Some((key, roads.clone()));
-                roads
+        let keys = [key(front.radius_m, front.contact_length_m), key(rear.radius_m, rear.contact_length_m)];
+        let contacts = [front.contact_length_m, rear.contact_length_m];
+        if let Some((k, c, roads)) = &self.last {
+            if *k == keys && *c == contacts {
+                return roads.clone();
             }
         }
+        let f = EffectiveRoad::from_ring(
+            self.ring(bump, angle, front.radius_m, front.contact_length_m),
+            front.contact_length_m,
+        );
+        let r = EffectiveRoad::from_ring(
+            self.ring(bump, angle, rear.radius_m, rear.contact_length_m),
+            rear.contact_length_m,
+        );
+        self.last = Some((keys, contacts, [f.clone(), r.clone()]));
+        [f, r]
     }
 }
 

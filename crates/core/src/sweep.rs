@@ -343,7 +343,14 @@ impl Worker {
             self.vehicle = Some((key, v));
         }
         let Some((_, vehicle)) = &self.vehicle else { unreachable!("set just above") };
-        let scenario = spec.scenario(&job);
+        let mut scenario = spec.scenario(&job);
+        // Simulate only as long as the criterion looks: to the end of the rear oscillation range at the
+        // nominal speed, plus a second for a slower detected speed (8 s logs would cost a third more).
+        let cfg = &spec.criterion;
+        scenario.duration_s = scenario.approach_s
+            + (vehicle.wheelbase_m + cfg.excitation_distance_m) / scenario.speed_mps()
+            + cfg.rear_oscillation_s
+            + 1.0;
         let mut sensor = spec.sensor;
         sensor.seed = sensor.seed.wrapping_add(index as u64);
         let sim = Simulation::with_road_cache(vehicle, &scenario, &sensor, &mut self.roads)?;
