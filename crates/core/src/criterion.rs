@@ -315,7 +315,8 @@ pub struct Instants {
     pub rear_oscillation: Range,
 }
 
-/// Non-fatal observations about a crossing.
+/// Non-fatal observations about a crossing: independent flags, serialised as such.
+#[allow(clippy::struct_excessive_bools)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Warnings {
@@ -325,7 +326,12 @@ pub struct Warnings {
     pub large_gyro_bias: bool,
     /// The log's speed column and wheelbase / time between the axles differ by more than 10 %.
     pub speed_column_disagrees: bool,
+    /// The log ends inside the rear oscillation range (but after [`SHORTENED_FRACTION`] of it).
+    pub rear_oscillation_shortened: bool,
 }
+
+/// Share of the rear oscillation range a log must cover; the rest may be cut off by its end.
+pub const SHORTENED_FRACTION: f64 = 0.8;
 
 impl Warnings {
     /// Human-readable list.
@@ -336,6 +342,10 @@ impl Warnings {
             (
                 self.speed_column_disagrees,
                 "the speed column and wheelbase / time between axles differ by more than 10 %: check the wheelbase",
+            ),
+            (
+                self.rear_oscillation_shortened,
+                "the log ends inside the rear oscillation range: record at least 3 s after the rear axle's crossing",
             ),
         ]
         .into_iter()
@@ -502,7 +512,7 @@ impl Evaluator {
         let exc = cfg.excitation_distance_m / v;
         let t0 = samples[0].t;
         let (tf, tr) = (detection.front_s, detection.rear_s);
-        let instants = Instants {
+        let mut instants = Instants {
             front_axle_s: tf,
             rear_axle_s: tr,
             front_excitation: Range { start_s: tf, end_s: tf + exc },
@@ -511,8 +521,17 @@ impl Evaluator {
             rear_oscillation: Range { start_s: tr + exc, end_s: tr + exc + cfg.rear_oscillation_s },
         };
         let last = samples[n - 1].t;
+        let mut rear_oscillation_shortened = false;
         if instants.rear_oscillation.end_s > last + 0.5 * DT {
-            return Err(Refusal::Truncated { needed_s: instants.rear_oscillation.end_s, got_s: last });
+            // The operating envelope promises 2.5 s after the rear wheels leave the bump, which can end a few
+            // tenths of a second before the range does: up to the last fifth of the range may be missing (its
+            // spectrum is zero-padded anyway), with a warning.
+            let needed = instants.rear_oscillation.start_s + SHORTENED_FRACTION * cfg.rear_oscillation_s;
+            if needed > last + 0.5 * DT {
+                return Err(Refusal::Truncated { needed_s: needed, got_s: last });
+            }
+            instants.rear_oscillation.end_s = last + DT;
+            rear_oscillation_shortened = true;
         }
         let spectrum = |this: &mut Self, r: Range, slot: usize| -> (f64, f64) {
             let i0 = (((r.start_s - t0) / DT) + 0.5).max(0.0) as usize;
@@ -588,6 +607,7 @@ impl Evaluator {
                 speed_outside_nominal: !(7.0..=9.0).contains(&kmh),
                 large_gyro_bias: detection.bias.abs() > 0.01,
                 speed_column_disagrees: detection.speed_column_disagrees,
+                rear_oscillation_shortened,
             },
         })
     }

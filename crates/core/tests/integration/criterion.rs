@@ -229,3 +229,27 @@ fn a_speed_column_gives_the_speed_and_a_disagreement_is_flagged() {
     let r = e.instants.front_excitation;
     assert!((r.end_s - r.start_s - 0.75 / e.speed_mps).abs() < 1e-12);
 }
+
+#[test]
+fn a_log_ending_inside_the_last_fifth_of_the_rear_range_is_judged_with_a_warning() {
+    let vehicle = Vehicle::passat_b8();
+    let (samples, _) = crossing(&vehicle, &Scenario::default(), &SensorModel::envelope(4));
+    let mut ev = evaluator();
+    let full = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged");
+    assert!(!full.warnings.rear_oscillation_shortened);
+    let range = full.instants.rear_oscillation;
+    let length = range.end_s - range.start_s;
+    let cut = |end_s: f64| samples.iter().copied().filter(|s| s.t <= end_s).collect::<Vec<Sample>>();
+    // 90 % of the range: judged, shortened, warned.
+    let short = ev.evaluate(&cut(range.start_s + 0.9 * length), vehicle.wheelbase_m).expect("judged");
+    assert!(short.warnings.rear_oscillation_shortened);
+    assert!(short.instants.rear_oscillation.end_s < range.end_s);
+    assert_eq!(short.condition, full.condition);
+    // 70 %: refused as truncated, naming the 80 % it needs.
+    match ev.evaluate(&cut(range.start_s + 0.7 * length), vehicle.wheelbase_m) {
+        Err(Refusal::Truncated { needed_s, .. }) => {
+            assert!((needed_s - (range.start_s + 0.8 * length)).abs() < 0.02, "{needed_s}");
+        }
+        other => panic!("expected a truncation refusal, got {other:?}"),
+    }
+}
