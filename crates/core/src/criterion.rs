@@ -1060,6 +1060,14 @@ impl StreamingEvaluator {
                 self.next_attempt = needed;
                 None
             }
+            // A stream can wait for the whole rear range (the batch evaluator only shortens it for a log that
+            // has ended), unless the window is full.
+            Ok(e) if e.warnings.rear_oscillation_shortened && self.len < self.buffer.len() => {
+                let t0 = self.buffer[0].t;
+                let end = e.instants.rear_oscillation.start_s + cfg.rear_oscillation_s;
+                self.next_attempt = (((end - t0) * SAMPLE_RATE_HZ) as usize + 4).max(self.len + 1);
+                None
+            }
             result => {
                 self.finished = true;
                 Some(result)
