@@ -974,6 +974,17 @@ impl StreamingEvaluator {
         self.len == 0
     }
 
+    /// The samples held: the window the evaluation (once emitted) judged.
+    pub fn samples(&self) -> &[Sample] {
+        &self.buffer[..self.len]
+    }
+
+    /// The batch evaluator inside: after an evaluation was emitted, its [`Evaluator::last_spectrum`] and
+    /// [`Evaluator::last_pitch_rate`] belong to it.
+    pub fn evaluator(&self) -> &Evaluator {
+        &self.evaluator
+    }
+
     /// Heap bytes held (buffers of the evaluator and the sample window).
     pub fn heap_bytes(&self) -> usize {
         self.evaluator.heap_bytes() + self.buffer.capacity() * core::mem::size_of::<Sample>()

@@ -1,0 +1,556 @@
+//! `vdamp.check`: judge the dampers of logged crossings, as `vdamp check` does; the result classes
+//! `CheckResult`, `AxleResult` and `Instants`, and the limit values.
+//!
+//! A log that cannot be judged (unreadable, refused by the reader, without a wheelbase, refused by the
+//! criterion) gives, as in the CLI, a result with verdict `refused` and the reason, and the exception that
+//! describes it in `error`; with `raise_on_refusal=True` that exception is raised instead. Invalid arguments
+//! (limits, wheelbase, column mapping, units) always raise `ParameterError`.
+//! `CheckResult.to_dict()` is the CLI's per-file JSON object (`vdamp-check-1`).
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyMapping, PyString};
+use vdamp_core::criterion::{AxleResult, CriterionConfig, Evaluation, Evaluator, Instants, Limits, Range};
+use vdamp_core::{Log, Sample};
+
+use crate::errors::parameter;
+use crate::log::{read_file, read_options, Failure, PyLog};
+
+/// The limit values compiled in: `fixtures/limits/default.json`.
+pub const DEFAULT_LIMITS: &str = include_str!("../../../fixtures/limits/default.json");
+
+/// Samples the batch evaluator is set up for (60 s, as the CLI); longer logs get a larger one.
+const EVALUATOR_CAPACITY: usize = 6000;
+
+/// The only method the limit files may name.
+const METHOD: &str = "paper_esd";
+
+/// Checks a limits mapping's keys and values (`front`, `rear`; optional `method`, `derivation`).
+fn limits_from_mapping(mapping: &Bound<'_, PyMapping>, source: &str) -> PyResult<Limits> {
+    for key in mapping.keys()?.iter() {
+        let key: String = key.extract()?;
+        if !matches!(key.as_str(), "method" | "front" | "rear" | "derivation") {
+            return Err(parameter(format!("{source}: unknown key `{key}` (known: method, front, rear, derivation)")));
+        }
+    }
+    if mapping.contains("method")? {
+        let method: String = mapping.get_item("method")?.extract()?;
+        if method != METHOD {
+            return Err(parameter(format!("{source}: unknown method {method:?} (known: {METHOD})")));
+        }
+    }
+    let mut values = [0.0; 2];
+    for (value, name) in values.iter_mut().zip(["front", "rear"]) {
+        if !mapping.contains(name)? {
+            return Err(parameter(format!("{source}: missing `{name}`")));
+        }
+        let v: f64 =
+            mapping.get_item(name)?.extract().map_err(|_| parameter(format!("{source}: `{name}` must be a number")))?;
+        if !(v.is_finite() && v > 0.0) {
+            return Err(parameter(format!("{source}: `{name}` must be a finite number > 0, not {v}")));
+        }
+        *value = v;
+    }
+    Ok(Limits { front: values[0], rear: values[1] })
+}
+
+/// Limit values from `None` (the compiled-in defaults), a mapping, or the path of a limits JSON file.
+///
+/// # Errors
+/// `ParameterError` for an invalid file or mapping, `OSError` for an unreadable file.
+pub fn limits(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Limits> {
+    let parse = |text: &str, source: &str| -> PyResult<Limits> {
+        let parsed = crate::convert::from_json(py, text)
+            .map_err(|e| parameter(format!("{source}: invalid limits file: {}", e.value(py))))?;
+        let mapping = parsed.cast::<PyMapping>().map_err(|_| parameter(format!("{source}: not a JSON object")))?;
+        limits_from_mapping(mapping, source)
+    };
+    match value {
+        None => parse(DEFAULT_LIMITS, "built-in limits"),
+        Some(v) if v.cast::<PyMapping>().is_ok() && v.cast::<PyString>().is_err() => {
+            limits_from_mapping(v.cast::<PyMapping>()?, "limits")
+        }
+        Some(v) => {
+            let path: PathBuf = v.extract().map_err(|_| parameter("`limits` must be a mapping or a path"))?;
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                let err = PyErr::from(e);
+                let _ = err.value(py).setattr("filename", path.display().to_string());
+                err
+            })?;
+            parse(&text, &path.display().to_string())
+        }
+    }
+}
+
+/// One axle's result.
+#[pyclass(module = "vdamp", name = "AxleResult", frozen, get_all)]
+#[derive(Clone, Copy)]
+pub struct PyAxleResult {
+    /// Criterion value K.
+    pub k: f64,
+    /// Its limit.
+    pub limit: f64,
+    /// `k <= limit` (JSON key `pass`).
+    pub passed: bool,
+    /// ESD maximum of the excitation range, (rad/s)²·s².
+    pub excitation_esd_max: f64,
+    /// Frequency of that maximum, Hz.
+    pub excitation_peak_hz: f64,
+    /// ESD maximum of the oscillation range.
+    pub oscillation_esd_max: f64,
+    /// Frequency of that maximum, Hz.
+    pub oscillation_peak_hz: f64,
+}
+
+impl From<AxleResult> for PyAxleResult {
+    fn from(a: AxleResult) -> Self {
+        Self {
+            k: a.k,
+            limit: a.limit,
+            passed: a.pass,
+            excitation_esd_max: a.excitation_esd_max,
+            excitation_peak_hz: a.excitation_peak_hz,
+            oscillation_esd_max: a.oscillation_esd_max,
+            oscillation_peak_hz: a.oscillation_peak_hz,
+        }
+    }
+}
+
+#[pymethods]
+impl PyAxleResult {
+    /// The CLI's JSON object of the axle.
+    #[pyo3(name = "to_dict")]
+    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("k", self.k)?;
+        d.set_item("limit", self.limit)?;
+        d.set_item("pass", self.passed)?;
+        d.set_item("excitation_esd_max", self.excitation_esd_max)?;
+        d.set_item("excitation_peak_hz", self.excitation_peak_hz)?;
+        d.set_item("oscillation_esd_max", self.oscillation_esd_max)?;
+        d.set_item("oscillation_peak_hz", self.oscillation_peak_hz)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "AxleResult(k={:.1}, limit={:.1}, passed={})",
+            self.k,
+            self.limit,
+            if self.passed { "True" } else { "False" }
+        )
+    }
+}
+
+/// The detected instants (s) and the four ranges as `(start_s, end_s)`.
+#[pyclass(module = "vdamp", name = "Instants", frozen, get_all)]
+#[derive(Clone, Copy)]
+pub struct PyInstants {
+    /// Front axle reaches the bump, s.
+    pub front_axle_s: f64,
+    /// Rear axle reaches the bump, s.
+    pub rear_axle_s: f64,
+    /// Front excitation range.
+    pub front_excitation: (f64, f64),
+    /// Front oscillation range.
+    pub front_oscillation: (f64, f64),
+    /// Rear excitation range.
+    pub rear_excitation: (f64, f64),
+    /// Rear oscillation range.
+    pub rear_oscillation: (f64, f64),
+}
+
+impl From<Instants> for PyInstants {
+    fn from(i: Instants) -> Self {
+        let r = |r: Range| (r.start_s, r.end_s);
+        Self {
+            front_axle_s: i.front_axle_s,
+            rear_axle_s: i.rear_axle_s,
+            front_excitation: r(i.front_excitation),
+            front_oscillation: r(i.front_oscillation),
+            rear_excitation: r(i.rear_excitation),
+            rear_oscillation: r(i.rear_oscillation),
+        }
+    }
+}
+
+#[pymethods]
+impl PyInstants {
+    /// The four ranges in order: front excitation, front oscillation, rear excitation, rear oscillation.
+    #[getter]
+    fn ranges(&self) -> [(f64, f64); 4] {
+        [self.front_excitation, self.front_oscillation, self.rear_excitation, self.rear_oscillation]
+    }
+
+    /// The CLI's JSON object of the instants.
+    #[pyo3(name = "to_dict")]
+    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("front_axle_s", self.front_axle_s)?;
+        d.set_item("rear_axle_s", self.rear_axle_s)?;
+        let names = ["front_excitation", "front_oscillation", "rear_excitation", "rear_oscillation"];
+        for (name, (start, end)) in names.into_iter().zip(self.ranges()) {
+            let r = PyDict::new(py);
+            r.set_item("start_s", start)?;
+            r.set_item("end_s", end)?;
+            d.set_item(name, r)?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Instants(front_axle_s={:.3}, rear_axle_s={:.3})", self.front_axle_s, self.rear_axle_s)
+    }
+}
+
+/// A judged crossing with what a plot needs, built without the interpreter.
+pub struct Judged {
+    /// The core's evaluation.
+    pub evaluation: Evaluation,
+    /// Warnings, as the CLI lists them.
+    pub warnings: Vec<String>,
+    /// Time of each sample, s.
+    pub t: Vec<f64>,
+    /// Bias-free pitch rate, rad/s.
+    pub pitch_rate: Vec<f64>,
+    /// The four ranges' ESDs, row-major `4 × bins`.
+    pub spectra: Vec<f64>,
+    /// Frequency spacing of the spectra, Hz.
+    pub bin_hz: f64,
+}
+
+impl Judged {
+    /// Collects the evaluator's last spectra and pitch rate for `samples`.
+    pub fn new(evaluation: Evaluation, samples: &[Sample], az_present: bool, evaluator: &Evaluator) -> Self {
+        let mut warnings = Vec::new();
+        if !az_present {
+            warnings.push("no az column: axles located from the pitch rate alone (less precise)".to_string());
+        }
+        warnings.extend(evaluation.warnings.messages().map(String::from));
+        Self {
+            evaluation,
+            warnings,
+            t: samples.iter().map(|s| s.t).collect(),
+            pitch_rate: evaluator.last_pitch_rate(samples.len()).to_vec(),
+            spectra: (0..4).flat_map(|i| evaluator.last_spectrum(i).iter().copied()).collect(),
+            bin_hz: evaluator.bin_hz(),
+        }
+    }
+}
+
+/// What judging one log gave.
+pub type Outcome = Result<Judged, Failure>;
+
+/// Judges a log in memory with the CLI's rules (wheelbase override, evaluator grown for long logs).
+///
+/// # Errors
+/// [`Failure::Log`] without a wheelbase, [`Failure::Refusal`] when the criterion refuses.
+pub fn judge(log: &Log, wheelbase: Option<f64>, evaluator: &mut Evaluator) -> Outcome {
+    let l = log.wheelbase(wheelbase).map_err(Failure::Log)?;
+    if log.samples.len() > EVALUATOR_CAPACITY {
+        *evaluator = Evaluator::new(*evaluator.config(), *evaluator.limits(), log.samples.len());
+    }
+    let evaluation =
+        evaluator.evaluate_with_speed(&log.samples, l, log.speed_mps.as_deref()).map_err(Failure::Refusal)?;
+    Ok(Judged::new(evaluation, &log.samples, log.present[2], evaluator))
+}
+
+/// The result of judging one log.
+#[pyclass(module = "vdamp", name = "CheckResult", frozen)]
+pub struct PyCheckResult {
+    file: Option<String>,
+    verdict: String,
+    reason: Option<String>,
+    warnings: Vec<String>,
+    error: Option<Py<PyAny>>,
+    evaluation: Option<Evaluation>,
+    t: Option<Py<PyArray1<f64>>>,
+    pitch_rate: Option<Py<PyArray1<f64>>>,
+    spectra: Option<Py<PyArray2<f64>>>,
+    frequencies: Option<Py<PyArray1<f64>>>,
+}
+
+impl PyCheckResult {
+    /// The result of an outcome; a refusal raises with `raise_on_refusal`.
+    ///
+    /// # Errors
+    /// The refusal's exception when `raise_on_refusal`; a Python error if the arrays cannot be built.
+    pub fn new(py: Python<'_>, file: Option<String>, outcome: Outcome, raise_on_refusal: bool) -> PyResult<Self> {
+        match outcome {
+            Ok(j) => {
+                let bins = j.spectra.len() / 4;
+                let rows: Vec<Vec<f64>> = j.spectra.chunks(bins.max(1)).map(<[f64]>::to_vec).collect();
+                let spectra = PyArray2::from_vec2(py, &rows).map_err(|e| parameter(e.to_string()))?;
+                Ok(Self {
+                    file,
+                    verdict: j.evaluation.condition.name().to_string(),
+                    reason: None,
+                    warnings: j.warnings,
+                    error: None,
+                    evaluation: Some(j.evaluation),
+                    t: Some(PyArray1::from_vec(py, j.t).unbind()),
+                    pitch_rate: Some(PyArray1::from_vec(py, j.pitch_rate).unbind()),
+                    spectra: Some(spectra.unbind()),
+                    frequencies: Some(PyArray1::from_iter(py, (0..bins).map(|k| k as f64 * j.bin_hz)).unbind()),
+                })
+            }
+            Err(failure) => {
+                let reason = failure.reason();
+                let err = failure.into_pyerr(py, file.as_deref());
+                if raise_on_refusal {
+                    return Err(err);
+                }
+                Ok(Self {
+                    file,
+                    verdict: "refused".to_string(),
+                    reason: Some(reason),
+                    warnings: Vec::new(),
+                    error: Some(err.into_value(py).into_any()),
+                    evaluation: None,
+                    t: None,
+                    pitch_rate: None,
+                    spectra: None,
+                    frequencies: None,
+                })
+            }
+        }
+    }
+}
+
+#[pymethods]
+impl PyCheckResult {
+    /// The log's path as given (None for a log without a file).
+    #[getter]
+    fn file(&self) -> Option<String> {
+        self.file.clone()
+    }
+
+    /// `intact`, `front_degraded`, `rear_degraded`, `both_degraded` or `refused`.
+    #[getter]
+    fn verdict(&self) -> String {
+        self.verdict.clone()
+    }
+
+    /// Why the log was refused.
+    #[getter]
+    fn reason(&self) -> Option<String> {
+        self.reason.clone()
+    }
+
+    /// Warnings about a judged crossing.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// The exception describing a refusal (`LogFormatError`, `RefusedCrossing` or `OSError`).
+    #[getter]
+    fn error(&self, py: Python<'_>) -> Option<Py<PyAny>> {
+        self.error.as_ref().map(|e| e.clone_ref(py))
+    }
+
+    /// Whether the log was refused.
+    #[getter]
+    fn refused(&self) -> bool {
+        self.evaluation.is_none()
+    }
+
+    /// Whether both axles pass.
+    #[getter]
+    fn passed(&self) -> bool {
+        self.verdict == "intact"
+    }
+
+    /// Speed, km/h.
+    #[getter]
+    fn speed_kmh(&self) -> Option<f64> {
+        self.evaluation.map(|e| e.speed_mps * 3.6)
+    }
+
+    /// Front axle.
+    #[getter]
+    fn front(&self) -> Option<PyAxleResult> {
+        self.evaluation.map(|e| e.front.into())
+    }
+
+    /// Rear axle.
+    #[getter]
+    fn rear(&self) -> Option<PyAxleResult> {
+        self.evaluation.map(|e| e.rear.into())
+    }
+
+    /// Detected instants and ranges.
+    #[getter]
+    fn instants(&self) -> Option<PyInstants> {
+        self.evaluation.map(|e| e.instants.into())
+    }
+
+    /// Gyro bias removed, rad/s.
+    #[getter]
+    fn gyro_bias_rad_s(&self) -> Option<f64> {
+        self.evaluation.map(|e| e.gyro_bias_rad_s)
+    }
+
+    /// Pitch-rate noise of the approach, rad/s.
+    #[getter]
+    fn noise_rad_s(&self) -> Option<f64> {
+        self.evaluation.map(|e| e.noise_rad_s)
+    }
+
+    /// Time of each judged sample, s.
+    #[getter]
+    fn t(&self, py: Python<'_>) -> Option<Py<PyArray1<f64>>> {
+        self.t.as_ref().map(|a| a.clone_ref(py))
+    }
+
+    /// The bias-free pitch rate the criterion judged, rad/s.
+    #[getter]
+    fn pitch_rate(&self, py: Python<'_>) -> Option<Py<PyArray1<f64>>> {
+        self.pitch_rate.as_ref().map(|a| a.clone_ref(py))
+    }
+
+    /// ESDs `|Δt·X(f)|²` of the four ranges, shape `(4, bins)`, rows in the order of `Instants.ranges`.
+    #[getter]
+    fn spectra(&self, py: Python<'_>) -> Option<Py<PyArray2<f64>>> {
+        self.spectra.as_ref().map(|a| a.clone_ref(py))
+    }
+
+    /// Frequency of each spectrum bin, Hz.
+    #[getter]
+    fn frequencies(&self, py: Python<'_>) -> Option<Py<PyArray1<f64>>> {
+        self.frequencies.as_ref().map(|a| a.clone_ref(py))
+    }
+
+    /// The CLI's per-file JSON object (`vdamp check --format json`, schema `vdamp-check-1`).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("file", self.file.as_deref())?;
+        d.set_item("verdict", &self.verdict)?;
+        if let Some(reason) = &self.reason {
+            d.set_item("reason", reason)?;
+        }
+        if let Some(e) = &self.evaluation {
+            d.set_item("speed_kmh", e.speed_mps * 3.6)?;
+            d.set_item("front", PyAxleResult::from(e.front).dict(py)?)?;
+            d.set_item("rear", PyAxleResult::from(e.rear).dict(py)?)?;
+            d.set_item("instants", PyInstants::from(e.instants).dict(py)?)?;
+            d.set_item("gyro_bias_rad_s", e.gyro_bias_rad_s)?;
+            d.set_item("noise_rad_s", e.noise_rad_s)?;
+        }
+        d.set_item("warnings", PyList::new(py, &self.warnings)?)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let file = self.file.as_deref().map(|f| format!("{f:?}, ")).unwrap_or_default();
+        match (&self.evaluation, &self.reason) {
+            (Some(e), _) => format!(
+                "CheckResult({file}verdict={:?}, speed_kmh={:.1}, front_k={:.1}, rear_k={:.1})",
+                self.verdict,
+                e.speed_mps * 3.6,
+                e.front.k,
+                e.rear.k
+            ),
+            (None, reason) => {
+                format!("CheckResult({file}verdict=\"refused\", reason={:?})", reason.as_deref().unwrap_or(""))
+            }
+        }
+    }
+}
+
+/// One log to judge: a file, or a `Log` object's copy.
+enum Input {
+    Path(PathBuf),
+    Log(Box<Log>, Option<String>),
+}
+
+impl Input {
+    fn from_object(item: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(log) = item.cast::<PyLog>() {
+            let log = log.get();
+            return Ok(Input::Log(Box::new(log.log.clone()), log.path.clone()));
+        }
+        item.extract::<PathBuf>()
+            .map(Input::Path)
+            .map_err(|_| parameter(format!("expected a path or a vdamp.Log, not {}", item.get_type())))
+    }
+}
+
+/// Judges one log (a path or a `Log`) or a sequence of them.
+#[pyfunction]
+#[pyo3(signature = (
+    logs, *, wheelbase = None, limits = None, raise_on_refusal = false, columns = None, gyro_unit = "rad/s",
+    accel_unit = "m/s2"
+))]
+#[allow(clippy::too_many_arguments)]
+fn check(
+    py: Python<'_>,
+    logs: &Bound<'_, PyAny>,
+    wheelbase: Option<f64>,
+    limits: Option<&Bound<'_, PyAny>>,
+    raise_on_refusal: bool,
+    columns: Option<&Bound<'_, PyAny>>,
+    gyro_unit: &str,
+    accel_unit: &str,
+) -> PyResult<Py<PyAny>> {
+    let limits = self::limits(py, limits)?;
+    if let Some(l) = wheelbase {
+        if !(1.5..=4.5).contains(&l) {
+            return Err(crate::errors::parameter_named(
+                py,
+                format!("wheelbase {l}: must be between 1.5 and 4.5 m"),
+                "wheelbase",
+                l,
+            ));
+        }
+    }
+    let opts = read_options(py, columns, gyro_unit, accel_unit)?;
+    let single = logs.cast::<PyLog>().is_ok() || logs.extract::<PathBuf>().is_ok();
+    let inputs: Vec<Input> = if single {
+        vec![Input::from_object(logs)?]
+    } else {
+        logs.try_iter()
+            .map_err(|_| parameter("`logs` must be a path, a vdamp.Log or a sequence of them"))?
+            .map(|item| Input::from_object(&item?))
+            .collect::<PyResult<_>>()?
+    };
+    let outcomes: Vec<(Option<String>, Outcome)> = py.detach(|| {
+        let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
+        inputs
+            .into_iter()
+            .map(|input| match input {
+                Input::Path(path) => {
+                    let outcome = read_file(&path, &opts).and_then(|log| judge(&log, wheelbase, &mut evaluator));
+                    (Some(path.display().to_string()), outcome)
+                }
+                Input::Log(log, file) => (file, judge(&log, wheelbase, &mut evaluator)),
+            })
+            .collect()
+    });
+    let mut results = Vec::with_capacity(outcomes.len());
+    for (file, outcome) in outcomes {
+        results.push(PyCheckResult::new(py, file, outcome, raise_on_refusal)?);
+    }
+    if single {
+        let result = results.pop().ok_or_else(|| parameter("no log"))?;
+        return Ok(Bound::new(py, result)?.into_any().unbind());
+    }
+    Ok(PyList::new(py, results)?.into_any().unbind())
+}
+
+/// Adds the result classes, `check` and `DEFAULT_LIMITS`.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<PyAxleResult>()?;
+    m.add_class::<PyInstants>()?;
+    m.add_class::<PyCheckResult>()?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
+    let defaults = limits(py, None)?;
+    let d = PyDict::new(py);
+    d.set_item("front", defaults.front)?;
+    d.set_item("rear", defaults.rear)?;
+    m.add("DEFAULT_LIMITS", d)?;
+    Ok(())
+}
