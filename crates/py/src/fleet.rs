@@ -15,6 +15,9 @@ const SHIPPED_REGISTRY: &str = include_str!("../../../fixtures/fleet/registry.cs
 /// Name under which messages refer to the shipped registry (as the CLI's).
 const SHIPPED_NAME: &str = "fixtures/fleet/registry.csv (built in)";
 
+// The signature's literal default (a literal, so that Python's signature shows it) is the core's.
+const _: () = assert!(DEFAULT_TOP == 50);
+
 /// The levels of the estimated bands, in order.
 const LEVELS: [&str; 3] = ["min", "avg", "max"];
 
@@ -52,7 +55,7 @@ fn record<'py>(py: Python<'py>, rank: usize, set: &ParameterSet, est: &Estimated
 
 /// The `top` most common parameter sets of a registry (default: the shipped one) as records.
 #[pyfunction]
-#[pyo3(signature = (registry = None, top = DEFAULT_TOP))]
+#[pyo3(signature = (registry = None, top = 50))]
 #[allow(clippy::needless_pass_by_value)] // pyo3 passes extracted arguments by value
 fn fleet(py: Python<'_>, registry: Option<std::path::PathBuf>, top: usize) -> PyResult<Bound<'_, PyList>> {
     if top == 0 {

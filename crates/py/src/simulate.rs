@@ -22,6 +22,9 @@ const CONDITIONS: [(&str, [f64; 4]); 8] = [
     ("rr_degraded", [1.0, 1.0, 1.0, 0.0]),
 ];
 
+// The signature's literal default step (ms) is the core's.
+const _: () = assert!(vdamp_core::sim::DEFAULT_STEP_S == 5.0e-3);
+
 /// The vehicle from `None` (the example VW Passat B8), a dict or JSON text, checked.
 fn vehicle(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Vehicle> {
     let Some(value) = value else { return Ok(Vehicle::passat_b8()) };
@@ -61,7 +64,7 @@ fn bump_shape(py: Python<'_>, bump: &Bound<'_, PyAny>, ramp_mm: f64) -> PyResult
 #[pyo3(signature = (
     vehicle = None, condition = "intact", speed_kmh = 8.7, bump = None, angle_deg = 90.0, seed = None, *,
     damper = None, bump_height_mm = 50.0, bump_length_mm = 500.0, bump_ramp_mm = 150.0, approach_s = 1.5,
-    duration_s = None, step_ms = vdamp_core::sim::DEFAULT_STEP_S * 1e3
+    duration_s = None, step_ms = 5.0
 ))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
