@@ -1,0 +1,100 @@
+"""`vdamp.check` against the CLI's `vdamp check --format json`, field by field."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import vdamp
+from conftest import ROOT, run_cli
+
+LOGS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "fixtures/logs").glob("*.csv"))
+BAD = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "fixtures/bad").glob("*.csv"))
+
+
+def assert_same(ours: Any, theirs: Any, where: str = "") -> None:
+    """Equal JSON values: same keys, same strings and booleans, floats within 1e-12 (relative)."""
+    if isinstance(theirs, dict):
+        assert isinstance(ours, dict) and sorted(ours) == sorted(theirs), where
+        for key in theirs:
+            assert_same(ours[key], theirs[key], f"{where}.{key}")
+    elif isinstance(theirs, list):
+        assert isinstance(ours, list) and len(ours) == len(theirs), where
+        for i, (a, b) in enumerate(zip(ours, theirs)):
+            assert_same(a, b, f"{where}[{i}]")
+    elif isinstance(theirs, float) and not isinstance(ours, bool):
+        assert math.isclose(ours, theirs, rel_tol=1e-12, abs_tol=1e-300), f"{where}: {ours} != {theirs}"
+    else:
+        assert ours == theirs, f"{where}: {ours!r} != {theirs!r}"
+
+
+def test_example_logs_equal_the_cli(cli: Path) -> None:
+    report = run_cli(cli, "check", "--format", "json", *LOGS)
+    ours = vdamp.check(LOGS)
+    assert len(ours) == len(report["results"]) == 3
+    for result, theirs in zip(ours, report["results"]):
+        assert_same(result.to_dict(), theirs, theirs["file"])
+    verdicts = {Path(r.file or "").stem: r.verdict for r in ours}
+    assert verdicts == {"intact": "intact", "front_degraded": "front_degraded", "rear_degraded": "rear_degraded"}
+
+
+def test_bad_logs_are_refused_with_the_cli_reasons(cli: Path) -> None:
+    report = run_cli(cli, "check", "--format", "json", *BAD)
+    ours = vdamp.check(BAD)
+    for result, theirs in zip(ours, report["results"]):
+        assert_same(result.to_dict(), theirs, theirs["file"])
+    refused = [r for r in ours if r.refused]
+    assert all(r.verdict == "refused" and r.reason and r.error is not None for r in refused)
+    # Only the files that are valid logs to the reader with its default options are judged.
+    assert {Path(r.file or "").name for r in ours if not r.refused} <= {"too_large.csv", "unknown_mapped_column.csv"}
+
+
+def test_options_equal_the_cli(cli: Path) -> None:
+    path = "fixtures/logs/intact.csv"
+    limits = {"method": "paper_esd", "front": 100.0, "rear": 5000.0}
+    report = run_cli(cli, "check", "--format", "json", "--wheelbase", "2.7", "--limits", "fixtures/limits/default.json", path)
+    assert_same(vdamp.check(path, wheelbase=2.7, limits="fixtures/limits/default.json").to_dict(), report["results"][0])
+    strict = vdamp.check(path, limits=limits)
+    assert strict.front is not None and strict.front.limit == 100.0 and not strict.front.passed
+    assert strict.verdict == "front_degraded"
+
+
+def test_a_log_object_and_its_file_give_the_same_result() -> None:
+    log = vdamp.read_log("fixtures/logs/front_degraded.csv")
+    assert vdamp.check(log).to_dict() == vdamp.check("fixtures/logs/front_degraded.csv").to_dict()
+    assert vdamp.check([log, log])[1].verdict == "front_degraded"
+
+
+def test_result_attributes() -> None:
+    result = vdamp.check("fixtures/logs/intact.csv")
+    assert result.passed and not result.refused and result.reason is None and result.error is None
+    assert result.front is not None and result.front.passed and result.front.k > 0.0
+    assert result.instants is not None and result.instants.front_axle_s < result.instants.rear_axle_s
+    assert result.speed_kmh is not None and 7.0 < result.speed_kmh < 10.0
+    assert "intact" in repr(result)
+
+
+def test_read_log_gives_numpy_arrays_and_metadata() -> None:
+    log = vdamp.read_log("fixtures/logs/intact.csv")
+    assert len(log) == 801 and log.t.shape == (801,) and log.wy.dtype.name == "float64"
+    assert log.az is not None and abs(float(log.az[:50].mean()) - 9.81) < 0.1
+    assert log.speed is None and log.wheelbase_m == 2.791 and log.sample_rate_hz == 100.0
+    assert log.channels == ["ax", "ay", "az", "wx", "wy", "wz"]
+    assert log.meta["condition"] == "intact" and log.path == "fixtures/logs/intact.csv"
+    assert log.to_csv().splitlines()[0] == "# format: vdamp-log-1"
+
+
+def test_other_loggers_through_a_column_mapping(tmp_path: Path) -> None:
+    mapping = {"t": "time", "wy": "gyro_y", "az": "acc_z"}
+    with pytest.raises(vdamp.LogFormatError) as e:
+        vdamp.read_log("fixtures/bad/unknown_mapped_column.csv", columns=mapping)
+    assert e.value.kind == "UnknownMappedColumn"
+    text = Path("fixtures/logs/intact.csv").read_text().replace("t,ax,ay,az,wx,wy,wz", "time,ax,ay,acc_z,wx,gyro_y,wz")
+    path = tmp_path / "mapped_intact.csv"
+    path.write_text(text)
+    a = vdamp.check(path, columns="t=time,wy=gyro_y,az=acc_z")
+    b = vdamp.check(path, columns=mapping)
+    assert a.verdict == b.verdict == "intact"

@@ -1,0 +1,69 @@
+"""The streaming Evaluator gives the batch check's numbers."""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import pytest
+
+import vdamp
+from conftest import ROOT
+
+LOGS = sorted(ROOT.glob("fixtures/logs/*.csv"))
+
+
+def channels(log: vdamp.Log) -> list:  # type: ignore[type-arg]
+    columns = [log.t, log.ax, log.ay, log.az, log.wx, log.wy, log.wz]
+    assert all(c is not None for c in columns)
+    return columns
+
+
+def without_file(result: vdamp.CheckResult) -> dict:  # type: ignore[type-arg]
+    d = result.to_dict()
+    del d["file"]
+    return d
+
+
+@pytest.mark.parametrize("path", LOGS, ids=lambda p: p.stem)
+def test_streaming_one_sample_at_a_time_equals_batch(path: object) -> None:
+    log = vdamp.read_log(str(path))
+    assert log.wheelbase_m is not None
+    evaluator = vdamp.Evaluator(log.wheelbase_m)
+    results: list[vdamp.CheckResult] = []
+    for sample in zip(*channels(log)):
+        r = evaluator.push(*(float(v) for v in sample))
+        if r is not None:
+            results.append(r)
+    assert len(results) == 1 and evaluator.finished
+    assert without_file(results[0]) == without_file(vdamp.check(log))
+    assert results[0].spectra is not None and results[0].file is None
+
+
+@pytest.mark.parametrize("path", LOGS, ids=lambda p: p.stem)
+def test_push_many_equals_batch_and_reset_starts_over(path: object) -> None:
+    log = vdamp.read_log(str(path))
+    assert log.wheelbase_m is not None
+    evaluator = vdamp.Evaluator(log.wheelbase_m, capacity=2000)
+    batch = without_file(vdamp.check(log))
+    first: Optional[vdamp.CheckResult] = evaluator.push_many(*channels(log))
+    assert first is not None and without_file(first) == batch
+    assert evaluator.push_many(*channels(log)) is None  # finished: further samples are ignored
+    evaluator.reset()
+    assert len(evaluator) == 0 and not evaluator.finished
+    again = evaluator.push_many(*channels(log))
+    assert again is not None and without_file(again) == batch
+
+
+def test_streaming_refusal_returns_or_raises() -> None:
+    log = vdamp.read_log("fixtures/bad/speed_out_of_range.csv")
+    assert log.wheelbase_m is not None
+    result = vdamp.Evaluator(log.wheelbase_m).push_many(*channels(log))
+    assert result is not None and result.refused and isinstance(result.error, vdamp.RefusedCrossing)
+    with pytest.raises(vdamp.RefusedCrossing) as e:
+        vdamp.Evaluator(log.wheelbase_m, raise_on_refusal=True).push_many(*channels(log))
+    assert e.value.kind == "SpeedOutOfRange"
+
+
+def test_push_many_checks_lengths() -> None:
+    with pytest.raises(vdamp.ParameterError):
+        vdamp.Evaluator(2.791).push_many([0.0, 0.01], [0.0], [0.0], [0.0], [0.0], [0.0], [0.0])
