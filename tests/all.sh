@@ -15,3 +15,18 @@ step "vdamp-core without default features (no_std + alloc)"
 cargo build -p vdamp-core --no-default-features --locked
 step "cargo test"
 cargo test --workspace --locked
+
+# Python: a venv of its own (target/venv, rebuilt on every run), the wheel built by `pip install .` as the
+# README says (maturin, release build), then the Python tests, mypy on the package and stubtest on the stub.
+VENV=target/venv
+PIP=("$VENV/bin/python" -m pip --disable-pip-version-check --quiet)
+step "Python: venv with the test tools (pytest, mypy, numpy, matplotlib, pandas)"
+python3 -m venv --clear "$VENV"
+"${PIP[@]}" install maturin pytest mypy numpy matplotlib pandas
+step "Python: pip install . (maturin, release build)"
+"${PIP[@]}" install .
+step "Python: pytest"
+"$VENV/bin/python" -m pytest python/tests -q
+step "Python: mypy (strict) and stubtest"
+"$VENV/bin/python" -m mypy
+"$VENV/bin/python" -m mypy.stubtest vdamp._vdamp

@@ -36,3 +36,39 @@ pub fn vdamp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // has them.
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use pyo3::prelude::*;
+    use pyo3::types::PyDict;
+
+    /// `cargo test` links libpython (no `extension-module` feature) and runs the module in an embedded
+    /// interpreter: the exception tree and a refused crossing.
+    #[test]
+    fn module_runs_in_an_embedded_interpreter() {
+        Python::initialize();
+        Python::attach(|py| -> PyResult<()> {
+            let m = PyModule::new(py, "_vdamp")?;
+            super::vdamp_module(&m)?;
+            let globals = PyDict::new(py);
+            globals.set_item("m", &m)?;
+            globals.set_item("root", concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
+            py.run(
+                cr#"
+assert issubclass(m.RefusedCrossing, m.VdampError) and issubclass(m.LogFormatError, m.VdampError)
+r = m.check(root + "/fixtures/bad/truncated.csv")
+assert r.verdict == "refused" and r.error.kind == "Truncated", r
+try:
+    m.read_log(root + "/fixtures/bad/non_numeric.csv")
+except m.LogFormatError as e:
+    assert (e.row, e.column, e.column_name, e.kind) == (8, 4, "az", "NotANumber"), e
+else:
+    raise AssertionError("no LogFormatError")
+"#,
+                Some(&globals),
+                None,
+            )
+        })
+        .expect("the module works in an embedded interpreter");
+    }
+}
