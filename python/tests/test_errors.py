@@ -84,7 +84,10 @@ def test_criterion_refusals_raise_refused_crossing(name: str, kind: str) -> None
 def test_a_missing_file_raises_file_not_found() -> None:
     with pytest.raises(FileNotFoundError) as e:
         vdamp.read_log("fixtures/logs/absent.csv")
-    assert e.value.filename == "fixtures/logs/absent.csv"
+    assert e.value.filename == "fixtures/logs/absent.csv" and e.value.errno == 2
+    assert str(e.value) == "[Errno 2] No such file or directory: 'fixtures/logs/absent.csv'"
+    with pytest.raises(FileNotFoundError):
+        vdamp.check("fixtures/logs/intact.csv", limits="fixtures/limits/absent.json")
     result = vdamp.check("fixtures/logs/absent.csv")
     assert result.refused and (result.reason or "").startswith("cannot read: ")
 
@@ -99,6 +102,7 @@ def test_invalid_parameters_raise_parameter_error(tmp_path: Path) -> None:
         (lambda: vdamp.check("fixtures/logs/intact.csv", wheelbase=9.0), "wheelbase"),
         (lambda: vdamp.check("fixtures/logs/intact.csv", gyro_unit="rpm"), "gyro unit"),
         (lambda: vdamp.check("fixtures/logs/intact.csv", columns="wy"), "column mapping"),
+        (lambda: vdamp.read_log("fixtures/logs/intact.csv", columns={"wy": "a", "wx": "a"}), "column mapping"),
         (lambda: vdamp.Evaluator(0.5), "wheelbase_m"),
         (lambda: vdamp.Evaluator(2.7, capacity=10), "capacity"),
         (lambda: vdamp.fleet(top=0), "top"),
@@ -116,6 +120,7 @@ def test_invalid_parameters_raise_parameter_error(tmp_path: Path) -> None:
         lambda: vdamp.simulate(damper=[1, 1, 1]),
         lambda: vdamp.simulate(bump=np.zeros((3, 3))),
         lambda: vdamp.check(42),  # type: ignore[call-overload]
+        lambda: vdamp.read_log("fixtures/logs/intact.csv", columns=5),  # type: ignore[arg-type]
     ]
     for call in without_name:
         with pytest.raises(vdamp.ParameterError):

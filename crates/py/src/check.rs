@@ -74,11 +74,8 @@ pub fn limits(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Limi
         }
         Some(v) => {
             let path: PathBuf = v.extract().map_err(|_| parameter("`limits` must be a mapping or a path"))?;
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                let err = PyErr::from(e);
-                let _ = err.value(py).setattr("filename", path.display().to_string());
-                err
-            })?;
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
             parse(&text, &path.display().to_string())
         }
     }

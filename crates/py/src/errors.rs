@@ -11,7 +11,7 @@
 //! raised by hand still has them. `kind` is the name of the core's enum variant (`NotANumber`, `Truncated`,
 //! ...), for code that wants to tell the cases apart without parsing messages.
 
-use pyo3::exceptions::{PyBaseException, PyException};
+use pyo3::exceptions::{PyBaseException, PyException, PyOSError};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 use vdamp_core::criterion::Refusal;
@@ -85,6 +85,19 @@ fn with_attributes<'py>(
     match set(err.value(py)) {
         Ok(()) => err,
         Err(e) => e,
+    }
+}
+
+/// An `OSError` for a file that cannot be read: `OSError(errno, strerror, filename)`, which Python turns into
+/// the subclass of the errno (`FileNotFoundError`, `PermissionError`, ...).
+pub fn os_error(err: &std::io::Error, path: &str) -> PyErr {
+    match err.raw_os_error() {
+        Some(errno) => {
+            let text = err.to_string();
+            let strerror = text.strip_suffix(&format!(" (os error {errno})")).unwrap_or(&text).to_string();
+            PyOSError::new_err((errno, strerror, path.to_string()))
+        }
+        None => PyOSError::new_err(format!("{path}: {err}")),
     }
 }
 

@@ -63,11 +63,8 @@ fn fleet(py: Python<'_>, registry: Option<std::path::PathBuf>, top: usize) -> Py
     }
     let (file, text) = match &registry {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                let err = PyErr::from(e);
-                let _ = err.value(py).setattr("filename", path.display().to_string());
-                err
-            })?;
+            let text =
+                std::fs::read_to_string(path).map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
             (path.display().to_string(), text)
         }
         None => (SHIPPED_NAME.to_string(), SHIPPED_REGISTRY.to_string()),

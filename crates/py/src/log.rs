@@ -13,7 +13,7 @@ use vdamp_core::criterion::Refusal;
 use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions, CHANNELS};
 use vdamp_core::{Log, LogError, LogErrorKind, Sample};
 
-use crate::errors::{log_error, refusal};
+use crate::errors::{log_error, os_error, parameter, refusal};
 
 /// A log in memory: 100 Hz samples (resampled by the reader where the file had another rate) and metadata.
 #[pyclass(module = "vdamp", name = "Log", frozen)]
@@ -174,13 +174,7 @@ impl Failure {
     /// The exception: `OSError` (with `filename`), `LogFormatError` or `RefusedCrossing`.
     pub fn into_pyerr(self, py: Python<'_>, path: Option<&str>) -> PyErr {
         match self {
-            Failure::Io(e) => {
-                let err = PyErr::from(e);
-                match err.value(py).setattr("filename", path) {
-                    Ok(()) => err,
-                    Err(e) => e,
-                }
-            }
+            Failure::Io(e) => os_error(&e, path.unwrap_or("")),
             Failure::Log(e) => log_error(py, &e, path),
             Failure::Refusal(r) => refusal(py, &r, path),
         }
@@ -217,7 +211,9 @@ pub fn read_options(
         let spec = if let Ok(text) = columns.cast::<PyString>() {
             text.to_str()?.to_owned()
         } else {
-            let mapping = columns.cast::<PyMapping>()?;
+            let mapping = columns.cast::<PyMapping>().map_err(|_| {
+                parameter("`columns` must be a text `t=time,wy=gyro_y` or a mapping {\"wy\": \"gyro_y\"}")
+            })?;
             let mut items = Vec::new();
             for item in mapping.items()?.iter() {
                 let (ours, theirs): (String, String) = item.extract()?;
