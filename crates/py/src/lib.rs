@@ -8,6 +8,11 @@
 //!
 //! The typed interface is the hand-written `python/vdamp/_vdamp.pyi`, checked against this module by
 //! `python -m mypy.stubtest vdamp._vdamp`.
+//!
+//! Adding a binding (the sweep, validate and sensitivity bindings are next): a module here with a
+//! `register(m)` called from [`vdamp_module`], core errors mapped through [`errors`], long work inside
+//! `py.detach`; its classes and functions in `_vdamp.pyi` (with `__all__`), re-exported by
+//! `python/vdamp/__init__.py`, and a test in `python/tests` against the CLI.
 
 pub mod check;
 mod convert;
