@@ -52,14 +52,24 @@ def test_bad_logs_are_refused_with_the_cli_reasons(cli: Path) -> None:
     assert {Path(r.file or "").name for r in ours if not r.refused} <= {"too_large.csv", "unknown_mapped_column.csv"}
 
 
+@pytest.mark.parametrize("method", ["paper_esd", "combined"])
+def test_methods_equal_the_cli(cli: Path, method: str) -> None:
+    report = run_cli(cli, "check", "--format", "json", "--method", method, *LOGS)
+    ours = vdamp.check(LOGS, method=method)
+    assert report["method"] == method and all(r.method == method for r in ours)
+    for result, theirs in zip(ours, report["results"]):
+        assert_same(result.to_dict(), theirs, theirs["file"])
+
+
 def test_options_equal_the_cli(cli: Path) -> None:
     path = "fixtures/logs/intact.csv"
     limits = {"method": "paper_esd", "front": 100.0, "rear": 5000.0}
     report = run_cli(cli, "check", "--format", "json", "--wheelbase", "2.7", "--limits", "fixtures/limits/default.json", path)
     assert_same(vdamp.check(path, wheelbase=2.7, limits="fixtures/limits/default.json").to_dict(), report["results"][0])
+    assert vdamp.check(path).method == vdamp.DEFAULT_LIMITS["method"]
     strict = vdamp.check(path, limits=limits)
-    assert strict.front is not None and strict.front.limit == 100.0 and not strict.front.passed
-    assert strict.verdict == "front_degraded"
+    assert strict.method == "paper_esd" and strict.front is not None and strict.front.score is None
+    assert strict.front.limit == 100.0 and not strict.front.passed and strict.verdict == "front_degraded"
 
 
 def test_a_log_object_and_its_file_give_the_same_result() -> None:

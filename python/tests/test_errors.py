@@ -106,6 +106,7 @@ def test_invalid_parameters_raise_parameter_error(tmp_path: Path) -> None:
         (lambda: vdamp.Evaluator(0.5), "wheelbase_m"),
         (lambda: vdamp.Evaluator(2.7, capacity=10), "capacity"),
         (lambda: vdamp.fleet(top=0), "top"),
+        (lambda: vdamp.check("fixtures/logs/intact.csv", method="decay"), "method"),
     ]
     for call, name in cases:
         with pytest.raises(vdamp.ParameterError) as e:
@@ -115,6 +116,11 @@ def test_invalid_parameters_raise_parameter_error(tmp_path: Path) -> None:
         lambda: vdamp.check("fixtures/logs/intact.csv", limits={"front": 1.0}),
         lambda: vdamp.check("fixtures/logs/intact.csv", limits={"front": 1.0, "rear": -1.0}),
         lambda: vdamp.check("fixtures/logs/intact.csv", limits={"method": "decay", "front": 1.0, "rear": 1.0}),
+        lambda: vdamp.check("fixtures/logs/intact.csv", limits={"method": "combined", "front": 1.0, "rear": 1.0}),
+        lambda: vdamp.check("fixtures/logs/intact.csv", limits={"method": "paper_esd", "front": 1.0, "rear": 1.0, "x": 0}),
+        lambda: vdamp.check(
+            "fixtures/logs/intact.csv", limits={"method": "paper_esd", "front": 1.0, "rear": 1.0}, method="combined"
+        ),
         lambda: vdamp.simulate(vehicle="{not json"),
         lambda: vdamp.simulate(condition="front_degraded", damper=[1, 1, 1, 1]),
         lambda: vdamp.simulate(damper=[1, 1, 1]),

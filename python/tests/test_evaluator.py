@@ -39,12 +39,14 @@ def test_streaming_one_sample_at_a_time_equals_batch(path: object) -> None:
     assert results[0].spectra is not None and results[0].file is None
 
 
+@pytest.mark.parametrize("method", ["paper_esd", "combined"])
 @pytest.mark.parametrize("path", LOGS, ids=lambda p: p.stem)
-def test_push_many_equals_batch_and_reset_starts_over(path: object) -> None:
+def test_push_many_equals_batch_and_reset_starts_over(path: object, method: str) -> None:
     log = vdamp.read_log(str(path))
     assert log.wheelbase_m is not None
-    evaluator = vdamp.Evaluator(log.wheelbase_m, capacity=2000)
-    batch = without_file(vdamp.check(log))
+    evaluator = vdamp.Evaluator(log.wheelbase_m, capacity=2000, method=method)
+    assert evaluator.method == method
+    batch = without_file(vdamp.check(log, method=method))
     first: Optional[vdamp.CheckResult] = evaluator.push_many(*channels(log))
     assert first is not None and without_file(first) == batch
     assert evaluator.push_many(*channels(log)) is None  # finished: further samples are ignored

@@ -40,10 +40,12 @@ def test_simulated_log_arrays() -> None:
 def test_vehicle_as_dict_or_json_and_other_bumps() -> None:
     vehicle = vdamp.example_vehicle()
     assert vehicle["wheelbase_m"] == 2.791
+    assert vdamp.simulate(vehicle=vehicle).to_csv() == vdamp.simulate().to_csv()
     heavier = {**vehicle, "name": "heavier", "mass_kg": vehicle["mass_kg"] + 100.0}
     log = vdamp.simulate(vehicle=json.dumps(heavier), speed_kmh=8.0, angle_deg=85.0)
     assert log.vehicle == "heavier" and log.meta["angle_deg"] == "85"
-    assert vdamp.check(log).verdict == "intact"
+    assert not np.array_equal(log.wy, vdamp.simulate(speed_kmh=8.0, angle_deg=85.0).wy)
+    assert not vdamp.check(log).refused
     table = [(0.0, 0.0), (0.2, 0.05), (0.3, 0.05), (0.5, 0.0)]
     for bump in ("trapezoid", "cosine", table, np.array(table)):
         assert vdamp.check(vdamp.simulate(bump=bump)).verdict == "intact"

@@ -32,7 +32,7 @@ __all__ = [
 ]
 
 __version__: Final[str]
-DEFAULT_LIMITS: Final[dict[str, float]]
+DEFAULT_LIMITS: Final[dict[str, Any]]
 
 class VdampError(Exception): ...
 
@@ -105,6 +105,12 @@ class AxleResult:
     def oscillation_esd_max(self) -> float: ...
     @property
     def oscillation_peak_hz(self) -> float: ...
+    @property
+    def pitch_decay(self) -> float: ...
+    @property
+    def heave_decay(self) -> float: ...
+    @property
+    def score(self) -> Optional[float]: ...
     def to_dict(self) -> dict[str, Any]: ...
 
 @final
@@ -129,6 +135,8 @@ class Instants:
 class CheckResult:
     @property
     def file(self) -> Optional[str]: ...
+    @property
+    def method(self) -> str: ...
     @property
     def verdict(self) -> str: ...
     @property
@@ -169,6 +177,7 @@ def check(  # type: ignore[overload-overlap]  # a str is an Iterable too: the fi
     *,
     wheelbase: Optional[float] = None,
     limits: _Limits = None,
+    method: Optional[str] = None,
     raise_on_refusal: bool = False,
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
@@ -180,6 +189,7 @@ def check(
     *,
     wheelbase: Optional[float] = None,
     limits: _Limits = None,
+    method: Optional[str] = None,
     raise_on_refusal: bool = False,
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
@@ -189,7 +199,13 @@ def check(
 @final
 class Evaluator:
     def __new__(
-        cls, wheelbase_m: float, *, limits: _Limits = None, capacity: int = 1500, raise_on_refusal: bool = False
+        cls,
+        wheelbase_m: float,
+        *,
+        limits: _Limits = None,
+        method: Optional[str] = None,
+        capacity: int = 1500,
+        raise_on_refusal: bool = False,
     ) -> Evaluator: ...
     def push(
         self, t: float, ax: float, ay: float, az: float, wx: float, wy: float, wz: float
@@ -200,6 +216,8 @@ class Evaluator:
     def reset(self) -> None: ...
     @property
     def finished(self) -> bool: ...
+    @property
+    def method(self) -> str: ...
     @property
     def wheelbase_m(self) -> float: ...
     @property

@@ -11,8 +11,10 @@ use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyMapping, PyString};
-use vdamp_core::criterion::{AxleResult, CriterionConfig, Evaluation, Evaluator, Instants, Limits, Range};
+use pyo3::types::{PyDict, PyList, PyMapping};
+use vdamp_core::criterion::{
+    AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Instants, Limits, Method, Range,
+};
 use vdamp_core::{Log, Sample};
 
 use crate::errors::parameter;
@@ -24,61 +26,102 @@ pub const DEFAULT_LIMITS: &str = include_str!("../../../fixtures/limits/default.
 /// Samples the batch evaluator is set up for (60 s, as the CLI); longer logs get a larger one.
 const EVALUATOR_CAPACITY: usize = 6000;
 
-/// The only method the limit files may name.
-const METHOD: &str = "paper_esd";
-
-/// Checks a limits mapping's keys and values (`front`, `rear`; optional `method`, `derivation`).
-fn limits_from_mapping(mapping: &Bound<'_, PyMapping>, source: &str) -> PyResult<Limits> {
-    for key in mapping.keys()?.iter() {
-        let key: String = key.extract()?;
-        if !matches!(key.as_str(), "method" | "front" | "rear" | "derivation") {
-            return Err(parameter(format!("{source}: unknown key `{key}` (known: method, front, rear, derivation)")));
-        }
-    }
-    if mapping.contains("method")? {
-        let method: String = mapping.get_item("method")?.extract()?;
-        if method != METHOD {
-            return Err(parameter(format!("{source}: unknown method {method:?} (known: {METHOD})")));
-        }
-    }
-    let mut values = [0.0; 2];
-    for (value, name) in values.iter_mut().zip(["front", "rear"]) {
-        if !mapping.contains(name)? {
-            return Err(parameter(format!("{source}: missing `{name}`")));
-        }
-        let v: f64 =
-            mapping.get_item(name)?.extract().map_err(|_| parameter(format!("{source}: `{name}` must be a number")))?;
-        if !(v.is_finite() && v > 0.0) {
-            return Err(parameter(format!("{source}: `{name}` must be a finite number > 0, not {v}")));
-        }
-        *value = v;
-    }
-    Ok(Limits { front: values[0], rear: values[1] })
+/// A limit-value file (`fixtures/limits/default.json`, or what `vdamp sweep` writes), as the CLI reads it.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsFile {
+    /// The method the file is for: `paper_esd` or `combined`.
+    pub method: String,
+    /// Front-axle limit of K.
+    pub front: f64,
+    /// Rear-axle limit of K.
+    pub rear: f64,
+    /// How the limits were derived.
+    #[serde(default)]
+    pub derivation: String,
+    /// The derivation's figures (not used here).
+    #[serde(default)]
+    pub selection: Option<serde_json::Value>,
+    /// The combined method's model (required for `"method": "combined"`).
+    #[serde(default)]
+    pub combined: Option<CombinedModel>,
 }
 
-/// Limit values from `None` (the compiled-in defaults), a mapping, or the path of a limits JSON file.
+impl LimitsFile {
+    /// Parses and checks a limits file's text, naming `source` in errors (the CLI's rules).
+    ///
+    /// # Errors
+    /// `ParameterError` for invalid JSON, an unknown method, a combined method without its model, or limits
+    /// that are not finite and positive.
+    pub fn parse(text: &str, source: &str) -> PyResult<Self> {
+        let file: LimitsFile = serde_json::from_str(text)
+            .map_err(|e| parameter(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
+        if file.method != "paper_esd" && file.method != "combined" {
+            return Err(parameter(format!("{source}: unknown method {:?} (known: paper_esd, combined)", file.method)));
+        }
+        if file.method == "combined" && file.combined.is_none() {
+            return Err(parameter(format!("{source}: method combined needs a `combined` model")));
+        }
+        for (name, v) in [("front", file.front), ("rear", file.rear)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(parameter(format!("{source}: `{name}` must be a finite number > 0, not {v}")));
+            }
+        }
+        Ok(file)
+    }
+
+    /// The K limits.
+    pub fn limits(&self) -> Limits {
+        Limits { front: self.front, rear: self.rear }
+    }
+
+    /// The method to judge with: `choice` (`paper_esd` or `combined`) or the file's own.
+    ///
+    /// # Errors
+    /// `ParameterError` for an unknown method, or `combined` with a file that has no model for it.
+    pub fn method(&self, py: Python<'_>, choice: Option<&str>) -> PyResult<Method> {
+        match choice.unwrap_or(&self.method) {
+            "paper_esd" => Ok(Method::PaperEsd),
+            "combined" => self.combined.map(Method::Combined).ok_or_else(|| {
+                parameter("the combined method needs limits with a `combined` model (vdamp sweep writes one)")
+            }),
+            other => Err(crate::errors::parameter_named(
+                py,
+                format!("unknown method {other:?} (known: paper_esd, combined)"),
+                "method",
+                other,
+            )),
+        }
+    }
+}
+
+/// The limits file from `None` (the compiled-in defaults), a mapping, or the path of a limits JSON file.
 ///
 /// # Errors
 /// `ParameterError` for an invalid file or mapping, `OSError` for an unreadable file.
-pub fn limits(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Limits> {
-    let parse = |text: &str, source: &str| -> PyResult<Limits> {
-        let parsed = crate::convert::from_json(py, text)
-            .map_err(|e| parameter(format!("{source}: invalid limits file: {}", e.value(py))))?;
-        let mapping = parsed.cast::<PyMapping>().map_err(|_| parameter(format!("{source}: not a JSON object")))?;
-        limits_from_mapping(mapping, source)
-    };
+pub fn limits(value: Option<&Bound<'_, PyAny>>) -> PyResult<LimitsFile> {
     match value {
-        None => parse(DEFAULT_LIMITS, "built-in limits"),
-        Some(v) if v.cast::<PyMapping>().is_ok() && v.cast::<PyString>().is_err() => {
-            limits_from_mapping(v.cast::<PyMapping>()?, "limits")
-        }
+        None => LimitsFile::parse(DEFAULT_LIMITS, "built-in (fixtures/limits/default.json)"),
+        Some(v) if v.cast::<PyMapping>().is_ok() => LimitsFile::parse(&crate::convert::json_text(v)?, "limits"),
         Some(v) => {
             let path: PathBuf = v.extract().map_err(|_| parameter("`limits` must be a mapping or a path"))?;
             let text =
                 std::fs::read_to_string(&path).map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
-            parse(&text, &path.display().to_string())
+            LimitsFile::parse(&text, &path.display().to_string())
         }
     }
+}
+
+/// A batch evaluator with the CLI's capacity, judging with `method`.
+pub fn evaluator(limits: &LimitsFile, method: Method) -> Evaluator {
+    let mut evaluator = Evaluator::new(CriterionConfig::default(), limits.limits(), EVALUATOR_CAPACITY);
+    evaluator.set_method(method);
+    evaluator
+}
+
+/// A float as JSON has it: non-finite values are `null` (None), as serde_json writes them.
+fn json(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 /// One axle's result.
@@ -99,6 +142,12 @@ pub struct PyAxleResult {
     pub oscillation_esd_max: f64,
     /// Frequency of that maximum, Hz.
     pub oscillation_peak_hz: f64,
+    /// Free decay of the pitch rate in the oscillation range (mean ratio of successive half-cycle peaks).
+    pub pitch_decay: f64,
+    /// The same for the floor's vertical acceleration.
+    pub heave_decay: f64,
+    /// The combined method's score (the axle fails above 0); None under the paper's method.
+    pub score: Option<f64>,
 }
 
 impl From<AxleResult> for PyAxleResult {
@@ -111,6 +160,9 @@ impl From<AxleResult> for PyAxleResult {
             excitation_peak_hz: a.excitation_peak_hz,
             oscillation_esd_max: a.oscillation_esd_max,
             oscillation_peak_hz: a.oscillation_peak_hz,
+            pitch_decay: a.pitch_decay,
+            heave_decay: a.heave_decay,
+            score: a.score,
         }
     }
 }
@@ -121,13 +173,16 @@ impl PyAxleResult {
     #[pyo3(name = "to_dict")]
     fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("k", self.k)?;
-        d.set_item("limit", self.limit)?;
+        d.set_item("k", json(self.k))?;
+        d.set_item("limit", json(self.limit))?;
         d.set_item("pass", self.passed)?;
-        d.set_item("excitation_esd_max", self.excitation_esd_max)?;
-        d.set_item("excitation_peak_hz", self.excitation_peak_hz)?;
-        d.set_item("oscillation_esd_max", self.oscillation_esd_max)?;
-        d.set_item("oscillation_peak_hz", self.oscillation_peak_hz)?;
+        d.set_item("excitation_esd_max", json(self.excitation_esd_max))?;
+        d.set_item("excitation_peak_hz", json(self.excitation_peak_hz))?;
+        d.set_item("oscillation_esd_max", json(self.oscillation_esd_max))?;
+        d.set_item("oscillation_peak_hz", json(self.oscillation_peak_hz))?;
+        d.set_item("pitch_decay", json(self.pitch_decay))?;
+        d.set_item("heave_decay", json(self.heave_decay))?;
+        d.set_item("score", self.score.and_then(json))?;
         Ok(d)
     }
 
@@ -247,7 +302,9 @@ pub type Outcome = Result<Judged, Failure>;
 pub fn judge(log: &Log, wheelbase: Option<f64>, evaluator: &mut Evaluator) -> Outcome {
     let l = log.wheelbase(wheelbase).map_err(Failure::Log)?;
     if log.samples.len() > EVALUATOR_CAPACITY {
+        let method = *evaluator.method();
         *evaluator = Evaluator::new(*evaluator.config(), *evaluator.limits(), log.samples.len());
+        evaluator.set_method(method);
     }
     let evaluation =
         evaluator.evaluate_with_speed(&log.samples, l, log.speed_mps.as_deref()).map_err(Failure::Refusal)?;
@@ -258,6 +315,7 @@ pub fn judge(log: &Log, wheelbase: Option<f64>, evaluator: &mut Evaluator) -> Ou
 #[pyclass(module = "vdamp", name = "CheckResult", frozen)]
 pub struct PyCheckResult {
     file: Option<String>,
+    method: &'static str,
     verdict: String,
     reason: Option<String>,
     warnings: Vec<String>,
@@ -274,7 +332,13 @@ impl PyCheckResult {
     ///
     /// # Errors
     /// The refusal's exception when `raise_on_refusal`; a Python error if the arrays cannot be built.
-    pub fn new(py: Python<'_>, file: Option<String>, outcome: Outcome, raise_on_refusal: bool) -> PyResult<Self> {
+    pub fn new(
+        py: Python<'_>,
+        file: Option<String>,
+        method: &'static str,
+        outcome: Outcome,
+        raise_on_refusal: bool,
+    ) -> PyResult<Self> {
         match outcome {
             Ok(j) => {
                 let bins = j.spectra.len() / 4;
@@ -282,6 +346,7 @@ impl PyCheckResult {
                 let spectra = PyArray2::from_vec2(py, &rows).map_err(|e| parameter(e.to_string()))?;
                 Ok(Self {
                     file,
+                    method,
                     verdict: j.evaluation.condition.name().to_string(),
                     reason: None,
                     warnings: j.warnings,
@@ -301,6 +366,7 @@ impl PyCheckResult {
                 }
                 Ok(Self {
                     file,
+                    method,
                     verdict: "refused".to_string(),
                     reason: Some(reason),
                     warnings: Vec::new(),
@@ -322,6 +388,12 @@ impl PyCheckResult {
     #[getter]
     fn file(&self) -> Option<String> {
         self.file.clone()
+    }
+
+    /// The method the verdict comes from: `combined` or `paper_esd`.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.method
     }
 
     /// `intact`, `front_degraded`, `rear_degraded`, `both_degraded` or `refused`.
@@ -429,12 +501,12 @@ impl PyCheckResult {
             d.set_item("reason", reason)?;
         }
         if let Some(e) = &self.evaluation {
-            d.set_item("speed_kmh", e.speed_mps * 3.6)?;
+            d.set_item("speed_kmh", json(e.speed_mps * 3.6))?;
             d.set_item("front", PyAxleResult::from(e.front).dict(py)?)?;
             d.set_item("rear", PyAxleResult::from(e.rear).dict(py)?)?;
             d.set_item("instants", PyInstants::from(e.instants).dict(py)?)?;
-            d.set_item("gyro_bias_rad_s", e.gyro_bias_rad_s)?;
-            d.set_item("noise_rad_s", e.noise_rad_s)?;
+            d.set_item("gyro_bias_rad_s", json(e.gyro_bias_rad_s))?;
+            d.set_item("noise_rad_s", json(e.noise_rad_s))?;
         }
         d.set_item("warnings", PyList::new(py, &self.warnings)?)?;
         Ok(d)
@@ -478,8 +550,8 @@ impl Input {
 /// Judges one log (a path or a `Log`) or a sequence of them.
 #[pyfunction]
 #[pyo3(signature = (
-    logs, *, wheelbase = None, limits = None, raise_on_refusal = false, columns = None, gyro_unit = "rad/s",
-    accel_unit = "m/s2"
+    logs, *, wheelbase = None, limits = None, method = None, raise_on_refusal = false, columns = None,
+    gyro_unit = "rad/s", accel_unit = "m/s2"
 ))]
 #[allow(clippy::too_many_arguments)]
 fn check(
@@ -487,12 +559,14 @@ fn check(
     logs: &Bound<'_, PyAny>,
     wheelbase: Option<f64>,
     limits: Option<&Bound<'_, PyAny>>,
+    method: Option<&str>,
     raise_on_refusal: bool,
     columns: Option<&Bound<'_, PyAny>>,
     gyro_unit: &str,
     accel_unit: &str,
 ) -> PyResult<Py<PyAny>> {
-    let limits = self::limits(py, limits)?;
+    let limits = self::limits(limits)?;
+    let method = limits.method(py, method)?;
     if let Some(l) = wheelbase {
         if !(1.5..=4.5).contains(&l) {
             return Err(crate::errors::parameter_named(
@@ -514,7 +588,7 @@ fn check(
             .collect::<PyResult<_>>()?
     };
     let outcomes: Vec<(Option<String>, Outcome)> = py.detach(|| {
-        let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
+        let mut evaluator = evaluator(&limits, method);
         inputs
             .into_iter()
             .map(|input| match input {
@@ -528,7 +602,7 @@ fn check(
     });
     let mut results = Vec::with_capacity(outcomes.len());
     for (file, outcome) in outcomes {
-        results.push(PyCheckResult::new(py, file, outcome, raise_on_refusal)?);
+        results.push(PyCheckResult::new(py, file, method.name(), outcome, raise_on_refusal)?);
     }
     if single {
         let result = results.pop().ok_or_else(|| parameter("no log"))?;
@@ -544,10 +618,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyInstants>()?;
     m.add_class::<PyCheckResult>()?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
-    let defaults = limits(py, None)?;
-    let d = PyDict::new(py);
-    d.set_item("front", defaults.front)?;
-    d.set_item("rear", defaults.rear)?;
-    m.add("DEFAULT_LIMITS", d)?;
+    m.add("DEFAULT_LIMITS", crate::convert::from_json(py, DEFAULT_LIMITS)?)?;
     Ok(())
 }

@@ -21,6 +21,7 @@ const MAX_CAPACITY: usize = 1_000_000;
 #[pyclass(module = "vdamp", name = "Evaluator")]
 pub struct PyEvaluator {
     inner: StreamingEvaluator,
+    method: &'static str,
     wheelbase_m: f64,
     capacity: usize,
     raise_on_refusal: bool,
@@ -28,26 +29,28 @@ pub struct PyEvaluator {
 }
 
 impl PyEvaluator {
-    fn result(&mut self, py: Python<'_>, result: Result<Evaluation, Refusal>) -> PyResult<PyCheckResult> {
+    fn result(&mut self, py: Python<'_>, result: &Result<Evaluation, Refusal>) -> PyResult<PyCheckResult> {
         self.finished = true;
-        let outcome = result
-            .map(|e| {
+        let outcome = match result {
+            Ok(e) => {
                 let samples = self.inner.samples();
-                Judged::new(e, samples, samples.iter().all(|s| s.az.is_finite()), self.inner.evaluator())
-            })
-            .map_err(Failure::Refusal);
-        PyCheckResult::new(py, None, outcome, self.raise_on_refusal)
+                Ok(Judged::new(*e, samples, samples.iter().all(|s| s.az.is_finite()), self.inner.evaluator()))
+            }
+            Err(r) => Err(Failure::Refusal(*r)),
+        };
+        PyCheckResult::new(py, None, self.method, outcome, self.raise_on_refusal)
     }
 }
 
 #[pymethods]
 impl PyEvaluator {
     #[new]
-    #[pyo3(signature = (wheelbase_m, *, limits = None, capacity = 1500, raise_on_refusal = false))]
+    #[pyo3(signature = (wheelbase_m, *, limits = None, method = None, capacity = 1500, raise_on_refusal = false))]
     fn new(
         py: Python<'_>,
         wheelbase_m: f64,
         limits: Option<&Bound<'_, PyAny>>,
+        method: Option<&str>,
         capacity: usize,
         raise_on_refusal: bool,
     ) -> PyResult<Self> {
@@ -67,14 +70,11 @@ impl PyEvaluator {
                 capacity,
             ));
         }
-        let limits = crate::check::limits(py, limits)?;
-        Ok(Self {
-            inner: StreamingEvaluator::new(CriterionConfig::default(), limits, wheelbase_m, capacity),
-            wheelbase_m,
-            capacity,
-            raise_on_refusal,
-            finished: false,
-        })
+        let limits = crate::check::limits(limits)?;
+        let method = limits.method(py, method)?;
+        let mut inner = StreamingEvaluator::new(CriterionConfig::default(), limits.limits(), wheelbase_m, capacity);
+        inner.set_method(method);
+        Ok(Self { inner, method: method.name(), wheelbase_m, capacity, raise_on_refusal, finished: false })
     }
 
     /// Takes one 100 Hz sample; returns the result once, when the crossing is complete, else None.
@@ -92,7 +92,7 @@ impl PyEvaluator {
     ) -> PyResult<Option<PyCheckResult>> {
         match self.inner.push(Sample { t, ax, ay, az, wx, wy, wz }) {
             None => Ok(None),
-            Some(result) => self.result(py, result).map(Some),
+            Some(result) => self.result(py, &result).map(Some),
         }
     }
 
@@ -126,7 +126,7 @@ impl PyEvaluator {
                 inner.push(Sample { t: c(0), ax: c(1), ay: c(2), az: c(3), wx: c(4), wy: c(5), wz: c(6) })
             })
         });
-        result.map(|r| self.result(py, r)).transpose()
+        result.map(|r| self.result(py, &r)).transpose()
     }
 
     /// Forgets everything pushed so far, ready for the next crossing.
@@ -139,6 +139,12 @@ impl PyEvaluator {
     #[getter]
     fn finished(&self) -> bool {
         self.finished
+    }
+
+    /// The method the verdict comes from: `combined` or `paper_esd`.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.method
     }
 
     /// The wheelbase the crossing is judged with, m.
