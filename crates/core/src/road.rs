@@ -192,7 +192,7 @@ const RING_HALF_PATCH_M: f64 = 0.15;
 
 impl RingEnvelope {
     /// The envelope of a rigid ring of `radius_m` rolling over `bump` crossed at `angle_deg`, with margins
-    /// for a contact patch of half-length up to `max_half_patch_m` (at least [`RING_HALF_PATCH_M`]).
+    /// for a contact patch of half-length up to `max_half_patch_m` (at least 0.15 m).
     pub fn new(bump: &Bump, radius_m: f64, angle_deg: f64, max_half_patch_m: f64) -> Self {
         let max_half_patch_m = max_half_patch_m.max(RING_HALF_PATCH_M);
         let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
