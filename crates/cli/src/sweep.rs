@@ -183,14 +183,49 @@ impl Progress for Bar {
     }
 }
 
+/// Blocks of crossings simulated in parallel before their rows are written (bounds the rows held).
+const GROUP_BLOCKS: usize = 256;
+
+/// Values kept per case and axle for the summary's median (beyond, the median is of a sample).
+const SUMMARY_VALUES: usize = 50_000;
+
+/// Failure messages kept for the summary (all are counted).
+const FAILURES_SHOWN: usize = 20;
+
+/// Minimum, maximum and a sample for the median of one case's criterion values.
+#[derive(Debug)]
+struct Spread {
+    min: f64,
+    max: f64,
+    sample: Vec<f64>,
+}
+
+impl Default for Spread {
+    fn default() -> Self {
+        Self { min: f64::INFINITY, max: f64::NEG_INFINITY, sample: Vec::new() }
+    }
+}
+
+impl Spread {
+    fn add(&mut self, k: f64) {
+        self.min = self.min.min(k);
+        self.max = self.max.max(k);
+        // The median is of the first SUMMARY_VALUES: a sweep's order mixes sets, levels and cases evenly.
+        if self.sample.len() < SUMMARY_VALUES {
+            self.sample.push(k);
+        }
+    }
+}
+
 /// Counts for the summary.
 #[derive(Default)]
 struct Tally {
     judged: usize,
     refused: BTreeMap<String, usize>,
     failed: Vec<String>,
+    failures: usize,
     /// Criterion values per case name: `[front, rear]`.
-    by_case: BTreeMap<String, [Vec<f64>; 2]>,
+    by_case: BTreeMap<String, [Spread; 2]>,
 }
 
 /// Runs `vdamp sweep`.
@@ -227,17 +262,18 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
     // Blocks of crossings that share a vehicle and its road (consecutive indices), processed a bounded
     // number at a time so rows stream out in index order.
     let block = (spec.len() / spec.sets.len().max(1) / spec.angles_deg.len().max(1)).max(1);
-    let mut blocks: Vec<std::ops::Range<usize>> = Vec::new();
-    let mut start = range.start;
-    while start < range.end {
-        let end = ((start / block + 1) * block).min(range.end);
-        blocks.push(start..end);
-        start = end;
-    }
     let mut derivation = LimitDerivation::default();
     let mut tally = Tally::default();
     let mut line = String::new();
-    for group in blocks.chunks(256) {
+    let mut group: Vec<std::ops::Range<usize>> = Vec::with_capacity(GROUP_BLOCKS);
+    let mut start = range.start;
+    while start < range.end {
+        group.clear();
+        while start < range.end && group.len() < GROUP_BLOCKS {
+            let end = ((start / block + 1) * block).min(range.end);
+            group.push(start..end);
+            start = end;
+        }
         let rows: Vec<Vec<(usize, vdamp_core::Result<Row>)>> = pool.install(|| {
             group
                 .par_iter()
@@ -260,7 +296,10 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
                     csv_row(&mut line, &spec, &row);
                 }
                 Err(e) => {
-                    tally.failed.push(format!("crossing {index}: {e}"));
+                    tally.failures += 1;
+                    if tally.failed.len() < FAILURES_SHOWN {
+                        tally.failed.push(format!("crossing {index}: {e}"));
+                    }
                     csv_failed_row(&mut line, &spec, index, &e.to_string());
                 }
             }
@@ -288,8 +327,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         spec.angles_deg,
         if args.noise { format!("envelope, seeds from {}", args.seed) } else { "ideal".into() }
     );
-    let _ =
-        writeln!(summary, "judged {}, refused {}, not simulated {}", tally.judged, refused(&tally), tally.failed.len());
+    let _ = writeln!(summary, "judged {}, refused {}, not simulated {}", tally.judged, refused(&tally), tally.failures);
     for (reason, n) in &tally.refused {
         let _ = writeln!(summary, "  refused {n}: {reason}");
     }
@@ -366,14 +404,14 @@ fn refused(t: &Tally) -> usize {
     t.refused.values().sum()
 }
 
-/// `min / median / max` of `values`, four significant digits.
-fn spread(values: &[f64]) -> String {
-    if values.is_empty() {
+/// `min / median / max` of a case's values, four significant digits.
+fn spread(values: &Spread) -> String {
+    if values.sample.is_empty() {
         return "-".into();
     }
-    let mut v = values.to_vec();
+    let mut v = values.sample.clone();
     v.sort_by(f64::total_cmp);
-    format!("{:>9} {:>9} {:>9}", sig(v[0]), sig(v[v.len() / 2]), sig(v[v.len() - 1]))
+    format!("{:>9} {:>9} {:>9}", sig(values.min), sig(v[v.len() / 2]), sig(values.max))
 }
 
 /// The combined model with six significant digits (the file's precision).
@@ -402,8 +440,8 @@ fn record(tally: &mut Tally, spec: &SweepSpec, row: &Row) {
         Outcome::Judged(e) => {
             tally.judged += 1;
             let entry = tally.by_case.entry(spec.cases[row.job.case].name.clone()).or_default();
-            entry[0].push(e.front.k);
-            entry[1].push(e.rear.k);
+            entry[0].add(e.front.k);
+            entry[1].add(e.rear.k);
         }
         Outcome::Refused(r) => {
             // Counted by kind (the variant's name): the messages differ in their numbers.

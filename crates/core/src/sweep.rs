@@ -419,18 +419,41 @@ impl AxleLimit {
     }
 }
 
-/// Collects the criterion values of labelled axles (16 bytes per judged crossing; rows themselves are not
-/// kept) and derives the limits.
-#[derive(Clone, Debug, Default)]
+/// Labelled axles kept per axle for the derivation. Beyond, a reservoir sample of this size is kept
+/// (deterministic: a fixed seed, rows in index order), so memory stays flat for sweeps of any size.
+pub const MAX_LABELLED: usize = 50_000;
+
+/// One labelled axle: its criterion value, its combined-method features and whether it is oil-empty.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Labelled {
+    k: f64,
+    features: [f64; FEATURES],
+    degraded: bool,
+}
+
+/// Collects the criterion values and features of labelled axles (rows themselves are not kept; at most
+/// [`MAX_LABELLED`] axles each, 72 bytes apiece) and derives the limits.
+#[derive(Clone, Debug)]
 pub struct LimitDerivation {
-    /// `[front, rear]` values of intact axles.
-    intact: [Vec<f64>; 2],
-    /// `[front, rear]` values of oil-empty axles.
-    degraded: [Vec<f64>; 2],
-    /// `[front, rear]` combined-method features with the truth (`true` = oil-empty) of labelled axles.
-    features: [Vec<([f64; FEATURES], bool)>; 2],
+    /// `[front, rear]` labelled axles (all of them, or a reservoir sample).
+    labelled: [Vec<Labelled>; 2],
+    /// Labelled axles seen, per axle.
+    seen: [usize; 2],
+    reservoir: crate::rng::Rng,
     refused: usize,
     judged: usize,
+}
+
+impl Default for LimitDerivation {
+    fn default() -> Self {
+        Self {
+            labelled: [Vec::new(), Vec::new()],
+            seen: [0, 0],
+            reservoir: crate::rng::Rng::new(0x005E_ED11_4175),
+            refused: 0,
+            judged: 0,
+        }
+    }
 }
 
 impl LimitDerivation {
@@ -444,13 +467,44 @@ impl LimitDerivation {
         let truth = spec.cases[row.job.case].truth();
         let f = [features(&e.front, &e.rear), features(&e.rear, &e.front)];
         for (axle, k) in [e.front.k, e.rear.k].into_iter().enumerate() {
-            match truth[axle] {
-                AxleTruth::Intact => self.intact[axle].push(k),
-                AxleTruth::Degraded => self.degraded[axle].push(k),
+            let degraded = match truth[axle] {
+                AxleTruth::Intact => false,
+                AxleTruth::Degraded => true,
                 AxleTruth::Unlabelled => continue,
-            }
-            self.features[axle].push((f[axle], truth[axle] == AxleTruth::Degraded));
+            };
+            self.keep(axle, Labelled { k, features: f[axle], degraded });
         }
+    }
+
+    /// Keeps `item` (reservoir sampling once [`MAX_LABELLED`] are held).
+    fn keep(&mut self, axle: usize, item: Labelled) {
+        self.seen[axle] += 1;
+        if self.labelled[axle].len() < MAX_LABELLED {
+            self.labelled[axle].push(item);
+        } else {
+            let j = (self.reservoir.next_u64() % self.seen[axle] as u64) as usize;
+            if j < MAX_LABELLED {
+                self.labelled[axle][j] = item;
+            }
+        }
+    }
+
+    /// Labelled axles kept, per axle (at most [`MAX_LABELLED`]).
+    pub fn kept(&self) -> [usize; 2] {
+        [self.labelled[0].len(), self.labelled[1].len()]
+    }
+
+    /// Labelled axles seen, per axle.
+    pub fn seen(&self) -> [usize; 2] {
+        self.seen
+    }
+
+    /// The criterion values of axle `axle`'s kept intact and oil-empty crossings.
+    fn values(&self, axle: usize) -> (Vec<f64>, Vec<f64>) {
+        let pick = |degraded: bool| {
+            self.labelled[axle].iter().filter(|l| l.degraded == degraded).map(|l| l.k).collect::<Vec<f64>>()
+        };
+        (pick(false), pick(true))
     }
 
     /// Refused crossings seen.
@@ -470,12 +524,11 @@ impl LimitDerivation {
     pub fn derive(&self) -> Result<[AxleLimit; 2]> {
         let mut out = [None, None];
         for axle in 0..2 {
-            out[axle] = Some(choose_limit(&self.intact[axle], &self.degraded[axle]).ok_or_else(|| {
-                Error::InvalidParameter {
-                    name: if axle == 0 { "front".into() } else { "rear".into() },
-                    value: 0.0,
-                    reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
-                }
+            let (intact, degraded) = self.values(axle);
+            out[axle] = Some(choose_limit(&intact, &degraded).ok_or_else(|| Error::InvalidParameter {
+                name: if axle == 0 { "front".into() } else { "rear".into() },
+                value: 0.0,
+                reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
             })?);
         }
         let [Some(front), Some(rear)] = out else { unreachable!("both filled above") };
@@ -495,15 +548,16 @@ impl LimitDerivation {
         let mut models = [None, None];
         let mut limits = [None, None];
         for axle in 0..2 {
-            let data = &self.features[axle];
+            let data: Vec<([f64; FEATURES], bool)> =
+                self.labelled[axle].iter().map(|l| (l.features, l.degraded)).collect();
             let missing = || Error::InvalidParameter {
                 name: if axle == 0 { "front".into() } else { "rear".into() },
                 value: 0.0,
                 reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
             };
-            let mut model = fit_logistic(data, 1.0).ok_or_else(missing)?;
+            let mut model = fit_logistic(&data, 1.0).ok_or_else(missing)?;
             let (mut intact, mut degraded) = (Vec::new(), Vec::new());
-            for (f, bad) in data {
+            for (f, bad) in &data {
                 let s = model.score(f);
                 if *bad {
                     degraded.push(s);
@@ -742,6 +796,23 @@ mod tests {
         // The noise features get small weights, so a few crossings right at the boundary may be misjudged.
         assert!(chosen.false_fails + chosen.false_passes <= 8, "{chosen:?}");
         assert!(fit_logistic(&data[..0], 1.0).is_none());
+    }
+
+    #[test]
+    fn derivation_memory_is_bounded_and_deterministic() {
+        let mut a = LimitDerivation::default();
+        let mut b = LimitDerivation::default();
+        let n = MAX_LABELLED + 20_000;
+        for i in 0..n {
+            let item = Labelled { k: i as f64, features: [0.0; FEATURES], degraded: i % 3 == 0 };
+            a.keep(0, item);
+            b.keep(0, item);
+        }
+        assert_eq!(a.kept()[0], MAX_LABELLED);
+        assert_eq!(a.seen()[0], n);
+        assert_eq!(a.labelled[0], b.labelled[0]);
+        // Late items do get in: the sample is of the whole stream, not its beginning.
+        assert!(a.labelled[0].iter().any(|l| l.k >= MAX_LABELLED as f64));
     }
 
     #[test]
