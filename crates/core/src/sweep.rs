@@ -627,7 +627,7 @@ fn fit_logistic(data: &[([f64; FEATURES], bool)], lambda: f64) -> Option<AxleMod
             g[i] += lambda * w[i];
             h[i][i] += lambda;
         }
-        let step = solve(h, g)?;
+        let step = crate::model::solve_dense(h, g)?;
         let mut largest = 0.0_f64;
         for i in 0..P {
             w[i] -= step[i];
@@ -640,34 +640,6 @@ fn fit_logistic(data: &[([f64; FEATURES], bool)], lambda: f64) -> Option<AxleMod
     let mut weights = [0.0; FEATURES];
     weights.copy_from_slice(&w[1..]);
     Some(AxleModel { mean, scale, weights, bias: w[0] })
-}
-
-/// Solves `a·x = b` by Gaussian elimination with partial pivoting; `None` when `a` is singular.
-fn solve<const P: usize>(mut a: [[f64; P]; P], mut b: [f64; P]) -> Option<[f64; P]> {
-    for col in 0..P {
-        let pivot = (col..P).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if !(a[pivot][col].abs() > 1e-12) {
-            return None;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        for row in col + 1..P {
-            let f = a[row][col] / a[col][col];
-            for k in col..P {
-                a[row][k] -= f * a[col][k];
-            }
-            b[row] -= f * b[col];
-        }
-    }
-    let mut x = [0.0; P];
-    for row in (0..P).rev() {
-        let mut acc = b[row];
-        for k in row + 1..P {
-            acc -= a[row][k] * x[k];
-        }
-        x[row] = acc / a[row][row];
-    }
-    Some(x)
 }
 
 /// The limit between `intact` and `degraded` values (an axle fails above it) with the fewest misjudged,
