@@ -77,8 +77,9 @@ pub struct SweepArgs {
     /// Crossing speeds, km/h (comma-separated).
     #[arg(long, value_delimiter = ',', default_value = "8.73", allow_negative_numbers = true)]
     pub speeds_kmh: Vec<f64>,
-    /// Crossing angles, degrees (comma-separated; 90 = square on).
-    #[arg(long, value_delimiter = ',', default_value = "90", allow_negative_numbers = true)]
+    /// Crossing angles, degrees (comma-separated; 90 = square on). The default spans the stations' 80–90°:
+    /// trained square on only, the combined method takes an intact car crossing at 85° for a worn one.
+    #[arg(long, value_delimiter = ',', default_value = "80,85,90", allow_negative_numbers = true)]
     pub angles_deg: Vec<f64>,
     /// Add partial oil loss on each axle: the damping left, e.g. `0.5,0.25` (reported; limits come from the
     /// intact and oil-empty cases only).
