@@ -8,7 +8,7 @@
 //!    locates it; the instant is the kick of the floor's vertical jerk (smoothed `az`) at that excursion.
 //! 3. Rear axle: in the window the wheelbase allows (from the front wheels' swing off the bump to the
 //!    slowest accepted speed), the first kick of the floor that comes with a nose-down rise of the pitch
-//!    rate and reaches 40 % of the window's strongest. Logs without `az` fall back to tangent onsets of the
+//!    rate and reaches a quarter of the window's strongest. Logs without `az` fall back to tangent onsets of the
 //!    pitch rate (less precise).
 //! 4. Speed = wheelbase / time between the onsets; both instants are moved by
 //!    `onset_lead_m / speed − onset_delay_s` to the moment the wheel centres are above the bump's leading
@@ -329,6 +329,12 @@ pub struct Warnings {
     /// The log ends inside the rear oscillation range (but after [`SHORTENED_FRACTION`] of it).
     pub rear_oscillation_shortened: bool,
 }
+
+/// Share of the window's strongest floor kick that the front wheels' first kick must reach.
+const FIRST_KICK_SHARE: f64 = 0.3;
+
+/// Share of the window's strongest climb score that the rear wheels' climb must reach.
+const REAR_KICK_SHARE: f64 = 0.25;
 
 /// Share of the rear oscillation range a log must cover; the rest may be cut off by its end.
 pub const SHORTENED_FRACTION: f64 = 0.8;
@@ -678,13 +684,29 @@ impl Evaluator {
                 quiet_jerk += j * j;
             }
             let jerk_noise = crate::math::sqrt(quiet_jerk / (quiet as f64 - 2.0));
-            let front = argmax(jerk, cross.saturating_sub(30).max(quiet / 2), (cross + 10).min(n));
+            // The front wheels' climb: the first jerk peak of at least FIRST_KICK_SHARE of the window's
+            // strongest. At an oblique crossing the two wheels climb one after the other and the strongest
+            // kick can be the first wheel's landing, which follows its climb before the pitch has built up.
+            let (f_lo, f_hi) = (cross.saturating_sub(30).max(quiet / 2), (cross + 10).min(n));
+            let strongest = argmax(jerk, f_lo, f_hi);
+            // A kick is a maximum over ±3 samples (50 ms), so that noise on the rising flank is not one.
+            let first_kick = (f_lo.max(3)..f_hi.min(n - 3))
+                .find(|&i| {
+                    jerk[i] >= FIRST_KICK_SHARE * strongest.1
+                        && jerk[i] > 6.0 * jerk_noise
+                        && jerk[i - 3..=i + 3].iter().all(|&j| j <= jerk[i])
+                })
+                .unwrap_or(strongest.0 as usize);
+            let front = argmax(jerk, first_kick.saturating_sub(1), (first_kick + 2).min(n));
             let lo = ((front.0 + lag_min / DT) as usize).max(front_swing);
             let hi = ((front.0 + lag_max / DT) as usize).min(n.saturating_sub(3));
             // The rear wheels' climb: a kick of the floor (jerk) together with a nose-down rise of the pitch
-            // rate. The first such peak of at least 40 % of the window's strongest is taken, which skips the
-            // kick of the rear wheels landing behind the bump (no nose-down rise) and single kicks of a badly
-            // damped front's free oscillation (weaker, and mostly without the matching pitch rise).
+            // rate. The first such peak of at least REAR_KICK_SHARE of the window's strongest is taken, which
+            // skips the kick of the rear wheels landing behind the bump (no nose-down rise) and single kicks of a
+            // badly damped front's free oscillation (weaker, and mostly without the matching pitch rise). The
+            // share trades the two errors on the sweep's fleet: at 40 % half of the stiff rear-oil-empty cars
+            // at 80° had their rear found late (the bounce after the climb scores higher), at 15 % the front's
+            // free oscillation is taken for the rear more often; a quarter misjudges the fewest.
             let score = &mut self.score[..n];
             for i in 0..n {
                 let rise = smooth[(i + 10).min(n - 1)] - smooth[i];
@@ -704,7 +726,7 @@ impl Evaluator {
             }
             let mut first = at;
             for i in lo.max(1)..hi {
-                if score[i] >= 0.4 * strongest.1 && score[i] >= score[i - 1] && score[i] >= score[i + 1] {
+                if score[i] >= REAR_KICK_SHARE * strongest.1 && score[i] >= score[i - 1] && score[i] >= score[i + 1] {
                     first = i;
                     break;
                 }
