@@ -21,22 +21,17 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use serde_json::json;
-use vdamp_core::criterion::CombinedModel;
+use vdamp_core::sweep::csv::Record;
+use vdamp_core::sweep::limits::{sig, LimitsFile};
 use vdamp_core::sweep::{
-    DamperCase, LevelKind, LimitDerivation, Outcome, Progress, Row, SweepSpec, Worker, DEFAULT_SETS,
+    shard_range, LevelKind, LimitDerivation, Outcome, Progress, Row, SweepOptions, SweepSpec, Worker, DEFAULT_SETS,
 };
-use vdamp_core::{Bump, BumpShape, SensorModel};
 
 use crate::error::{CliError, CliResult};
 use crate::simulate::BumpKind;
 
 /// Columns of `crossings.csv`.
-pub const CSV_HEADER: &str = "index,set_rank,set_share,mass_kg,wheelbase_m,front_axle,rear_axle,level,case,\
-damper_fl,damper_fr,damper_rl,damper_rr,speed_kmh,angle_deg,status,reason,detected_speed_kmh,front_axle_s,\
-rear_axle_s,front_k,rear_k,front_excitation_esd_max,front_excitation_peak_hz,front_oscillation_esd_max,\
-front_oscillation_peak_hz,rear_excitation_esd_max,rear_excitation_peak_hz,rear_oscillation_esd_max,\
-rear_oscillation_peak_hz,front_pitch_decay,front_heave_decay,rear_pitch_decay,rear_heave_decay";
+pub use vdamp_core::sweep::csv::HEADER as CSV_HEADER;
 
 /// Estimation level on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -127,11 +122,6 @@ fn parse_shard(text: &str) -> Result<(usize, usize), String> {
     Ok((i, n))
 }
 
-/// The crossings of shard `i` of `n` of a sweep of `len` crossings.
-pub fn shard_range(len: usize, (i, n): (usize, usize)) -> std::ops::Range<usize> {
-    (len * i / n)..(len * (i + 1) / n)
-}
-
 /// Builds the sweep from the arguments; returns it with the registry's name.
 fn spec(args: &SweepArgs) -> CliResult<(SweepSpec, String)> {
     if args.top == 0 {
@@ -142,35 +132,28 @@ fn spec(args: &SweepArgs) -> CliResult<(SweepSpec, String)> {
         code: if e.exit_code() == 2 { crate::error::EXIT_INPUT } else { crate::error::EXIT_OUTPUT },
     })?;
     let space = vdamp_core::fleet::ParameterSpace::new(&registry);
-    let mut cases = DamperCase::paper();
-    for &f in &args.partial {
-        if !(0.0..=1.0).contains(&f) {
-            return Err(CliError::input(format!("--partial {f}: the damping left must be between 0 and 1")));
-        }
-        cases.push(DamperCase::partial(true, f));
-        cases.push(DamperCase::partial(false, f));
-    }
-    if args.both {
-        cases.push(DamperCase::new("both_oil_empty", [0.0; 4]));
-    }
-    if args.single {
-        cases.extend((0..4).map(DamperCase::single));
-    }
-    let shape = match args.bump {
-        BumpKind::Circular => BumpShape::CircularSegment,
-        BumpKind::Trapezoid => BumpShape::Trapezoid { ramp_m: args.bump_ramp_mm / 1e3 },
-        BumpKind::Cosine => BumpShape::Cosine,
+    let bump_name = match args.bump {
+        BumpKind::Circular => "circular",
+        BumpKind::Trapezoid => "trapezoid",
+        BumpKind::Cosine => "cosine",
     };
-    let mut spec = SweepSpec::paper(space.top(args.top).to_vec());
-    spec.levels = args.levels.iter().map(|&l| l.into()).collect();
-    spec.cases = cases;
-    spec.speeds_kmh.clone_from(&args.speeds_kmh);
-    spec.angles_deg.clone_from(&args.angles_deg);
-    spec.bump = Bump { shape, height_m: args.bump_height_mm / 1e3, length_m: args.bump_length_mm / 1e3 };
-    if args.noise {
-        spec.sensor = SensorModel::envelope(args.seed);
-    }
-    spec.validate().map_err(|e| CliError::input(e.to_string()))?;
+    let options = SweepOptions {
+        levels: args.levels.iter().map(|&l| l.into()).collect(),
+        speeds_kmh: args.speeds_kmh.clone(),
+        angles_deg: args.angles_deg.clone(),
+        partial: args.partial.clone(),
+        single: args.single,
+        both: args.both,
+        bump: SweepOptions::bump_from(bump_name, args.bump_height_mm, args.bump_length_mm, args.bump_ramp_mm)
+            .ok_or_else(|| CliError::input(format!("--bump {bump_name}: unknown")))?,
+        noise_seed: args.noise.then_some(args.seed),
+    };
+    let spec = options.spec(space.top(args.top).to_vec()).map_err(|e| match e {
+        vdamp_core::Error::InvalidParameter { name, value, reason } if name == "partial" => {
+            CliError::input(format!("--partial {value}: {reason}"))
+        }
+        e => CliError::input(e.to_string()),
+    })?;
     Ok((spec, file))
 }
 
@@ -196,7 +179,10 @@ struct Tally {
 /// Runs `vdamp sweep`.
 pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<()> {
     let (spec, registry_name) = spec(args)?;
-    let range = args.shard.map_or(0..spec.len(), |s| shard_range(spec.len(), s));
+    let range = match args.shard {
+        Some(s) => shard_range(spec.len(), s).map_err(|e| CliError::input(e.to_string()))?,
+        None => 0..spec.len(),
+    };
     let threads = args.threads.unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -226,14 +212,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
 
     // Blocks of crossings that share a vehicle and its road (consecutive indices), processed a bounded
     // number at a time so rows stream out in index order.
-    let block = (spec.len() / spec.sets.len().max(1) / spec.angles_deg.len().max(1)).max(1);
-    let mut blocks: Vec<std::ops::Range<usize>> = Vec::new();
-    let mut start = range.start;
-    while start < range.end {
-        let end = ((start / block + 1) * block).min(range.end);
-        blocks.push(start..end);
-        start = end;
-    }
+    let blocks = spec.blocks(range.clone());
     let mut derivation = LimitDerivation::default();
     let mut tally = Tally::default();
     let mut line = String::new();
@@ -253,17 +232,14 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         });
         for (index, row) in rows.into_iter().flatten() {
             line.clear();
-            match row {
+            match &row {
                 Ok(row) => {
-                    derivation.add(&spec, &row);
-                    record(&mut tally, &spec, &row);
-                    csv_row(&mut line, &spec, &row);
+                    derivation.add(&spec, row);
+                    record(&mut tally, &spec, row);
                 }
-                Err(e) => {
-                    tally.failed.push(format!("crossing {index}: {e}"));
-                    csv_failed_row(&mut line, &spec, index, &e.to_string());
-                }
+                Err(e) => tally.failed.push(format!("crossing {index}: {e}")),
             }
+            Record::new(&spec, index, row.as_ref()).write(&mut line);
             csv.write_all(line.as_bytes()).map_err(csv_err)?;
         }
     }
@@ -307,7 +283,6 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         let limits = derivation.derive().map_err(|e| CliError::input(format!("cannot derive limits: {e}")))?;
         let (model, fit) =
             derivation.fit_combined().map_err(|e| CliError::input(format!("cannot fit the combined method: {e}")))?;
-        let model = round_model(&model);
         for (name, l) in ["front", "rear"].iter().zip(&limits) {
             let _ = writeln!(
                 summary,
@@ -344,7 +319,8 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         None
     };
     if let Some((limits, model, fit)) = limits {
-        let text = limits_json(&spec, &registry_name, &derivation, &limits, &model, &fit);
+        let file = LimitsFile::new(&spec, &registry_name, &derivation, &limits, &model, &fit);
+        let text = limits_json(&file).map_err(|e| CliError::output(format!("limits.json: {e}")))?;
         crate::error::write_file(&args.out.join("limits.json"), text.as_bytes(), stdout)?;
     }
     crate::error::write_file(&args.out.join("summary.txt"), summary.as_bytes(), stdout)?;
@@ -376,27 +352,6 @@ fn spread(values: &[f64]) -> String {
     format!("{:>9} {:>9} {:>9}", sig(v[0]), sig(v[v.len() / 2]), sig(v[v.len() - 1]))
 }
 
-/// The combined model with six significant digits (the file's precision).
-fn round_model(m: &CombinedModel) -> CombinedModel {
-    let r = |x: f64| if x.is_finite() && x != 0.0 { format!("{x:.5e}").parse().unwrap_or(x) } else { x };
-    let axle = |a: &vdamp_core::criterion::AxleModel| vdamp_core::criterion::AxleModel {
-        mean: a.mean.map(r),
-        scale: a.scale.map(r),
-        weights: a.weights.map(r),
-        bias: r(a.bias),
-    };
-    CombinedModel { front: axle(&m.front), rear: axle(&m.rear) }
-}
-
-/// Four significant digits, as a number (the limit file's precision: robust to last-bit differences of the
-/// platform's maths library).
-fn sig(x: f64) -> f64 {
-    if !x.is_finite() || x == 0.0 {
-        return x;
-    }
-    format!("{x:.3e}").parse().unwrap_or(x)
-}
-
 fn record(tally: &mut Tally, spec: &SweepSpec, row: &Row) {
     match &row.outcome {
         Outcome::Judged(e) => {
@@ -414,138 +369,9 @@ fn record(tally: &mut Tally, spec: &SweepSpec, row: &Row) {
     }
 }
 
-/// A CSV field, quoted when it holds a comma or a quote.
-fn field(out: &mut String, text: &str) {
-    if text.contains([',', '"', '\n']) {
-        out.push('"');
-        out.push_str(&text.replace('"', "\"\""));
-        out.push('"');
-    } else {
-        out.push_str(text);
-    }
-}
-
-/// The columns up to `angle_deg`, shared by every row.
-fn csv_prefix(out: &mut String, spec: &SweepSpec, index: usize) {
-    let job = spec.job(index);
-    let set = &spec.sets[job.set];
-    let case = &spec.cases[job.case];
-    let level = spec.levels[job.level];
-    let vehicle_mass = set.value(vdamp_core::fleet::Parameter::Mass);
-    let wheelbase = set.value(vdamp_core::fleet::Parameter::Wheelbase);
-    let _ = write!(
-        out,
-        "{index},{},{},{vehicle_mass},{wheelbase},{},{},{},",
-        job.set + 1,
-        set.share,
-        set.front_axle.name(),
-        set.rear_axle.name(),
-        level.name()
-    );
-    field(out, &case.name);
-    let d = case.states;
-    let _ = write!(
-        out,
-        ",{},{},{},{},{},{}",
-        d[0], d[1], d[2], d[3], spec.speeds_kmh[job.speed], spec.angles_deg[job.angle]
-    );
-}
-
-fn csv_row(out: &mut String, spec: &SweepSpec, row: &Row) {
-    csv_prefix(out, spec, row.job.index);
-    match &row.outcome {
-        Outcome::Judged(e) => {
-            let _ =
-                write!(out, ",judged,,{},{},{}", e.speed_mps * 3.6, e.instants.front_axle_s, e.instants.rear_axle_s);
-            let _ = write!(out, ",{},{}", e.front.k, e.rear.k);
-            for a in [&e.front, &e.rear] {
-                let _ = write!(
-                    out,
-                    ",{},{},{},{}",
-                    a.excitation_esd_max, a.excitation_peak_hz, a.oscillation_esd_max, a.oscillation_peak_hz
-                );
-            }
-            for a in [&e.front, &e.rear] {
-                let _ = write!(out, ",{},{}", a.pitch_decay, a.heave_decay);
-            }
-        }
-        Outcome::Refused(r) => {
-            out.push_str(",refused,");
-            field(out, &r.to_string());
-            out.push_str(&",".repeat(17));
-        }
-    }
-    out.push('\n');
-}
-
-fn csv_failed_row(out: &mut String, spec: &SweepSpec, index: usize, message: &str) {
-    csv_prefix(out, spec, index);
-    out.push_str(",not_simulated,");
-    field(out, message);
-    out.push_str(&",".repeat(17));
-    out.push('\n');
-}
-
-/// The limit file: what `vdamp check --limits` reads, with the derivation.
-fn limits_json(
-    spec: &SweepSpec,
-    registry: &str,
-    derivation: &LimitDerivation,
-    limits: &[vdamp_core::sweep::AxleLimit; 2],
-    model: &CombinedModel,
-    fit: &[vdamp_core::sweep::AxleLimit; 2],
-) -> String {
-    let axle = |l: &vdamp_core::sweep::AxleLimit| {
-        json!({
-            "limit": sig(l.limit),
-            "intact_crossings": l.intact,
-            "oil_empty_crossings": l.degraded,
-            "false_fails": l.false_fails,
-            "false_passes": l.false_passes,
-            "intact_max": sig(l.intact_max),
-            "oil_empty_min": sig(l.degraded_min),
-            "separation": sig(l.separation),
-            "margin": sig(l.margin),
-        })
-    };
-    let fitted = |l: &vdamp_core::sweep::AxleLimit| {
-        json!({
-            "intact_crossings": l.intact,
-            "oil_empty_crossings": l.degraded,
-            "false_fails": l.false_fails,
-            "false_passes": l.false_passes,
-            "score_gap": sig(l.separation),
-        })
-    };
-    let doc = json!({
-        "method": "combined",
-        "front": sig(limits[0].limit),
-        "rear": sig(limits[1].limit),
-        "derivation": format!(
-            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, {} box: \
-             {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
-             both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
-             the combined method is a logistic regression per axle on the features {:?} (L2 1.0, standardised), \
-             its threshold placed the same way",
-            spec.sets.len(),
-            spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
-            spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
-            spec.speeds_kmh,
-            spec.angles_deg,
-            if spec.sensor == SensorModel::ideal() { "ideal" } else { "noisy" },
-            derivation.judged(),
-            derivation.refused(),
-            vdamp_core::criterion::FEATURE_NAMES,
-        ),
-        "selection": {
-            "front": axle(&limits[0]),
-            "rear": axle(&limits[1]),
-            "combined_front": fitted(&fit[0]),
-            "combined_rear": fitted(&fit[1]),
-        },
-        "combined": model,
-    });
-    let mut text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+/// The limit file's text: `file` with sorted keys, pretty-printed, with a final newline.
+fn limits_json(file: &LimitsFile) -> serde_json::Result<String> {
+    let mut text = serde_json::to_string_pretty(&serde_json::to_value(file)?)?;
     text.push('\n');
-    text
+    Ok(text)
 }

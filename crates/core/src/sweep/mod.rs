@@ -12,17 +12,24 @@
 //! labelled (intact or oil-empty axles) and [`LimitDerivation::derive`] puts each axle's limit where the
 //! fewest of them are misjudged — ties broken towards fewer intact axles failed — at the geometric midpoint
 //! of the gap between the neighbouring values, and reports the separation margins.
+//!
+//! Shared by every front end: [`SweepOptions`] builds the spec from the command line's options,
+//! [`shard_range`] and [`SweepSpec::blocks`] split it, [`csv`] formats the rows of `crossings.csv` and
+//! [`limits`] the limit file.
+
+pub mod csv;
+pub mod limits;
 
 use alloc::string::String;
 use alloc::vec::Vec;
 
 use crate::criterion::{
-    features, AxleModel, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Refusal, FEATURES,
+    features, AxleModel, AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Refusal, FEATURES,
 };
 use crate::error::{Error, Result};
 use crate::estimate::Level;
 use crate::fleet::ParameterSet;
-use crate::road::Bump;
+use crate::road::{Bump, BumpShape};
 use crate::sample::Sample;
 use crate::sensor::SensorModel;
 use crate::sim::{RoadCache, Scenario, Simulation};
@@ -265,6 +272,134 @@ impl SweepSpec {
     }
 }
 
+/// The options of `vdamp sweep` that define its crossings, besides the parameter sets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepOptions {
+    /// Estimation levels.
+    pub levels: Vec<LevelKind>,
+    /// Crossing speeds, km/h.
+    pub speeds_kmh: Vec<f64>,
+    /// Crossing angles, degrees.
+    pub angles_deg: Vec<f64>,
+    /// Partial oil loss cases: the damping left, each on the front and on the rear axle.
+    pub partial: Vec<f64>,
+    /// Add the four cases of one oil-empty absorber.
+    pub single: bool,
+    /// Add the case of all four absorbers oil-empty.
+    pub both: bool,
+    /// The bump.
+    pub bump: Bump,
+    /// Sensor effects of a real box with this seed (crossing `i` uses `seed + i`); `None`: the ideal box.
+    pub noise_seed: Option<u64>,
+}
+
+impl Default for SweepOptions {
+    /// The paper's sweep.
+    fn default() -> Self {
+        Self {
+            levels: LevelKind::ALL.to_vec(),
+            speeds_kmh: alloc::vec![NOMINAL_SPEED_KMH],
+            angles_deg: alloc::vec![90.0],
+            partial: Vec::new(),
+            single: false,
+            both: false,
+            bump: Bump::default(),
+            noise_seed: None,
+        }
+    }
+}
+
+impl SweepOptions {
+    /// A bump from the command line's description: `shape` `circular`, `trapezoid` or `cosine`, sizes in mm.
+    pub fn bump_from(shape: &str, height_mm: f64, length_mm: f64, ramp_mm: f64) -> Option<Bump> {
+        let shape = match shape {
+            "circular" => BumpShape::CircularSegment,
+            "trapezoid" => BumpShape::Trapezoid { ramp_m: ramp_mm / 1e3 },
+            "cosine" => BumpShape::Cosine,
+            _ => return None,
+        };
+        Some(Bump { shape, height_m: height_mm / 1e3, length_m: length_mm / 1e3 })
+    }
+
+    /// The damper cases: [`DamperCase::paper`], then per `partial` fraction front and rear, then
+    /// `both_oil_empty`, then the four single ones.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] named `partial` for a fraction outside `[0, 1]`.
+    pub fn cases(&self) -> Result<Vec<DamperCase>> {
+        let mut cases = DamperCase::paper();
+        for &f in &self.partial {
+            if !(0.0..=1.0).contains(&f) {
+                return Err(Error::InvalidParameter {
+                    name: "partial".into(),
+                    value: f,
+                    reason: "the damping left must be between 0 and 1",
+                });
+            }
+            cases.push(DamperCase::partial(true, f));
+            cases.push(DamperCase::partial(false, f));
+        }
+        if self.both {
+            cases.push(DamperCase::new("both_oil_empty", [0.0; 4]));
+        }
+        if self.single {
+            cases.extend((0..4).map(DamperCase::single));
+        }
+        Ok(cases)
+    }
+
+    /// The sweep of `sets` (most common first) with these options, validated.
+    ///
+    /// # Errors
+    /// As [`SweepOptions::cases`] and [`SweepSpec::validate`].
+    pub fn spec(&self, sets: Vec<ParameterSet>) -> Result<SweepSpec> {
+        let mut spec = SweepSpec::paper(sets);
+        spec.levels.clone_from(&self.levels);
+        spec.cases = self.cases()?;
+        spec.speeds_kmh.clone_from(&self.speeds_kmh);
+        spec.angles_deg.clone_from(&self.angles_deg);
+        spec.bump = self.bump.clone();
+        if let Some(seed) = self.noise_seed {
+            spec.sensor = SensorModel::envelope(seed);
+        }
+        spec.validate()?;
+        Ok(spec)
+    }
+}
+
+/// The crossings of shard `i` of `n` (0-based) of a sweep of `len` crossings: a contiguous part; the shards
+/// in order cover `0..len`.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] named `shard` unless `0 <= i < n`.
+pub fn shard_range(len: usize, (i, n): (usize, usize)) -> Result<core::ops::Range<usize>> {
+    if n == 0 || i >= n {
+        return Err(Error::InvalidParameter { name: "shard".into(), value: i as f64, reason: "needs 0 <= I < N" });
+    }
+    Ok((len * i / n)..(len * (i + 1) / n))
+}
+
+impl SweepSpec {
+    /// `range` split into blocks of consecutive crossings that share a vehicle and its road (one parameter
+    /// set and angle): the units of work a parallel sweep hands to its threads.
+    pub fn blocks(&self, range: core::ops::Range<usize>) -> Vec<core::ops::Range<usize>> {
+        let block = (self.len() / self.sets.len().max(1) / self.angles_deg.len().max(1)).max(1);
+        split_blocks(block, range)
+    }
+}
+
+/// `range` cut at the multiples of `block`.
+fn split_blocks(block: usize, range: core::ops::Range<usize>) -> Vec<core::ops::Range<usize>> {
+    let mut blocks = Vec::new();
+    let mut start = range.start;
+    while start < range.end {
+        let end = ((start / block + 1) * block).min(range.end);
+        blocks.push(start..end);
+        start = end;
+    }
+    blocks
+}
+
 /// The outcome of one crossing.
 // Rows are short-lived values handed straight to a sink; boxing the evaluation would allocate per crossing.
 #[allow(clippy::large_enum_variant)]
@@ -436,14 +571,18 @@ pub struct LimitDerivation {
 impl LimitDerivation {
     /// Adds one crossing.
     pub fn add(&mut self, spec: &SweepSpec, row: &Row) {
-        let Outcome::Judged(e) = &row.outcome else {
-            self.refused += 1;
-            return;
-        };
+        match &row.outcome {
+            Outcome::Judged(e) => self.add_judged(spec.cases[row.job.case].truth(), &e.front, &e.rear),
+            Outcome::Refused(_) => self.add_refused(),
+        }
+    }
+
+    /// Adds a judged crossing from its axles' truth and results (only `k`, the peak frequencies and the
+    /// decays are used: what [`csv::axle_results`] recovers from a row of `crossings.csv`).
+    pub fn add_judged(&mut self, truth: [AxleTruth; 2], front: &AxleResult, rear: &AxleResult) {
         self.judged += 1;
-        let truth = spec.cases[row.job.case].truth();
-        let f = [features(&e.front, &e.rear), features(&e.rear, &e.front)];
-        for (axle, k) in [e.front.k, e.rear.k].into_iter().enumerate() {
+        let f = [features(front, rear), features(rear, front)];
+        for (axle, k) in [front.k, rear.k].into_iter().enumerate() {
             match truth[axle] {
                 AxleTruth::Intact => self.intact[axle].push(k),
                 AxleTruth::Degraded => self.degraded[axle].push(k),
@@ -451,6 +590,11 @@ impl LimitDerivation {
             }
             self.features[axle].push((f[axle], truth[axle] == AxleTruth::Degraded));
         }
+    }
+
+    /// Adds a refused crossing (counted only).
+    pub fn add_refused(&mut self) {
+        self.refused += 1;
     }
 
     /// Refused crossings seen.
@@ -772,5 +916,35 @@ mod tests {
         );
         assert_eq!(DamperCase::partial(true, 0.5).truth(), [AxleTruth::Unlabelled, AxleTruth::Intact]);
         assert_eq!(DamperCase::single(3).truth(), [AxleTruth::Intact, AxleTruth::Unlabelled]);
+    }
+
+    #[test]
+    fn shards_and_blocks_cover_the_sweep_in_order() {
+        let len = 7 * 9 * 2;
+        let mut next = 0;
+        for i in 0..3 {
+            let r = shard_range(len, (i, 3)).expect("valid shard");
+            assert_eq!(r.start, next);
+            next = r.end;
+        }
+        assert_eq!(next, len);
+        assert!(shard_range(len, (3, 3)).is_err() && shard_range(len, (0, 0)).is_err());
+        let blocks = split_blocks(13, 5..40);
+        assert_eq!(blocks.first(), Some(&(5..13)));
+        assert_eq!(blocks[1], 13..26);
+        assert_eq!(blocks.last(), Some(&(39..40)));
+        assert!(blocks.windows(2).all(|w| w[0].end == w[1].start));
+    }
+
+    #[test]
+    fn options_build_the_cases_in_order() {
+        let options = SweepOptions { partial: alloc::vec![0.5], single: true, both: true, ..SweepOptions::default() };
+        let names: Vec<String> = options.cases().expect("valid").into_iter().map(|c| c.name).collect();
+        assert_eq!(names[3..6], ["front_50pct", "rear_50pct", "both_oil_empty"]);
+        assert_eq!(names.len(), 10);
+        let bad = SweepOptions { partial: alloc::vec![1.5], ..SweepOptions::default() };
+        assert!(matches!(bad.cases(), Err(Error::InvalidParameter { name, .. }) if name == "partial"));
+        assert!(SweepOptions::bump_from("cosine", 50.0, 500.0, 150.0).is_some());
+        assert!(SweepOptions::bump_from("square", 50.0, 500.0, 150.0).is_none());
     }
 }

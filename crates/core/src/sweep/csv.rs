@@ -1,0 +1,243 @@
+//! The rows of a sweep as the table `vdamp sweep` writes to `crossings.csv`: one [`Record`] per crossing,
+//! its cells in [`COLUMNS`] order, formatted by [`Record::write`] (floats in Rust's shortest round-trip
+//! form, so a parsed cell is the bit-exact value). Pure formatting into a `String`; the caller writes it.
+
+use alloc::string::{String, ToString};
+use core::fmt::Write as _;
+
+use super::{AxleTruth, LevelKind, Outcome, Row, SweepSpec};
+use crate::criterion::AxleResult;
+use crate::error::Error;
+use crate::fleet::Parameter;
+
+/// The header line of `crossings.csv` (without its newline).
+pub const HEADER: &str = "index,set_rank,set_share,mass_kg,wheelbase_m,front_axle,rear_axle,level,case,\
+damper_fl,damper_fr,damper_rl,damper_rr,speed_kmh,angle_deg,status,reason,detected_speed_kmh,front_axle_s,\
+rear_axle_s,front_k,rear_k,front_excitation_esd_max,front_excitation_peak_hz,front_oscillation_esd_max,\
+front_oscillation_peak_hz,rear_excitation_esd_max,rear_excitation_peak_hz,rear_oscillation_esd_max,\
+rear_oscillation_peak_hz,front_pitch_decay,front_heave_decay,rear_pitch_decay,rear_heave_decay";
+
+/// Number of measured columns (empty unless the crossing was judged).
+pub const MEASURED: usize = 17;
+
+/// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
+pub const MEASURED_COLUMNS: [&str; MEASURED] = [
+    "detected_speed_kmh",
+    "front_axle_s",
+    "rear_axle_s",
+    "front_k",
+    "rear_k",
+    "front_excitation_esd_max",
+    "front_excitation_peak_hz",
+    "front_oscillation_esd_max",
+    "front_oscillation_peak_hz",
+    "rear_excitation_esd_max",
+    "rear_excitation_peak_hz",
+    "rear_oscillation_esd_max",
+    "rear_oscillation_peak_hz",
+    "front_pitch_decay",
+    "front_heave_decay",
+    "rear_pitch_decay",
+    "rear_heave_decay",
+];
+
+/// What happened to a crossing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// Judged by the criterion.
+    Judged,
+    /// Refused by the criterion.
+    Refused,
+    /// Could not be simulated.
+    NotSimulated,
+}
+
+impl Status {
+    /// The `status` cell.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Judged => "judged",
+            Status::Refused => "refused",
+            Status::NotSimulated => "not_simulated",
+        }
+    }
+
+    /// The status of a `status` cell.
+    pub fn from_name(name: &str) -> Option<Status> {
+        [Status::Judged, Status::Refused, Status::NotSimulated].into_iter().find(|s| s.name() == name)
+    }
+}
+
+/// One row of `crossings.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record<'a> {
+    /// Index of the crossing in the sweep.
+    pub index: usize,
+    /// Rank of its parameter set (1 = most common).
+    pub set_rank: usize,
+    /// The set's share of the fleet.
+    pub set_share: f64,
+    /// The set's vehicle mass, kg.
+    pub mass_kg: f64,
+    /// The set's wheelbase, m.
+    pub wheelbase_m: f64,
+    /// Front axle concept.
+    pub front_axle: &'static str,
+    /// Rear axle concept.
+    pub rear_axle: &'static str,
+    /// Estimation level.
+    pub level: LevelKind,
+    /// Damper case name.
+    pub case: &'a str,
+    /// Damper states `[FL, FR, RL, RR]`.
+    pub dampers: [f64; 4],
+    /// Crossing speed, km/h.
+    pub speed_kmh: f64,
+    /// Crossing angle, degrees.
+    pub angle_deg: f64,
+    /// What happened.
+    pub status: Status,
+    /// Why it was refused or not simulated (empty when judged).
+    pub reason: String,
+    /// The [`MEASURED_COLUMNS`] of a judged crossing.
+    pub measured: Option<[f64; MEASURED]>,
+}
+
+impl<'a> Record<'a> {
+    /// The record of crossing `index` of `spec`: its row, or the error that kept it from being simulated.
+    pub fn new(spec: &'a SweepSpec, index: usize, row: core::result::Result<&Row, &Error>) -> Self {
+        let job = spec.job(index);
+        let set = &spec.sets[job.set];
+        let case = &spec.cases[job.case];
+        let (status, reason, measured) = match row {
+            Ok(row) => match &row.outcome {
+                Outcome::Judged(e) => {
+                    let (f, r) = (&e.front, &e.rear);
+                    let values = [
+                        e.speed_mps * 3.6,
+                        e.instants.front_axle_s,
+                        e.instants.rear_axle_s,
+                        f.k,
+                        r.k,
+                        f.excitation_esd_max,
+                        f.excitation_peak_hz,
+                        f.oscillation_esd_max,
+                        f.oscillation_peak_hz,
+                        r.excitation_esd_max,
+                        r.excitation_peak_hz,
+                        r.oscillation_esd_max,
+                        r.oscillation_peak_hz,
+                        f.pitch_decay,
+                        f.heave_decay,
+                        r.pitch_decay,
+                        r.heave_decay,
+                    ];
+                    (Status::Judged, String::new(), Some(values))
+                }
+                Outcome::Refused(r) => (Status::Refused, r.to_string(), None),
+            },
+            Err(e) => (Status::NotSimulated, e.to_string(), None),
+        };
+        Record {
+            index,
+            set_rank: job.set + 1,
+            set_share: set.share,
+            mass_kg: set.value(Parameter::Mass),
+            wheelbase_m: set.value(Parameter::Wheelbase),
+            front_axle: set.front_axle.name(),
+            rear_axle: set.rear_axle.name(),
+            level: spec.levels[job.level],
+            case: &case.name,
+            dampers: case.states,
+            speed_kmh: spec.speeds_kmh[job.speed],
+            angle_deg: spec.angles_deg[job.angle],
+            status,
+            reason,
+            measured,
+        }
+    }
+
+    /// Appends the CSV line (with its newline) to `out`.
+    pub fn write(&self, out: &mut String) {
+        let _ = write!(
+            out,
+            "{},{},{},{},{},{},{},{},",
+            self.index,
+            self.set_rank,
+            self.set_share,
+            self.mass_kg,
+            self.wheelbase_m,
+            self.front_axle,
+            self.rear_axle,
+            self.level.name()
+        );
+        field(out, self.case);
+        let d = self.dampers;
+        let _ = write!(out, ",{},{},{},{},{},{}", d[0], d[1], d[2], d[3], self.speed_kmh, self.angle_deg);
+        let _ = write!(out, ",{},", self.status.name());
+        field(out, &self.reason);
+        match &self.measured {
+            Some(values) => {
+                for v in values {
+                    let _ = write!(out, ",{v}");
+                }
+            }
+            None => {
+                for _ in 0..MEASURED {
+                    out.push(',');
+                }
+            }
+        }
+        out.push('\n');
+    }
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a newline.
+fn field(out: &mut String, text: &str) {
+    if text.contains([',', '"', '\n']) {
+        out.push('"');
+        out.push_str(&text.replace('"', "\"\""));
+        out.push('"');
+    } else {
+        out.push_str(text);
+    }
+}
+
+/// The `[front, rear]` axle results as far as the measured columns hold them (K, ESD maxima and their
+/// frequencies, decays; the rest default): enough for [`super::LimitDerivation::add_judged`], which sees
+/// exactly the values of the judged crossing.
+pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
+    let m = measured;
+    let axle = |k: f64, esd: &[f64], decay: &[f64]| AxleResult {
+        k,
+        excitation_esd_max: esd[0],
+        excitation_peak_hz: esd[1],
+        oscillation_esd_max: esd[2],
+        oscillation_peak_hz: esd[3],
+        pitch_decay: decay[0],
+        heave_decay: decay[1],
+        ..AxleResult::default()
+    };
+    [axle(m[3], &m[5..9], &m[13..15]), axle(m[4], &m[9..13], &m[15..17])]
+}
+
+/// The truth of the front and rear axle of a row with these damper states (as [`super::DamperCase::truth`]).
+pub fn truth(dampers: [f64; 4]) -> [AxleTruth; 2] {
+    super::DamperCase { name: String::new(), states: dampers }.truth()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_ends_with_the_measured_columns_and_fields_are_quoted() {
+        let columns: alloc::vec::Vec<&str> = HEADER.split(',').collect();
+        assert_eq!(columns.len(), 17 + MEASURED);
+        assert_eq!(&columns[17..], &MEASURED_COLUMNS[..]);
+        let mut out = String::new();
+        field(&mut out, "a, \"b\"");
+        assert_eq!(out, "\"a, \"\"b\"\"\"");
+        assert_eq!(Status::from_name("not_simulated"), Some(Status::NotSimulated));
+    }
+}

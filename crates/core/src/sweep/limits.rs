@@ -1,0 +1,183 @@
+//! The limit file `vdamp sweep` writes (`limits.json`, the format `vdamp check --limits` reads): the limit
+//! values, the combined method's model, how they were chosen and the separation margins, as a
+//! serde-serialisable [`LimitsFile`] (with the `serde` feature). Serialised through `serde_json::Value`
+//! (sorted keys) and pretty-printed, it is the file's text.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use super::{AxleLimit, LimitDerivation, SweepSpec};
+use crate::criterion::{AxleModel, CombinedModel, FEATURE_NAMES};
+use crate::sensor::SensorModel;
+
+/// Four significant digits, as a number (the limit file's precision: robust to last-bit differences of the
+/// platform's maths library).
+pub fn sig(x: f64) -> f64 {
+    round_to(x, 3)
+}
+
+/// `x` rounded to `decimals + 1` significant digits (through its decimal text, as the file shows it).
+fn round_to(x: f64, decimals: usize) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x;
+    }
+    alloc::format!("{x:.decimals$e}").parse().unwrap_or(x)
+}
+
+/// The combined model with six significant digits (the file's precision).
+pub fn round_model(m: &CombinedModel) -> CombinedModel {
+    let r = |x: f64| round_to(x, 5);
+    let axle = |a: &AxleModel| AxleModel {
+        mean: a.mean.map(r),
+        scale: a.scale.map(r),
+        weights: a.weights.map(r),
+        bias: r(a.bias),
+    };
+    CombinedModel { front: axle(&m.front), rear: axle(&m.rear) }
+}
+
+/// How one axle's limit was chosen, as the file shows it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct AxleSelection {
+    /// The limit ([`sig`]).
+    pub limit: f64,
+    /// Judged crossings with this axle intact.
+    pub intact_crossings: usize,
+    /// Judged crossings with this axle oil-empty.
+    pub oil_empty_crossings: usize,
+    /// Intact axles above the limit.
+    pub false_fails: usize,
+    /// Oil-empty axles at or below the limit.
+    pub false_passes: usize,
+    /// Largest value of an intact axle.
+    pub intact_max: f64,
+    /// Smallest value of an oil-empty axle.
+    pub oil_empty_min: f64,
+    /// `oil_empty_min / intact_max`.
+    pub separation: f64,
+    /// See [`AxleLimit::margin`].
+    pub margin: f64,
+}
+
+/// How the combined method's threshold of one axle was chosen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct FitSelection {
+    /// Judged crossings with this axle intact.
+    pub intact_crossings: usize,
+    /// Judged crossings with this axle oil-empty.
+    pub oil_empty_crossings: usize,
+    /// Intact axles scored above 0.
+    pub false_fails: usize,
+    /// Oil-empty axles scored at or below 0.
+    pub false_passes: usize,
+    /// Smallest oil-empty score minus the largest intact one.
+    pub score_gap: f64,
+}
+
+/// The `selection` object of the file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Selection {
+    /// Front axle limit.
+    pub front: AxleSelection,
+    /// Rear axle limit.
+    pub rear: AxleSelection,
+    /// Front axle combined threshold.
+    pub combined_front: FitSelection,
+    /// Rear axle combined threshold.
+    pub combined_rear: FitSelection,
+}
+
+/// The limit file.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct LimitsFile {
+    /// The default method of the file: `combined`.
+    pub method: String,
+    /// Front limit of K ([`sig`]).
+    pub front: f64,
+    /// Rear limit of K ([`sig`]).
+    pub rear: f64,
+    /// What sweep the limits come from and how they were chosen.
+    pub derivation: String,
+    /// The figures of the choice.
+    pub selection: Selection,
+    /// The combined model ([`round_model`]).
+    pub combined: CombinedModel,
+}
+
+impl LimitsFile {
+    /// The file of a whole sweep: `limits` from [`LimitDerivation::derive`] and `model` and `fit` from
+    /// [`LimitDerivation::fit_combined`]; `registry` names the registry the sets come from.
+    pub fn new(
+        spec: &SweepSpec,
+        registry: &str,
+        derivation: &LimitDerivation,
+        limits: &[AxleLimit; 2],
+        model: &CombinedModel,
+        fit: &[AxleLimit; 2],
+    ) -> Self {
+        let axle = |l: &AxleLimit| AxleSelection {
+            limit: sig(l.limit),
+            intact_crossings: l.intact,
+            oil_empty_crossings: l.degraded,
+            false_fails: l.false_fails,
+            false_passes: l.false_passes,
+            intact_max: sig(l.intact_max),
+            oil_empty_min: sig(l.degraded_min),
+            separation: sig(l.separation),
+            margin: sig(l.margin),
+        };
+        let fitted = |l: &AxleLimit| FitSelection {
+            intact_crossings: l.intact,
+            oil_empty_crossings: l.degraded,
+            false_fails: l.false_fails,
+            false_passes: l.false_passes,
+            score_gap: sig(l.separation),
+        };
+        let derivation_text = alloc::format!(
+            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, {} box: \
+             {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
+             both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
+             the combined method is a logistic regression per axle on the features {:?} (L2 1.0, standardised), \
+             its threshold placed the same way",
+            spec.sets.len(),
+            spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
+            spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
+            spec.speeds_kmh,
+            spec.angles_deg,
+            if spec.sensor == SensorModel::ideal() { "ideal" } else { "noisy" },
+            derivation.judged(),
+            derivation.refused(),
+            FEATURE_NAMES,
+        );
+        LimitsFile {
+            method: "combined".into(),
+            front: sig(limits[0].limit),
+            rear: sig(limits[1].limit),
+            derivation: derivation_text,
+            selection: Selection {
+                front: axle(&limits[0]),
+                rear: axle(&limits[1]),
+                combined_front: fitted(&fit[0]),
+                combined_rear: fitted(&fit[1]),
+            },
+            combined: round_model(model),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig;
+
+    #[test]
+    fn four_significant_digits() {
+        assert_eq!(sig(123_456.0), 123_500.0);
+        assert_eq!(sig(0.000_123_44), 0.000_123_4);
+        assert!(sig(f64::NAN).is_nan());
+        assert_eq!(sig(0.0), 0.0);
+    }
+}
