@@ -1,7 +1,7 @@
 """vdamp tells from one slow drive over a speed bump whether a car's shock absorbers are worn.
 
 The engine is Rust (``vdamp._vdamp``); this package re-exports it and adds the fleet records' pandas
-view and the plots (``vdamp.plot``, needs the ``plot`` extra: ``pip install vdamp[plot]``).
+view, the sweep's result (``vdamp.sweep``: numpy columns, CSV, shards) and the plots (``vdamp.plot``, needs the ``plot`` extra: ``pip install vdamp[plot]``).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from vdamp._vdamp import (
     Log,
     LogFormatError,
     ParameterError,
+    SWEEP_CSV_HEADER,
     RefusedCrossing,
     VdampError,
     __version__,
@@ -30,6 +31,7 @@ from vdamp._vdamp import (
     simulate,
 )
 from vdamp._vdamp import fleet as _fleet
+from vdamp._sweep import SweepResult, concat, derive_limits, sweep
 
 __all__ = [
     "DEFAULT_LIMITS",
@@ -42,6 +44,7 @@ __all__ = [
     "LogFormatError",
     "ParameterError",
     "RefusedCrossing",
+    "SWEEP_CSV_HEADER",
     "VdampError",
     "__version__",
     "check",
@@ -50,6 +53,10 @@ __all__ = [
     "fleet",
     "read_log",
     "simulate",
+    "SweepResult",
+    "concat",
+    "derive_limits",
+    "sweep",
 ]
 
 

@@ -1,7 +1,7 @@
 # The typed interface of the Rust module (crates/py), checked by `python -m mypy.stubtest vdamp._vdamp`.
 
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any, Final, Optional, Union, final, overload
 
 import numpy as np
@@ -29,6 +29,9 @@ __all__ = [
     "simulate",
     "example_vehicle",
     "fleet",
+    "SWEEP_CSV_HEADER",
+    "sweep",
+    "derive_limits",
 ]
 
 __version__: Final[str]
@@ -243,3 +246,13 @@ def simulate(
 ) -> Log: ...
 def example_vehicle() -> dict[str, Any]: ...
 def fleet(registry: Optional[_Path] = None, top: int = 50) -> list[dict[str, Any]]: ...
+
+SWEEP_CSV_HEADER: Final[str]
+
+def sweep(
+    options: Mapping[str, Any],
+    shard: Optional[tuple[int, int]] = None,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], object]] = None,
+) -> dict[str, Any]: ...
+def derive_limits(options: Mapping[str, Any], columns: dict[str, Any]) -> str: ...

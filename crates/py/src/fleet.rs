@@ -53,6 +53,23 @@ fn record<'py>(py: Python<'py>, rank: usize, set: &ParameterSet, est: &Estimated
     Ok(d)
 }
 
+/// Reads and parses a registry (default: the shipped one); returns its name for messages with it.
+///
+/// # Errors
+/// `OSError` for an unreadable file, `ParameterError` for a refused registry.
+pub(crate) fn load_registry(py: Python<'_>, path: Option<&std::path::Path>) -> PyResult<(String, Registry)> {
+    let (file, text) = match path {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
+            (path.display().to_string(), text)
+        }
+        None => (SHIPPED_NAME.to_string(), SHIPPED_REGISTRY.to_string()),
+    };
+    let registry = py.detach(|| Registry::parse(&text)).map_err(|e| registry_error(py, &e, &file))?;
+    Ok((file, registry))
+}
+
 /// The `top` most common parameter sets of a registry (default: the shipped one) as records.
 #[pyfunction]
 #[pyo3(signature = (registry = None, top = 50))]
@@ -61,21 +78,12 @@ fn fleet(py: Python<'_>, registry: Option<std::path::PathBuf>, top: usize) -> Py
     if top == 0 {
         return Err(parameter_named(py, "top must be at least 1".to_string(), "top", top));
     }
-    let (file, text) = match &registry {
-        Some(path) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
-            (path.display().to_string(), text)
-        }
-        None => (SHIPPED_NAME.to_string(), SHIPPED_REGISTRY.to_string()),
-    };
+    let (_, registry) = load_registry(py, registry.as_deref())?;
     let sets = py.detach(|| {
-        let registry = Registry::parse(&text)?;
         let space = ParameterSpace::new(&registry);
         let top: Vec<(ParameterSet, Estimated)> = space.top(top).iter().map(|s| (s.clone(), s.estimated())).collect();
-        Ok(top)
+        top
     });
-    let sets = sets.map_err(|e| registry_error(py, &e, &file))?;
     let list = PyList::empty(py);
     for (rank, (set, est)) in sets.iter().enumerate() {
         list.append(record(py, rank + 1, set, est)?)?;

@@ -21,6 +21,7 @@ pub mod fleet;
 pub mod log;
 pub mod simulate;
 pub mod stream;
+pub mod sweep;
 
 use pyo3::prelude::*;
 
@@ -37,8 +38,7 @@ pub fn vdamp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     stream::register(m)?;
     simulate::register(m)?;
     fleet::register(m)?;
-    // The sweep, validate and sensitivity bindings go here, one module each like the above, once the core
-    // has them.
+    sweep::register(m)?;
     Ok(())
 }
 
