@@ -20,9 +20,9 @@ cargo test --workspace --locked
 # README says (maturin, release build), then the Python tests, mypy on the package and stubtest on the stub.
 VENV=target/venv
 PIP=("$VENV/bin/python" -m pip --disable-pip-version-check --quiet)
-step "Python: venv with the test tools (pytest, mypy, numpy, matplotlib, pandas)"
+step "Python: venv with the test tools (pytest, mypy, numpy, matplotlib, pandas, dask)"
 python3 -m venv --clear "$VENV"
-"${PIP[@]}" install maturin pytest mypy numpy matplotlib pandas
+"${PIP[@]}" install maturin pytest mypy numpy matplotlib pandas dask distributed
 step "Python: pip install . (maturin, release build)"
 "${PIP[@]}" install .
 step "Python: pytest"
