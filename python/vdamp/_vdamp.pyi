@@ -32,6 +32,8 @@ __all__ = [
     "SWEEP_CSV_HEADER",
     "sweep",
     "derive_limits",
+    "validate",
+    "sensitivity",
 ]
 
 __version__: Final[str]
@@ -256,3 +258,13 @@ def sweep(
     progress: Optional[Callable[[int, int], object]] = None,
 ) -> dict[str, Any]: ...
 def derive_limits(options: Mapping[str, Any], columns: dict[str, Any]) -> str: ...
+def validate(
+    dir: _Path, *, labels: Optional[_Path] = None, limits: _Limits = None, method: Optional[str] = None
+) -> tuple[dict[str, Any], str]: ...
+def sensitivity(
+    condition: Union[str, Sequence[str], None] = None,
+    speed_kmh: float = 8.73,
+    step: float = 0.1,
+    *,
+    vehicle: Union[Mapping[str, Any], str, None] = None,
+) -> list[dict[str, Any]]: ...

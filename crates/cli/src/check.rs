@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use serde::{Deserialize, Serialize};
-use vdamp_core::criterion::{CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method, Refusal};
+use vdamp_core::criterion::{CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method};
 use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
 
 use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
@@ -201,22 +201,7 @@ fn read_options(args: &CheckArgs) -> CliResult<ReadOptions> {
     Ok(opts)
 }
 
-/// A short, stable name for why a log was refused, for counting refusals by reason.
-pub fn refusal_kind(r: &Refusal) -> &'static str {
-    match r {
-        Refusal::TooShort { .. } => "too_short",
-        Refusal::TooLong { .. } => "too_long",
-        Refusal::BadWheelbase { .. } => "bad_wheelbase",
-        Refusal::NoisyApproach { .. } => "noisy_approach",
-        Refusal::NoCrossing => "no_crossing",
-        Refusal::WrongDirection => "wrong_direction",
-        Refusal::OnlyOneAxle => "only_one_axle",
-        Refusal::SpeedOutOfRange { .. } => "speed_out_of_range",
-        Refusal::Truncated { .. } => "truncated",
-        // The criterion may learn new refusals; they are counted together until named here.
-        _ => "other_refusal",
-    }
-}
+pub use vdamp_core::validation::report::refusal_kind;
 
 /// The outcome of the check path on one log.
 #[derive(Debug)]

@@ -127,17 +127,6 @@ pub fn run(args: &SensitivityArgs, quiet: bool, stdout: &mut dyn Write) -> CliRe
     Ok(())
 }
 
-/// The error of a row, if any: which side failed and why.
-fn row_error(e: &Effect) -> Option<String> {
-    let pct = 100.0 * e.relative_step;
-    match (&e.low, &e.high) {
-        (Ok(_), Ok(_)) => None,
-        (Err(l), Ok(_)) => Some(format!("-{pct}%: {l}")),
-        (Ok(_), Err(h)) => Some(format!("+{pct}%: {h}")),
-        (Err(l), Err(h)) => Some(format!("-{pct}%: {l}; +{pct}%: {h}")),
-    }
-}
-
 fn write_table(out: &mut dyn Write, studies: &[Study], h: f64) -> std::io::Result<()> {
     writeln!(
         out,
@@ -164,7 +153,7 @@ fn write_table(out: &mut dyn Write, studies: &[Study], h: f64) -> std::io::Resul
         writeln!(out)?;
         for e in &study.effects {
             write!(out, "{:<38} {:>6} {:>12.5}", e.parameter.name, e.parameter.unit, e.base_value)?;
-            match (e.elasticity(), row_error(e)) {
+            match (e.elasticity(), e.error()) {
                 (Some(values), _) => {
                     for v in values {
                         write!(out, " {v:>9.3}")?;
@@ -186,7 +175,7 @@ fn write_csv(out: &mut dyn Write, studies: &[Study]) -> std::io::Result<()> {
         for e in &study.effects {
             let effect = e.elasticity();
             // Error messages may contain commas; quote them (RFC 4180).
-            let error = row_error(e).map(|m| format!("\"{}\"", m.replace('"', "\"\""))).unwrap_or_default();
+            let error = e.error().map(|m| format!("\"{}\"", m.replace('"', "\"\""))).unwrap_or_default();
             for (i, (metric, _)) in METRICS.iter().enumerate() {
                 writeln!(
                     out,
@@ -233,7 +222,7 @@ fn json_report(studies: &[Study], vehicle: &Vehicle, speed_kmh: f64, h: f64) -> 
                     "low": metrics_json(e.low.as_ref().ok()),
                     "high": metrics_json(e.high.as_ref().ok()),
                     "effect": metrics_json(e.elasticity().as_ref()),
-                    "error": row_error(e),
+                    "error": e.error(),
                 })).collect::<Vec<_>>(),
             })
         })

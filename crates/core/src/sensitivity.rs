@@ -266,6 +266,18 @@ impl Effect {
         Some(core::array::from_fn(|i| (high[i] - low[i]) / (2.0 * self.relative_step * self.base[i])))
     }
 
+    /// What failed, if anything: which side and why (`-10%: ...`, `+10%: ...`, or both joined by `; `), as
+    /// the CLI's CSV and JSON and the Python records show it.
+    pub fn error(&self) -> Option<alloc::string::String> {
+        let pct = 100.0 * self.relative_step;
+        match (&self.low, &self.high) {
+            (Ok(_), Ok(_)) => None,
+            (Err(l), Ok(_)) => Some(alloc::format!("-{pct}%: {l}")),
+            (Ok(_), Err(h)) => Some(alloc::format!("+{pct}%: {h}")),
+            (Err(l), Err(h)) => Some(alloc::format!("-{pct}%: {l}; +{pct}%: {h}")),
+        }
+    }
+
     /// The largest |effect| over the metrics (for sorting); infinite when a perturbed crossing failed, so
     /// that failures sort first and are seen.
     pub fn largest(&self) -> f64 {

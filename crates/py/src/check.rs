@@ -100,16 +100,26 @@ impl LimitsFile {
 /// # Errors
 /// `ParameterError` for an invalid file or mapping, `OSError` for an unreadable file.
 pub fn limits(value: Option<&Bound<'_, PyAny>>) -> PyResult<LimitsFile> {
-    match value {
-        None => LimitsFile::parse(DEFAULT_LIMITS, "built-in (fixtures/limits/default.json)"),
-        Some(v) if v.cast::<PyMapping>().is_ok() => LimitsFile::parse(&crate::convert::json_text(v)?, "limits"),
+    limits_with_source(value).map(|(file, _)| file)
+}
+
+/// As [`limits`], with where they come from as `vdamp validate` names it (`built-in (...)`, the path, or
+/// `limits` for a mapping).
+///
+/// # Errors
+/// As [`limits`].
+pub fn limits_with_source(value: Option<&Bound<'_, PyAny>>) -> PyResult<(LimitsFile, String)> {
+    let (text, source) = match value {
+        None => (DEFAULT_LIMITS.to_string(), "built-in (fixtures/limits/default.json)".to_string()),
+        Some(v) if v.cast::<PyMapping>().is_ok() => (crate::convert::json_text(v)?, "limits".to_string()),
         Some(v) => {
             let path: PathBuf = v.extract().map_err(|_| parameter("`limits` must be a mapping or a path"))?;
             let text =
                 std::fs::read_to_string(&path).map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
-            LimitsFile::parse(&text, &path.display().to_string())
+            (text, path.display().to_string())
         }
-    }
+    };
+    Ok((LimitsFile::parse(&text, &source)?, source))
 }
 
 /// A batch evaluator with the CLI's capacity, judging with `method`.

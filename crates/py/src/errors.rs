@@ -129,6 +129,18 @@ pub fn log_error(py: Python<'_>, err: &LogError, path: Option<&str>) -> PyErr {
     })
 }
 
+/// A `LogFormatError` for a labels file (of a validation set) at `row`, `column`: `kind` `Labels` for a row
+/// that does not parse, `MissingLog` for a listed log that is not there; the message names
+/// `path:row:column` as the CLI's.
+pub fn labels_error(py: Python<'_>, path: &str, row: usize, column: usize, message: &str, kind: &str) -> PyErr {
+    with_attributes(py, LogFormatError::new_err(format!("{path}:{row}:{column}: {message}")), |e| {
+        e.setattr("path", path)?;
+        e.setattr("row", row)?;
+        e.setattr("column", column)?;
+        e.setattr("kind", kind)
+    })
+}
+
 /// Maps a criterion refusal to `RefusedCrossing`.
 pub fn refusal(py: Python<'_>, refusal: &Refusal, path: Option<&str>) -> PyErr {
     let reason = refusal.to_string();

@@ -9,7 +9,7 @@
 //! The typed interface is the hand-written `python/vdamp/_vdamp.pyi`, checked against this module by
 //! `python -m mypy.stubtest vdamp._vdamp`.
 //!
-//! Adding a binding (the sweep, validate and sensitivity bindings are next): a module here with a
+//! Adding a binding: a module here with a
 //! `register(m)` called from [`vdamp_module`], core errors mapped through [`errors`], long work inside
 //! `py.detach`; its classes and functions in `_vdamp.pyi` (with `__all__`), re-exported by
 //! `python/vdamp/__init__.py`, and a test in `python/tests` against the CLI.
@@ -19,9 +19,11 @@ mod convert;
 pub mod errors;
 pub mod fleet;
 pub mod log;
+pub mod sensitivity;
 pub mod simulate;
 pub mod stream;
 pub mod sweep;
+pub mod validate;
 
 use pyo3::prelude::*;
 
@@ -39,6 +41,8 @@ pub fn vdamp_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     simulate::register(m)?;
     fleet::register(m)?;
     sweep::register(m)?;
+    validate::register(m)?;
+    sensitivity::register(m)?;
     Ok(())
 }
 

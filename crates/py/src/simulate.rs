@@ -11,7 +11,7 @@ use crate::errors::{core_error, parameter, parameter_named};
 use crate::log::PyLog;
 
 /// The damper condition presets of `vdamp simulate --condition`, per corner `[FL, FR, RL, RR]`.
-const CONDITIONS: [(&str, [f64; 4]); 8] = [
+pub(crate) const CONDITIONS: [(&str, [f64; 4]); 8] = [
     ("intact", [1.0; 4]),
     ("front_degraded", [0.0, 0.0, 1.0, 1.0]),
     ("rear_degraded", [1.0, 1.0, 0.0, 0.0]),
@@ -26,7 +26,7 @@ const CONDITIONS: [(&str, [f64; 4]); 8] = [
 const _: () = assert!(vdamp_core::sim::DEFAULT_STEP_S == 5.0e-3);
 
 /// The vehicle from `None` (the example VW Passat B8), a dict or JSON text, checked.
-fn vehicle(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Vehicle> {
+pub(crate) fn vehicle(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Vehicle> {
     let Some(value) = value else { return Ok(Vehicle::passat_b8()) };
     let text = json_text(value)?;
     let vehicle: Vehicle = serde_json::from_str(&text)

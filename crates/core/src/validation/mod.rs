@@ -6,6 +6,9 @@
 //! intact, front oil-empty, rear oil-empty, both oil-empty with the index (equal shares in every block of
 //! four); everything else is drawn from a generator seeded by `(seed, index)` ([`case_seed`]).
 //!
+//! [`report`] parses a set's labels file and builds the report of `vdamp validate` (for the CLI and the
+//! Python module alike).
+//!
 //! The point of this set is that the criterion's limit values never saw it, and that it does *not* come from
 //! the model's own estimation: the fleet's top-N sets at three levels are what the limits are derived from,
 //! so the vehicles here are drawn across the whole envelope and then varied in ways [`estimate::vehicle`]
@@ -45,6 +48,8 @@
 //!
 //! [`Confusion`] counts truth × verdict (with a column for refused logs) and gives the per-axle
 //! specificity and sensitivity and the overall accuracy, each as a [`Rate`] that keeps its counts.
+
+pub mod report;
 
 use alloc::format;
 use alloc::string::String;

@@ -1,0 +1,420 @@
+//! The labels file of a validation set and the report of `vdamp validate` (schema `vdamp-validate-1`,
+//! documented in the CLI's `validate` module), pure: the caller reads the files and judges the logs, this
+//! module parses the labels text, counts the outcomes ([`Tally`]) and builds the serde-serialisable
+//! [`Report`] and the text report.
+
+use alloc::collections::BTreeMap;
+use alloc::format;
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+use core::fmt::Write as _;
+
+use super::{condition_from_name, Confusion, Rate, CONDITIONS};
+use crate::criterion::{Condition, Refusal};
+
+/// One row of a labels file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LabelRow {
+    /// The `file` cell as written.
+    pub file: String,
+    /// The true condition.
+    pub truth: Condition,
+    /// Line number in the labels file (1-based).
+    pub row: usize,
+    /// Column of `file` (1-based), for messages.
+    pub file_column: usize,
+}
+
+/// A labels file that does not parse: where and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LabelsError {
+    /// Line (1-based).
+    pub row: usize,
+    /// Cell (1-based).
+    pub column: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl core::fmt::Display for LabelsError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}:{}: {}", self.row, self.column, self.message)
+    }
+}
+
+/// Parses a labels file's text: CSV without quoting, a header naming at least `file` and `condition`
+/// (other columns ignored), one row per log, no file twice.
+///
+/// # Errors
+/// [`LabelsError`] naming the row and column at fault.
+pub fn parse_labels(text: &str) -> Result<Vec<LabelRow>, LabelsError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let bad = |row: usize, column: usize, message: String| LabelsError { row, column, message };
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+    let Some((header_row, header)) = lines.next() else {
+        return Err(bad(1, 1, "empty labels file: needs a header with `file` and `condition`".into()));
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let column = |name: &str| {
+        names.iter().position(|n| *n == name).ok_or_else(|| {
+            bad(header_row, 1, format!("the header has no `{name}` column (it needs `file` and `condition`)"))
+        })
+    };
+    let (file_col, condition_col) = (column("file")?, column("condition")?);
+    let mut rows: Vec<LabelRow> = Vec::new();
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    for (row, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            let column = cells.len().min(names.len()) + 1;
+            return Err(bad(row, column, format!("{} cells, the header has {}", cells.len(), names.len())));
+        }
+        let file = cells[file_col];
+        if file.is_empty() {
+            return Err(bad(row, file_col + 1, "empty `file` cell".into()));
+        }
+        if let Some(first) = seen.insert(file.to_string(), row) {
+            return Err(bad(row, file_col + 1, format!("{file} is listed twice (first in row {first})")));
+        }
+        let truth = condition_from_name(cells[condition_col]).ok_or_else(|| {
+            bad(
+                row,
+                condition_col + 1,
+                format!(
+                    "unknown condition {:?} (known: intact, front_degraded, rear_degraded, both_degraded)",
+                    cells[condition_col]
+                ),
+            )
+        })?;
+        rows.push(LabelRow { file: file.to_string(), truth, row, file_column: file_col + 1 });
+    }
+    if rows.is_empty() {
+        return Err(bad(header_row + 1, 1, "no logs listed".into()));
+    }
+    Ok(rows)
+}
+
+/// The short kind of a refusal, as reports count them (`truncated`, `only_one_axle`, ...).
+pub fn refusal_kind(r: &Refusal) -> &'static str {
+    match r {
+        Refusal::TooShort { .. } => "too_short",
+        Refusal::TooLong { .. } => "too_long",
+        Refusal::BadWheelbase { .. } => "bad_wheelbase",
+        Refusal::NoisyApproach { .. } => "noisy_approach",
+        Refusal::NoCrossing => "no_crossing",
+        Refusal::WrongDirection => "wrong_direction",
+        Refusal::OnlyOneAxle => "only_one_axle",
+        Refusal::SpeedOutOfRange { .. } => "speed_out_of_range",
+        Refusal::Truncated { .. } => "truncated",
+    }
+}
+
+/// The outcome of one log of the set, for finding what the misjudged ones have in common.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct LogOutcome {
+    /// The `file` cell.
+    pub file: String,
+    /// Its row in the labels file.
+    pub row: usize,
+    /// The true condition.
+    pub truth: &'static str,
+    /// The verdict, or `refused`.
+    pub verdict: &'static str,
+    /// Criterion values `[front, rear]` of a judged log.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub k: Option<[f64; 2]>,
+    /// Detected speed of a judged log, km/h.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub speed_kmh: Option<f64>,
+    /// Short kind of a refusal ([`refusal_kind`], or `unreadable` / `bad_log`).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub kind: Option<&'static str>,
+    /// The refusal's message.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub reason: Option<String>,
+}
+
+/// A judged log: its verdict, `[front, rear]` criterion values and detected speed, km/h.
+pub type JudgedLog = (Condition, [f64; 2], f64);
+
+/// A refused log: the refusal's kind and message.
+pub type RefusedLog = (&'static str, Option<String>);
+
+/// Everything a validation run found.
+#[derive(Clone, Debug, Default)]
+pub struct Tally {
+    /// Truth × verdict.
+    pub confusion: Confusion,
+    /// Every log, in labels order.
+    pub logs: Vec<LogOutcome>,
+}
+
+impl Tally {
+    /// Counts one log of the set: judged (`(verdict, [front K, rear K], speed km/h)`) or refused (`(kind,
+    /// reason)`).
+    pub fn add(&mut self, label: &LabelRow, outcome: Result<JudgedLog, RefusedLog>) {
+        let verdict = outcome.as_ref().ok().map(|o| o.0);
+        self.confusion.add(label.truth, verdict);
+        let (k, speed_kmh, kind, reason) = match outcome {
+            Ok((_, k, speed)) => (Some(k), Some(speed), None, None),
+            Err((kind, reason)) => (None, None, Some(kind), reason),
+        };
+        self.logs.push(LogOutcome {
+            file: label.file.clone(),
+            row: label.row,
+            truth: label.truth.name(),
+            verdict: verdict.map_or("refused", Condition::name),
+            k,
+            speed_kmh,
+            kind,
+            reason,
+        });
+    }
+
+    /// The refused logs, in labels order.
+    pub fn refused(&self) -> impl Iterator<Item = &LogOutcome> {
+        self.logs.iter().filter(|l| l.kind.is_some())
+    }
+
+    /// Refusals counted by kind.
+    pub fn by_reason(&self) -> BTreeMap<&'static str, usize> {
+        let mut map = BTreeMap::new();
+        for kind in self.refused().filter_map(|l| l.kind) {
+            *map.entry(kind).or_insert(0) += 1;
+        }
+        map
+    }
+}
+
+/// A rate in the report: `rate` is `hits / total`, `None` (null) when nothing was counted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct RateReport {
+    /// Hits.
+    pub hits: usize,
+    /// Counted.
+    pub total: usize,
+    /// `hits / total`.
+    pub rate: Option<f64>,
+}
+
+impl From<Rate> for RateReport {
+    fn from(r: Rate) -> Self {
+        Self { hits: r.hits, total: r.total, rate: r.fraction() }
+    }
+}
+
+/// One axle's rates in the report.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct AxleReport {
+    /// Truly intact axles of judged logs that pass.
+    pub specificity: RateReport,
+    /// Truly degraded axles of judged logs that fail.
+    pub sensitivity: RateReport,
+}
+
+/// A row of the confusion matrix, its verdicts in [`VERDICTS`] order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Counts {
+    /// Judged intact.
+    pub intact: usize,
+    /// Judged front degraded.
+    pub front_degraded: usize,
+    /// Judged rear degraded.
+    pub rear_degraded: usize,
+    /// Judged both degraded.
+    pub both_degraded: usize,
+    /// Refused.
+    pub refused: usize,
+}
+
+/// One true condition's row of the confusion matrix.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct ConfusionRow {
+    /// The true condition.
+    pub truth: &'static str,
+    /// Its logs by verdict.
+    pub counts: Counts,
+    /// Its logs.
+    pub total: usize,
+}
+
+/// The refusals of the report.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Refusals<'a> {
+    /// Refused logs by kind.
+    pub by_reason: BTreeMap<&'static str, usize>,
+    /// The refused logs.
+    pub logs: Vec<&'a LogOutcome>,
+}
+
+/// The report of `vdamp validate --format json`.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Report<'a> {
+    /// `vdamp-validate-1`.
+    pub schema: &'static str,
+    /// The criterion method.
+    pub method: &'static str,
+    /// Where the limits come from.
+    pub limits_source: &'a str,
+    /// The labels file.
+    pub labels: String,
+    /// Logs listed.
+    pub logs: usize,
+    /// Logs judged.
+    pub judged: usize,
+    /// Logs refused.
+    pub refused: usize,
+    /// Truth × verdict, one row per condition of [`CONDITIONS`].
+    pub confusion: Vec<ConfusionRow>,
+    /// `front` and `rear` rates.
+    pub axles: BTreeMap<&'static str, AxleReport>,
+    /// Judged logs whose verdict is exactly the truth.
+    pub accuracy: RateReport,
+    /// The refusals.
+    pub refusals: Refusals<'a>,
+    /// Every log in labels order.
+    pub results: &'a [LogOutcome],
+}
+
+/// Column names of the confusion matrix: the four verdicts and `refused`.
+pub const VERDICTS: [&str; 5] = ["intact", "front_degraded", "rear_degraded", "both_degraded", "refused"];
+
+impl<'a> Report<'a> {
+    /// The report of a run judged with `method`, limits from `limits_source`, labels from `labels`.
+    pub fn new(tally: &'a Tally, method: &'static str, limits_source: &'a str, labels: &str) -> Self {
+        let c = &tally.confusion;
+        let confusion = CONDITIONS
+            .iter()
+            .zip(&c.counts)
+            .map(|(truth, row)| ConfusionRow {
+                truth: truth.name(),
+                counts: Counts {
+                    intact: row[0],
+                    front_degraded: row[1],
+                    rear_degraded: row[2],
+                    both_degraded: row[3],
+                    refused: row[Confusion::REFUSED],
+                },
+                total: row.iter().sum(),
+            })
+            .collect();
+        let axles = ["front", "rear"]
+            .into_iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let a = c.axle(i);
+                (name, AxleReport { specificity: a.specificity.into(), sensitivity: a.sensitivity.into() })
+            })
+            .collect();
+        Report {
+            schema: "vdamp-validate-1",
+            method,
+            limits_source,
+            labels: labels.to_string(),
+            logs: c.total(),
+            judged: c.judged(),
+            refused: c.refused(),
+            confusion,
+            axles,
+            accuracy: c.accuracy().into(),
+            refusals: Refusals { by_reason: tally.by_reason(), logs: tally.refused().collect() },
+            results: &tally.logs,
+        }
+    }
+}
+
+/// `12.5 % (1/8)`, or `n/a (0/0)`.
+fn percent(r: Rate) -> String {
+    match r.fraction() {
+        Some(f) => format!("{:.1} % ({}/{})", 100.0 * f, r.hits, r.total),
+        None => format!("n/a ({}/{})", r.hits, r.total),
+    }
+}
+
+/// The text report after its header lines: confusion matrix, rates, refusals.
+pub fn report_text(tally: &Tally) -> String {
+    let c = &tally.confusion;
+    let mut s = String::new();
+    let _ = write!(s, "\n{:<16}", "truth \\ verdict");
+    for v in VERDICTS {
+        let _ = write!(s, "{v:>15}");
+    }
+    let _ = writeln!(s, "{:>8}", "total");
+    for (truth, row) in CONDITIONS.iter().zip(&c.counts) {
+        let _ = write!(s, "{:<16}", truth.name());
+        for n in row {
+            let _ = write!(s, "{n:>15}");
+        }
+        let _ = writeln!(s, "{:>8}", row.iter().sum::<usize>());
+    }
+    let _ = write!(s, "{:<16}", "total");
+    for v in 0..VERDICTS.len() {
+        let _ = write!(s, "{:>15}", c.counts.iter().map(|row| row[v]).sum::<usize>());
+    }
+    let _ = writeln!(s, "{:>8}\n", c.total());
+    let _ = writeln!(s, "{:<7}{:<36}sensitivity (degraded axle fails)", "axle", "specificity (intact axle passes)");
+    for (i, name) in ["front", "rear"].into_iter().enumerate() {
+        let a = c.axle(i);
+        let _ = writeln!(s, "{name:<7}{:<36}{}", percent(a.specificity), percent(a.sensitivity));
+    }
+    let _ = writeln!(s, "accuracy (verdict = truth, of judged logs): {}", percent(c.accuracy()));
+    let _ = writeln!(s, "judged {} of {} logs, refused {}", c.judged(), c.total(), c.refused());
+    for (kind, n) in tally.by_reason() {
+        let _ = writeln!(s, "  {kind:<20}{n:>6}");
+    }
+    if tally.refused().next().is_some() {
+        let _ = writeln!(s, "refused logs:");
+        for r in tally.refused() {
+            let _ = writeln!(s, "  {} ({}): {}", r.file, r.truth, r.reason.as_deref().unwrap_or_default());
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_parse_and_name_row_and_column() {
+        let text = "file,mass_kg,condition\nlog-0000.csv,1200,intact\n\nlog-0001.csv,1500,both_degraded\n";
+        let rows = parse_labels(text).unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!((rows[1].file.as_str(), rows[1].truth, rows[1].row), ("log-0001.csv", Condition::BothDegraded, 4));
+        let err = |t: &str| parse_labels(t).unwrap_err().to_string();
+        assert!(err("file,condition\na.csv,broken\n").starts_with("2:2: unknown condition \"broken\""));
+        assert!(err("file,mass\na.csv,1\n").starts_with("1:1: the header has no `condition` column"));
+        assert!(err("file,condition\na.csv\n").starts_with("2:2: 1 cells, the header has 2"));
+        assert!(err("file,condition\na.csv,intact\na.csv,intact\n").contains("3:1: a.csv is listed twice"));
+        assert!(err("file,condition\n,intact\n").starts_with("2:1: empty `file` cell"));
+        assert!(err("").starts_with("1:1: empty labels file"));
+        assert!(err("file,condition\n").starts_with("2:1: no logs listed"));
+    }
+
+    #[test]
+    fn text_report_of_hand_made_counts() {
+        let mut tally = Tally::default();
+        let label = |file: &str, truth, row| LabelRow { file: file.into(), truth, row, file_column: 1 };
+        tally.add(&label("a.csv", Condition::Intact, 2), Ok((Condition::Intact, [1.0, 2.0], 8.7)));
+        tally.add(&label("b.csv", Condition::FrontDegraded, 3), Ok((Condition::Intact, [1.0, 2.0], 8.7)));
+        tally.add(&label("x.csv", Condition::RearDegraded, 4), Err(("truncated", Some("too short".into()))));
+        let text = report_text(&tally);
+        assert!(text.contains("front  100.0 % (1/1)"), "{text}");
+        assert!(text.contains("0.0 % (0/1)"), "{text}");
+        assert!(text.contains("rear   100.0 % (2/2)"), "{text}");
+        assert!(text.contains("n/a (0/0)"), "{text}");
+        assert!(text.contains("accuracy (verdict = truth, of judged logs): 50.0 % (1/2)"), "{text}");
+        assert!(text.contains("  truncated                1\n"), "{text}");
+        assert!(text.contains("  x.csv (rear_degraded): too short\n"), "{text}");
+        let report = Report::new(&tally, "combined", "built-in", "labels.csv");
+        assert_eq!((report.logs, report.judged, report.refused), (3, 2, 1));
+        assert_eq!(report.refusals.logs.len(), 1);
+    }
+}
