@@ -220,14 +220,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         let rows: Vec<Vec<(usize, vdamp_core::Result<Row>)>> = pool.install(|| {
             group
                 .par_iter()
-                .map_init(
-                    || Worker::new(&spec),
-                    |worker, r| {
-                        let mut rows = Vec::with_capacity(r.len());
-                        worker.run_range(&spec, r.clone(), progress, |i, row| rows.push((i, row)));
-                        rows
-                    },
-                )
+                .map_init(|| Worker::new(&spec), |worker, r| worker.rows(&spec, r.clone(), progress))
                 .collect()
         });
         for (index, row) in rows.into_iter().flatten() {

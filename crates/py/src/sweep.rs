@@ -168,13 +168,7 @@ fn sweep<'py>(
                     .par_iter()
                     .map_init(
                         || Worker::new(&spec),
-                        |worker, r| {
-                            let mut rows = Vec::with_capacity(r.len());
-                            worker.run_range(&spec, r.clone(), &vdamp_core::sweep::NoProgress, |i, row| {
-                                rows.push((i, row));
-                            });
-                            rows
-                        },
+                        |worker, r| worker.rows(&spec, r.clone(), &vdamp_core::sweep::NoProgress),
                     )
                     .collect()
             })

@@ -1,5 +1,5 @@
 //! The rows of a sweep as the table `vdamp sweep` writes to `crossings.csv`: one [`Record`] per crossing,
-//! its cells in [`COLUMNS`] order, formatted by [`Record::write`] (floats in Rust's shortest round-trip
+//! its cells in [`HEADER`] order, formatted by [`Record::write`] (floats in Rust's shortest round-trip
 //! form, so a parsed cell is the bit-exact value). Pure formatting into a `String`; the caller writes it.
 
 use alloc::string::{String, ToString};

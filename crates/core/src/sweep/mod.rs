@@ -501,6 +501,19 @@ impl Worker {
         Ok(Row { job, mass_kg: vehicle.mass_kg, wheelbase_m: vehicle.wheelbase_m, outcome })
     }
 
+    /// Runs crossings `range` in order and returns their rows (or the errors that kept them from being
+    /// simulated) with their indices: one block of a parallel sweep.
+    pub fn rows(
+        &mut self,
+        spec: &SweepSpec,
+        range: core::ops::Range<usize>,
+        progress: &dyn Progress,
+    ) -> Vec<(usize, Result<Row>)> {
+        let mut rows = Vec::with_capacity(range.len());
+        self.run_range(spec, range, progress, |i, row| rows.push((i, row)));
+        rows
+    }
+
     /// Runs crossings `range` in order, handing each one's row (or the error that kept it from being
     /// simulated) to `sink` and reporting progress per crossing.
     pub fn run_range(
