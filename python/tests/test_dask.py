@@ -7,8 +7,8 @@ from distributed import Client, LocalCluster
 
 import vdamp
 
-# 4 sets x 3 levels x 3 cases x 2 speeds = 72 crossings.
-OPTIONS = {"top": 4, "speeds_kmh": (7.0, 9.5)}
+# 4 sets x 3 levels x 3 cases x 2 speeds, square on = 72 crossings.
+OPTIONS = {"top": 4, "speeds_kmh": (7.0, 9.5), "angles_deg": (90.0,)}
 
 
 def run_shard(i: int, n: int) -> vdamp.SweepResult:

@@ -100,7 +100,7 @@ def sweep(
     top: int = 200,
     levels: Sequence[str] = ("minimum", "average", "maximum"),
     speeds_kmh: Sequence[float] = (8.73,),
-    angles_deg: Sequence[float] = (90.0,),
+    angles_deg: Sequence[float] = (80.0, 85.0, 90.0),
     partial: Sequence[float] = (),
     single: bool = False,
     both: bool = False,

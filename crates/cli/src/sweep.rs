@@ -72,8 +72,9 @@ pub struct SweepArgs {
     /// Crossing speeds, km/h (comma-separated).
     #[arg(long, value_delimiter = ',', default_value = "8.73", allow_negative_numbers = true)]
     pub speeds_kmh: Vec<f64>,
-    /// Crossing angles, degrees (comma-separated; 90 = square on).
-    #[arg(long, value_delimiter = ',', default_value = "90", allow_negative_numbers = true)]
+    /// Crossing angles, degrees (comma-separated; 90 = square on). The default spans the stations' 80–90°:
+    /// trained square on only, the combined method takes an intact car crossing at 85° for a worn one.
+    #[arg(long, value_delimiter = ',', default_value = "80,85,90", allow_negative_numbers = true)]
     pub angles_deg: Vec<f64>,
     /// Add partial oil loss on each axle: the damping left, e.g. `0.5,0.25` (reported; limits come from the
     /// intact and oil-empty cases only).
@@ -166,14 +167,49 @@ impl Progress for Bar {
     }
 }
 
+/// Blocks of crossings simulated in parallel before their rows are written (bounds the rows held).
+const GROUP_BLOCKS: usize = 256;
+
+/// Values kept per case and axle for the summary's median (beyond, the median is of a sample).
+const SUMMARY_VALUES: usize = 50_000;
+
+/// Failure messages kept for the summary (all are counted).
+const FAILURES_SHOWN: usize = 20;
+
+/// Minimum, maximum and a sample for the median of one case's criterion values.
+#[derive(Debug)]
+struct Spread {
+    min: f64,
+    max: f64,
+    sample: Vec<f64>,
+}
+
+impl Default for Spread {
+    fn default() -> Self {
+        Self { min: f64::INFINITY, max: f64::NEG_INFINITY, sample: Vec::new() }
+    }
+}
+
+impl Spread {
+    fn add(&mut self, k: f64) {
+        self.min = self.min.min(k);
+        self.max = self.max.max(k);
+        // The median is of the first SUMMARY_VALUES: a sweep's order mixes sets, levels and cases evenly.
+        if self.sample.len() < SUMMARY_VALUES {
+            self.sample.push(k);
+        }
+    }
+}
+
 /// Counts for the summary.
 #[derive(Default)]
 struct Tally {
     judged: usize,
     refused: BTreeMap<String, usize>,
     failed: Vec<String>,
+    failures: usize,
     /// Criterion values per case name: `[front, rear]`.
-    by_case: BTreeMap<String, [Vec<f64>; 2]>,
+    by_case: BTreeMap<String, [Spread; 2]>,
 }
 
 /// Runs `vdamp sweep`.
@@ -212,11 +248,17 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
 
     // Blocks of crossings that share a vehicle and its road (consecutive indices), processed a bounded
     // number at a time so rows stream out in index order.
-    let blocks = spec.blocks(range.clone());
+    let mut blocks = spec.blocks(range.clone());
     let mut derivation = LimitDerivation::default();
     let mut tally = Tally::default();
     let mut line = String::new();
-    for group in blocks.chunks(256) {
+    let mut group: Vec<std::ops::Range<usize>> = Vec::with_capacity(GROUP_BLOCKS);
+    loop {
+        group.clear();
+        group.extend(blocks.by_ref().take(GROUP_BLOCKS));
+        if group.is_empty() {
+            break;
+        }
         let rows: Vec<Vec<(usize, vdamp_core::Result<Row>)>> = pool.install(|| {
             group
                 .par_iter()
@@ -230,7 +272,12 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
                     derivation.add(&spec, row);
                     record(&mut tally, &spec, row);
                 }
-                Err(e) => tally.failed.push(format!("crossing {index}: {e}")),
+                Err(e) => {
+                    tally.failures += 1;
+                    if tally.failed.len() < FAILURES_SHOWN {
+                        tally.failed.push(format!("crossing {index}: {e}"));
+                    }
+                }
             }
             Record::new(&spec, index, row.as_ref()).write(&mut line);
             csv.write_all(line.as_bytes()).map_err(csv_err)?;
@@ -257,8 +304,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         spec.angles_deg,
         if args.noise { format!("envelope, seeds from {}", args.seed) } else { "ideal".into() }
     );
-    let _ =
-        writeln!(summary, "judged {}, refused {}, not simulated {}", tally.judged, refused(&tally), tally.failed.len());
+    let _ = writeln!(summary, "judged {}, refused {}, not simulated {}", tally.judged, refused(&tally), tally.failures);
     for (reason, n) in &tally.refused {
         let _ = writeln!(summary, "  refused {n}: {reason}");
     }
@@ -335,14 +381,14 @@ fn refused(t: &Tally) -> usize {
     t.refused.values().sum()
 }
 
-/// `min / median / max` of `values`, four significant digits.
-fn spread(values: &[f64]) -> String {
-    if values.is_empty() {
+/// `min / median / max` of a case's values, four significant digits.
+fn spread(values: &Spread) -> String {
+    if values.sample.is_empty() {
         return "-".into();
     }
-    let mut v = values.to_vec();
+    let mut v = values.sample.clone();
     v.sort_by(f64::total_cmp);
-    format!("{:>9} {:>9} {:>9}", sig(v[0]), sig(v[v.len() / 2]), sig(v[v.len() - 1]))
+    format!("{:>9} {:>9} {:>9}", sig(values.min), sig(v[v.len() / 2]), sig(values.max))
 }
 
 fn record(tally: &mut Tally, spec: &SweepSpec, row: &Row) {
@@ -350,8 +396,8 @@ fn record(tally: &mut Tally, spec: &SweepSpec, row: &Row) {
         Outcome::Judged(e) => {
             tally.judged += 1;
             let entry = tally.by_case.entry(spec.cases[row.job.case].name.clone()).or_default();
-            entry[0].push(e.front.k);
-            entry[1].push(e.rear.k);
+            entry[0].add(e.front.k);
+            entry[1].add(e.rear.k);
         }
         Outcome::Refused(r) => {
             // Counted by kind (the variant's name): the messages differ in their numbers.

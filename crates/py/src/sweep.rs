@@ -156,12 +156,18 @@ fn sweep<'py>(
         .num_threads(threads)
         .build()
         .map_err(|e| parameter_named(py, format!("threads {threads}: {e}"), "threads", threads))?;
-    let blocks = spec.blocks(range.clone());
+    let mut blocks = spec.blocks(range.clone());
     // Blocks per detached stretch: enough to keep every thread busy, few enough for progress calls and
     // Ctrl-C to come through about every second.
     let chunk = 4 * pool.current_num_threads().max(1);
     let mut rows: Vec<(usize, vdamp_core::Result<Row>)> = Vec::with_capacity(range.len());
-    for group in blocks.chunks(chunk) {
+    let mut group: Vec<std::ops::Range<usize>> = Vec::with_capacity(chunk);
+    loop {
+        group.clear();
+        group.extend(blocks.by_ref().take(chunk));
+        if group.is_empty() {
+            break;
+        }
         let done: Vec<Vec<(usize, vdamp_core::Result<Row>)>> = py.detach(|| {
             pool.install(|| {
                 group

@@ -37,6 +37,9 @@ use crate::sim::{RoadCache, Scenario, Simulation};
 /// The paper's nominal crossing speed, km/h.
 pub const NOMINAL_SPEED_KMH: f64 = 8.73;
 
+/// The crossing angles of `vdamp sweep` by default, degrees: the stations' 80–90°.
+pub const DEFAULT_ANGLES_DEG: [f64; 3] = [80.0, 85.0, 90.0];
+
 /// Default number of parameter sets.
 pub const DEFAULT_SETS: usize = 200;
 
@@ -294,12 +297,12 @@ pub struct SweepOptions {
 }
 
 impl Default for SweepOptions {
-    /// The paper's sweep.
+    /// The default of `vdamp sweep`: the paper's sweep at [`DEFAULT_ANGLES_DEG`].
     fn default() -> Self {
         Self {
             levels: LevelKind::ALL.to_vec(),
             speeds_kmh: alloc::vec![NOMINAL_SPEED_KMH],
-            angles_deg: alloc::vec![90.0],
+            angles_deg: DEFAULT_ANGLES_DEG.to_vec(),
             partial: Vec::new(),
             single: false,
             both: false,
@@ -381,23 +384,26 @@ pub fn shard_range(len: usize, (i, n): (usize, usize)) -> Result<core::ops::Rang
 
 impl SweepSpec {
     /// `range` split into blocks of consecutive crossings that share a vehicle and its road (one parameter
-    /// set and angle): the units of work a parallel sweep hands to its threads.
-    pub fn blocks(&self, range: core::ops::Range<usize>) -> Vec<core::ops::Range<usize>> {
+    /// set and angle): the units of work a parallel sweep hands to its threads, generated as they are taken
+    /// (a sweep of any size takes them a bounded group at a time).
+    pub fn blocks(&self, range: core::ops::Range<usize>) -> impl Iterator<Item = core::ops::Range<usize>> {
         let block = (self.len() / self.sets.len().max(1) / self.angles_deg.len().max(1)).max(1);
         split_blocks(block, range)
     }
 }
 
 /// `range` cut at the multiples of `block`.
-fn split_blocks(block: usize, range: core::ops::Range<usize>) -> Vec<core::ops::Range<usize>> {
-    let mut blocks = Vec::new();
+fn split_blocks(block: usize, range: core::ops::Range<usize>) -> impl Iterator<Item = core::ops::Range<usize>> {
     let mut start = range.start;
-    while start < range.end {
+    core::iter::from_fn(move || {
+        if start >= range.end {
+            return None;
+        }
         let end = ((start / block + 1) * block).min(range.end);
-        blocks.push(start..end);
+        let blocks = start..end;
         start = end;
-    }
-    blocks
+        Some(blocks)
+    })
 }
 
 /// The outcome of one crossing.
@@ -567,18 +573,41 @@ impl AxleLimit {
     }
 }
 
-/// Collects the criterion values of labelled axles (16 bytes per judged crossing; rows themselves are not
-/// kept) and derives the limits.
-#[derive(Clone, Debug, Default)]
+/// Labelled axles kept per axle for the derivation. Beyond, a reservoir sample of this size is kept
+/// (deterministic: a fixed seed, rows in index order), so memory stays flat for sweeps of any size.
+pub const MAX_LABELLED: usize = 50_000;
+
+/// One labelled axle: its criterion value, its combined-method features and whether it is oil-empty.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Labelled {
+    k: f64,
+    features: [f64; FEATURES],
+    degraded: bool,
+}
+
+/// Collects the criterion values and features of labelled axles (rows themselves are not kept; at most
+/// [`MAX_LABELLED`] axles each, 72 bytes apiece) and derives the limits.
+#[derive(Clone, Debug)]
 pub struct LimitDerivation {
-    /// `[front, rear]` values of intact axles.
-    intact: [Vec<f64>; 2],
-    /// `[front, rear]` values of oil-empty axles.
-    degraded: [Vec<f64>; 2],
-    /// `[front, rear]` combined-method features with the truth (`true` = oil-empty) of labelled axles.
-    features: [Vec<([f64; FEATURES], bool)>; 2],
+    /// `[front, rear]` labelled axles (all of them, or a reservoir sample).
+    labelled: [Vec<Labelled>; 2],
+    /// Labelled axles seen, per axle.
+    seen: [usize; 2],
+    reservoir: crate::rng::Rng,
     refused: usize,
     judged: usize,
+}
+
+impl Default for LimitDerivation {
+    fn default() -> Self {
+        Self {
+            labelled: [Vec::new(), Vec::new()],
+            seen: [0, 0],
+            reservoir: crate::rng::Rng::new(0x005E_ED11_4175),
+            refused: 0,
+            judged: 0,
+        }
+    }
 }
 
 impl LimitDerivation {
@@ -596,18 +625,49 @@ impl LimitDerivation {
         self.judged += 1;
         let f = [features(front, rear), features(rear, front)];
         for (axle, k) in [front.k, rear.k].into_iter().enumerate() {
-            match truth[axle] {
-                AxleTruth::Intact => self.intact[axle].push(k),
-                AxleTruth::Degraded => self.degraded[axle].push(k),
+            let degraded = match truth[axle] {
+                AxleTruth::Intact => false,
+                AxleTruth::Degraded => true,
                 AxleTruth::Unlabelled => continue,
-            }
-            self.features[axle].push((f[axle], truth[axle] == AxleTruth::Degraded));
+            };
+            self.keep(axle, Labelled { k, features: f[axle], degraded });
         }
     }
 
     /// Adds a refused crossing (counted only).
     pub fn add_refused(&mut self) {
         self.refused += 1;
+    }
+
+    /// Keeps `item` (reservoir sampling once [`MAX_LABELLED`] are held).
+    fn keep(&mut self, axle: usize, item: Labelled) {
+        self.seen[axle] += 1;
+        if self.labelled[axle].len() < MAX_LABELLED {
+            self.labelled[axle].push(item);
+        } else {
+            let j = (self.reservoir.next_u64() % self.seen[axle] as u64) as usize;
+            if j < MAX_LABELLED {
+                self.labelled[axle][j] = item;
+            }
+        }
+    }
+
+    /// Labelled axles kept, per axle (at most [`MAX_LABELLED`]).
+    pub fn kept(&self) -> [usize; 2] {
+        [self.labelled[0].len(), self.labelled[1].len()]
+    }
+
+    /// Labelled axles seen, per axle.
+    pub fn seen(&self) -> [usize; 2] {
+        self.seen
+    }
+
+    /// The criterion values of axle `axle`'s kept intact and oil-empty crossings.
+    fn values(&self, axle: usize) -> (Vec<f64>, Vec<f64>) {
+        let pick = |degraded: bool| {
+            self.labelled[axle].iter().filter(|l| l.degraded == degraded).map(|l| l.k).collect::<Vec<f64>>()
+        };
+        (pick(false), pick(true))
     }
 
     /// Refused crossings seen.
@@ -627,12 +687,11 @@ impl LimitDerivation {
     pub fn derive(&self) -> Result<[AxleLimit; 2]> {
         let mut out = [None, None];
         for axle in 0..2 {
-            out[axle] = Some(choose_limit(&self.intact[axle], &self.degraded[axle]).ok_or_else(|| {
-                Error::InvalidParameter {
-                    name: if axle == 0 { "front".into() } else { "rear".into() },
-                    value: 0.0,
-                    reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
-                }
+            let (intact, degraded) = self.values(axle);
+            out[axle] = Some(choose_limit(&intact, &degraded).ok_or_else(|| Error::InvalidParameter {
+                name: if axle == 0 { "front".into() } else { "rear".into() },
+                value: 0.0,
+                reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
             })?);
         }
         let [Some(front), Some(rear)] = out else { unreachable!("both filled above") };
@@ -652,15 +711,16 @@ impl LimitDerivation {
         let mut models = [None, None];
         let mut limits = [None, None];
         for axle in 0..2 {
-            let data = &self.features[axle];
+            let data: Vec<([f64; FEATURES], bool)> =
+                self.labelled[axle].iter().map(|l| (l.features, l.degraded)).collect();
             let missing = || Error::InvalidParameter {
                 name: if axle == 0 { "front".into() } else { "rear".into() },
                 value: 0.0,
                 reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
             };
-            let mut model = fit_logistic(data, 1.0).ok_or_else(missing)?;
+            let mut model = fit_logistic(&data, 1.0).ok_or_else(missing)?;
             let (mut intact, mut degraded) = (Vec::new(), Vec::new());
-            for (f, bad) in data {
+            for (f, bad) in &data {
                 let s = model.score(f);
                 if *bad {
                     degraded.push(s);
@@ -730,7 +790,7 @@ fn fit_logistic(data: &[([f64; FEATURES], bool)], lambda: f64) -> Option<AxleMod
             g[i] += lambda * w[i];
             h[i][i] += lambda;
         }
-        let step = solve(h, g)?;
+        let step = crate::model::solve_dense(h, g)?;
         let mut largest = 0.0_f64;
         for i in 0..P {
             w[i] -= step[i];
@@ -743,34 +803,6 @@ fn fit_logistic(data: &[([f64; FEATURES], bool)], lambda: f64) -> Option<AxleMod
     let mut weights = [0.0; FEATURES];
     weights.copy_from_slice(&w[1..]);
     Some(AxleModel { mean, scale, weights, bias: w[0] })
-}
-
-/// Solves `a·x = b` by Gaussian elimination with partial pivoting; `None` when `a` is singular.
-fn solve<const P: usize>(mut a: [[f64; P]; P], mut b: [f64; P]) -> Option<[f64; P]> {
-    for col in 0..P {
-        let pivot = (col..P).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if !(a[pivot][col].abs() > 1e-12) {
-            return None;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        for row in col + 1..P {
-            let f = a[row][col] / a[col][col];
-            for k in col..P {
-                a[row][k] -= f * a[col][k];
-            }
-            b[row] -= f * b[col];
-        }
-    }
-    let mut x = [0.0; P];
-    for row in (0..P).rev() {
-        let mut acc = b[row];
-        for k in row + 1..P {
-            acc -= a[row][k] * x[k];
-        }
-        x[row] = acc / a[row][row];
-    }
-    Some(x)
 }
 
 /// The limit between `intact` and `degraded` values (an axle fails above it) with the fewest misjudged,
@@ -902,6 +934,23 @@ mod tests {
     }
 
     #[test]
+    fn derivation_memory_is_bounded_and_deterministic() {
+        let mut a = LimitDerivation::default();
+        let mut b = LimitDerivation::default();
+        let n = MAX_LABELLED + 20_000;
+        for i in 0..n {
+            let item = Labelled { k: i as f64, features: [0.0; FEATURES], degraded: i % 3 == 0 };
+            a.keep(0, item);
+            b.keep(0, item);
+        }
+        assert_eq!(a.kept()[0], MAX_LABELLED);
+        assert_eq!(a.seen()[0], n);
+        assert_eq!(a.labelled[0], b.labelled[0]);
+        // Late items do get in: the sample is of the whole stream, not its beginning.
+        assert!(a.labelled[0].iter().any(|l| l.k >= MAX_LABELLED as f64));
+    }
+
+    #[test]
     fn jobs_enumerate_every_combination_once() {
         let mut spec = SweepSpec::paper(Vec::new());
         spec.speeds_kmh = alloc::vec![7.0, 8.0];
@@ -942,7 +991,7 @@ mod tests {
         }
         assert_eq!(next, len);
         assert!(shard_range(len, (3, 3)).is_err() && shard_range(len, (0, 0)).is_err());
-        let blocks = split_blocks(13, 5..40);
+        let blocks: Vec<_> = split_blocks(13, 5..40).collect();
         assert_eq!(blocks.first(), Some(&(5..13)));
         assert_eq!(blocks[1], 13..26);
         assert_eq!(blocks.last(), Some(&(39..40)));
