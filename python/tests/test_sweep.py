@@ -84,7 +84,7 @@ def test_pickles_threads_progress_and_pandas(whole: vdamp.SweepResult) -> None:
     calls: list[tuple[int, int]] = []
     part = vdamp.sweep(**OPTIONS, shard=(0, 2), threads=2, progress=lambda done, total: calls.append((done, total)))
     assert calls and calls[-1] == (216, 216) and all(a[0] < b[0] for a, b in zip(calls, calls[1:]))
-    assert np.array_equal(part["front_k"], whole["front_k"][:216])
+    np.testing.assert_array_equal(part["front_k"], whole["front_k"][:216])  # NaN for refused rows
     pandas = pytest.importorskip("pandas")
     frame = whole.to_pandas()
     assert isinstance(frame, pandas.DataFrame) and frame.shape == (432, 34)
