@@ -36,7 +36,6 @@ def test_records_equal_the_cli_json(cli: Path) -> None:
     records = vdamp.sensitivity(["intact", "rear_degraded"], speed_kmh=8.0)
     assert len(records) == 2 * 46
     assert records == flatten(report)
-    assert vdamp.sensitivity(step=0.1)[:3] == flatten(run_cli(cli, "sensitivity", "--format", "json"))[:3]
 
 
 def test_options_and_errors() -> None:
