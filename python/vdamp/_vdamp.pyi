@@ -1,7 +1,7 @@
 # The typed interface of the Rust module (crates/py), checked by `python -m mypy.stubtest vdamp._vdamp`.
 
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any, Final, Optional, Union, final, overload
 
 import numpy as np
@@ -29,6 +29,11 @@ __all__ = [
     "simulate",
     "example_vehicle",
     "fleet",
+    "SWEEP_CSV_HEADER",
+    "sweep",
+    "derive_limits",
+    "validate",
+    "sensitivity",
 ]
 
 __version__: Final[str]
@@ -243,3 +248,23 @@ def simulate(
 ) -> Log: ...
 def example_vehicle() -> dict[str, Any]: ...
 def fleet(registry: Optional[_Path] = None, top: int = 50) -> list[dict[str, Any]]: ...
+
+SWEEP_CSV_HEADER: Final[str]
+
+def sweep(
+    options: Mapping[str, Any],
+    shard: Optional[tuple[int, int]] = None,
+    threads: Optional[int] = None,
+    progress: Optional[Callable[[int, int], object]] = None,
+) -> dict[str, Any]: ...
+def derive_limits(options: Mapping[str, Any], columns: dict[str, Any]) -> str: ...
+def validate(
+    dir: _Path, *, labels: Optional[_Path] = None, limits: _Limits = None, method: Optional[str] = None
+) -> tuple[dict[str, Any], str]: ...
+def sensitivity(
+    condition: Union[str, Sequence[str], None] = None,
+    speed_kmh: float = 8.73,
+    step: float = 0.1,
+    *,
+    vehicle: Union[Mapping[str, Any], str, None] = None,
+) -> list[dict[str, Any]]: ...
