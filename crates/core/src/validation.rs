@@ -18,7 +18,7 @@
 //! | front track | 1.40 m + 0.15 mm/kg·(m − 900 kg) ± 0.05 m; rear = front ± 0.04 m | small cars ≈ 1.40 m, large SUVs ≈ 1.65 m |
 //! | tire width | 165 mm + 90 mm·(m − 900 kg)/1700 kg ± 20 mm, in 10 mm steps ending in 5, clipped to 165–255 mm | envelope; tire sizes come in these steps |
 //! | aspect ratio | 0.70 − 0.25·(w − 165 mm)/90 mm ± 0.05, in steps of 0.05 | wide tires are low |
-//! | rim | the rim (14–20 in) giving an outer diameter of 0.58 m + 0.14 m·(m − 900 kg)/1700 kg ± 0.02 m | keeps tire radii at a realistic 0.29–0.37 m |
+//! | rim | the rim (14–20 in) giving an outer diameter of 0.58 m + 0.14 m·(m − 900 kg)/1700 kg ± 0.02 m | keeps tire radii at a realistic ≈ 0.28–0.37 m |
 //! | axle concepts | front MacPherson 55 %, double wishbone 20 %, multilink 15 %, rigid 5 %, other 5 %; rear multilink 35 %, twist beam 30 %, double wishbone 10 %, MacPherson 10 %, rigid 10 %, other 5 % | every concept of the envelope, roughly as common as on the road |
 //! | front axle load share | 0.50–0.62 | front-engined cars; the estimation's default is 0.56 |
 //! | body frequency | front [`Level::MINIMUM`]–[`Level::MAXIMUM`] (0.8–1.8 Hz), rear = front × 0.95–1.20 clipped to the same band | the whole estimated band; rear axles are usually tuned stiffer ("flat ride"), which the estimation (one frequency for both) never does |
@@ -40,8 +40,8 @@
 //! | sensor | [`SensorModel::envelope`] from a drawn seed: misalignment ±2° per axis, gyro bias ±0.01 rad/s, gyro noise 0.005–0.01 rad/s, accelerometer noise 0.02–0.05 m/s², engine vibration, 16 bits | envelope |
 //! | damper states | intact corners 0.85–1.0 each, oil-empty corners 0 | a new-ish damper is not exactly the model's 1.0 |
 //!
-//! Every case passes [`Vehicle::validate`] and [`Simulation::new`](crate::Simulation::new) (a test checks a few
-//! hundred); a draw that could not would be a bug of this generator, not a case to skip.
+//! Every case passes [`Vehicle::validate`] and [`Simulation::new`](crate::Simulation::new) (a test simulates
+//! 200, and the 400 of the README's measurement all ran); a draw that could not would be a bug of this generator, not a case to skip.
 //!
 //! [`Confusion`] counts truth × verdict (with a column for refused logs) and gives the per-axle
 //! specificity and sensitivity and the overall accuracy, each as a [`Rate`] that keeps its counts.
