@@ -41,7 +41,8 @@
 //! | damper states | intact corners 0.85–1.0 each, oil-empty corners 0 | a new-ish damper is not exactly the model's 1.0 |
 //!
 //! Every case passes [`Vehicle::validate`] and [`Simulation::new`](crate::Simulation::new) (a test simulates
-//! 200, and the 400 of the README's measurement all ran); a draw that could not would be a bug of this generator, not a case to skip.
+//! 200, and the 400 of the README's measurement all ran); a draw that could not would be a bug of this
+//! generator, not a case to skip.
 //!
 //! [`Confusion`] counts truth × verdict (with a column for refused logs) and gives the per-axle
 //! specificity and sensitivity and the overall accuracy, each as a [`Rate`] that keeps its counts.
