@@ -11,9 +11,10 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use serde::{Deserialize, Serialize};
-use vdamp_core::criterion::{CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method};
+use serde::Serialize;
+use vdamp_core::criterion::{CriterionConfig, Evaluation, Evaluator, Method};
 use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
+pub use vdamp_core::sweep::limits::LimitsInput as LimitsFile;
 
 use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
 
@@ -63,27 +64,6 @@ pub struct CheckArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// A limit-value file.
-#[derive(Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct LimitsFile {
-    /// Name of the method the limits belong to.
-    pub method: String,
-    /// Front-axle limit of K.
-    pub front: f64,
-    /// Rear-axle limit of K.
-    pub rear: f64,
-    /// How the limits were derived.
-    #[serde(default)]
-    pub derivation: String,
-    /// The derivation's figures per axle (as `vdamp sweep` writes them); not read by `check`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub selection: Option<serde_json::Value>,
-    /// The combined method's model (required for `"method": "combined"`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub combined: Option<CombinedModel>,
-}
-
 /// A method on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 #[value(rename_all = "snake_case")]
@@ -94,44 +74,29 @@ pub enum MethodArg {
     Combined,
 }
 
-impl LimitsFile {
-    /// The method to judge with: `choice` (from `--method`) or the file's own.
-    ///
-    /// # Errors
-    /// Exit 2 when the combined method is asked for and the file has no model for it.
-    pub fn method(&self, choice: Option<MethodArg>, source: &str) -> CliResult<Method> {
-        let choice =
-            choice.unwrap_or(if self.method == "combined" { MethodArg::Combined } else { MethodArg::PaperEsd });
-        match choice {
-            MethodArg::PaperEsd => Ok(Method::PaperEsd),
-            MethodArg::Combined => self.combined.map(Method::Combined).ok_or_else(|| {
-                CliError::input(format!(
-                    "{source}: the combined method needs a `combined` model (vdamp sweep writes one)"
-                ))
-            }),
+impl MethodArg {
+    /// The name in limit files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodArg::PaperEsd => "paper_esd",
+            MethodArg::Combined => "combined",
         }
     }
 }
 
-/// Parses a limits file's text, naming `source` in errors.
+/// The method to judge with: `choice` (from `--method`) or the limits file's own.
+///
+/// # Errors
+/// Exit 2 when the combined method is asked for and the file has no model for it.
+pub fn method(file: &LimitsFile, choice: Option<MethodArg>, source: &str) -> CliResult<Method> {
+    file.method(choice.map(MethodArg::name)).map_err(|e| CliError::input(format!("{source}: {e}")))
+}
+
+/// Parses a limits file's text and checks it ([`LimitsFile::checked`]), naming `source` in errors.
 pub fn parse_limits(text: &str, source: &str) -> CliResult<LimitsFile> {
     let file: LimitsFile = serde_json::from_str(text)
         .map_err(|e| CliError::input(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
-    if file.method != "paper_esd" && file.method != "combined" {
-        return Err(CliError::input(format!(
-            "{source}: unknown method {:?} (known: paper_esd, combined)",
-            file.method
-        )));
-    }
-    if file.method == "combined" && file.combined.is_none() {
-        return Err(CliError::input(format!("{source}: method combined needs a `combined` model")));
-    }
-    for (name, v) in [("front", file.front), ("rear", file.rear)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(CliError::input(format!("{source}: `{name}` must be a finite number > 0, not {v}")));
-        }
-    }
-    Ok(file)
+    file.checked().map_err(|e| CliError::input(format!("{source}: {e}")))
 }
 
 /// Loads the limits file at `path`, or the compiled-in default; returns it with a description of its source.
@@ -229,7 +194,7 @@ impl Checker {
     /// Sets up the check path with `method`. `limits` must have passed [`parse_limits`]; `wheelbase`
     /// overrides the logs'.
     pub fn new(limits: &LimitsFile, method: &Method, wheelbase: Option<f64>, opts: ReadOptions) -> Self {
-        let limits = Limits { front: limits.front, rear: limits.rear };
+        let limits = limits.limits();
         let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
         evaluator.set_method(*method);
         Self { method: *method, opts, wheelbase, evaluator }
@@ -327,7 +292,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         }
     }
     let opts = read_options(args)?;
-    let method = limits_file.method(args.method, &limits_source)?;
+    let method = method(&limits_file, args.method, &limits_source)?;
     let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts);
     let mut results = Vec::new();
     let mut plotted = false;

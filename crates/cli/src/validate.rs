@@ -82,7 +82,7 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
             )));
         }
     }
-    let method = limits_file.method(args.method, &limits_source)?;
+    let method = crate::check::method(&limits_file, args.method, &limits_source)?;
     let mut checker = Checker::new(&limits_file, &method, None, ReadOptions::default());
     let mut tally = Tally::default();
     let step = (rows.len() / 10).max(1);

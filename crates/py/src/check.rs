@@ -12,13 +12,12 @@ use std::path::PathBuf;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyMapping};
-use vdamp_core::criterion::{
-    AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Instants, Limits, Method, Range,
-};
+use vdamp_core::criterion::{AxleResult, CriterionConfig, Evaluation, Evaluator, Instants, Method, Range};
 use vdamp_core::{Log, Sample};
 
 use crate::errors::parameter;
 use crate::log::{read_file, read_options, Failure, PyLog};
+use vdamp_core::sweep::limits::LimitsError;
 
 /// The limit values compiled in: `fixtures/limits/default.json`.
 pub const DEFAULT_LIMITS: &str = include_str!("../../../fixtures/limits/default.json");
@@ -26,73 +25,31 @@ pub const DEFAULT_LIMITS: &str = include_str!("../../../fixtures/limits/default.
 /// Samples the batch evaluator is set up for (60 s, as the CLI); longer logs get a larger one.
 const EVALUATOR_CAPACITY: usize = 6000;
 
-/// A limit-value file (`fixtures/limits/default.json`, or what `vdamp sweep` writes), as the CLI reads it.
-#[derive(Debug, Clone, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LimitsFile {
-    /// The method the file is for: `paper_esd` or `combined`.
-    pub method: String,
-    /// Front-axle limit of K.
-    pub front: f64,
-    /// Rear-axle limit of K.
-    pub rear: f64,
-    /// How the limits were derived.
-    #[serde(default)]
-    pub derivation: String,
-    /// The derivation's figures (not used here).
-    #[serde(default)]
-    pub selection: Option<serde_json::Value>,
-    /// The combined method's model (required for `"method": "combined"`).
-    #[serde(default)]
-    pub combined: Option<CombinedModel>,
+/// A limit-value file (`fixtures/limits/default.json`, or what `vdamp sweep` writes), read by the core's rules.
+pub use vdamp_core::sweep::limits::LimitsInput as LimitsFile;
+
+/// Parses and checks a limits file's text, naming `source` in errors (the CLI's rules).
+///
+/// # Errors
+/// `ParameterError` for invalid JSON, an unknown method, a combined method without its model, or limits
+/// that are not finite and positive.
+pub fn parse_limits(text: &str, source: &str) -> PyResult<LimitsFile> {
+    let file: LimitsFile = serde_json::from_str(text)
+        .map_err(|e| parameter(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
+    file.checked().map_err(|e| parameter(format!("{source}: {e}")))
 }
 
-impl LimitsFile {
-    /// Parses and checks a limits file's text, naming `source` in errors (the CLI's rules).
-    ///
-    /// # Errors
-    /// `ParameterError` for invalid JSON, an unknown method, a combined method without its model, or limits
-    /// that are not finite and positive.
-    pub fn parse(text: &str, source: &str) -> PyResult<Self> {
-        let file: LimitsFile = serde_json::from_str(text)
-            .map_err(|e| parameter(format!("{source}:{}:{}: invalid limits file: {e}", e.line(), e.column())))?;
-        if file.method != "paper_esd" && file.method != "combined" {
-            return Err(parameter(format!("{source}: unknown method {:?} (known: paper_esd, combined)", file.method)));
+/// The method to judge with: `choice` (`paper_esd` or `combined`) or the file's own.
+///
+/// # Errors
+/// `ParameterError` for an unknown method (naming `method`), or `combined` with a file that has no model.
+pub fn judging_method(py: Python<'_>, limits: &LimitsFile, choice: Option<&str>) -> PyResult<Method> {
+    limits.method(choice).map_err(|e| match (&e, choice) {
+        (LimitsError::UnknownMethod(_), Some(other)) => {
+            crate::errors::parameter_named(py, e.to_string(), "method", other)
         }
-        if file.method == "combined" && file.combined.is_none() {
-            return Err(parameter(format!("{source}: method combined needs a `combined` model")));
-        }
-        for (name, v) in [("front", file.front), ("rear", file.rear)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(parameter(format!("{source}: `{name}` must be a finite number > 0, not {v}")));
-            }
-        }
-        Ok(file)
-    }
-
-    /// The K limits.
-    pub fn limits(&self) -> Limits {
-        Limits { front: self.front, rear: self.rear }
-    }
-
-    /// The method to judge with: `choice` (`paper_esd` or `combined`) or the file's own.
-    ///
-    /// # Errors
-    /// `ParameterError` for an unknown method, or `combined` with a file that has no model for it.
-    pub fn method(&self, py: Python<'_>, choice: Option<&str>) -> PyResult<Method> {
-        match choice.unwrap_or(&self.method) {
-            "paper_esd" => Ok(Method::PaperEsd),
-            "combined" => self.combined.map(Method::Combined).ok_or_else(|| {
-                parameter("the combined method needs limits with a `combined` model (vdamp sweep writes one)")
-            }),
-            other => Err(crate::errors::parameter_named(
-                py,
-                format!("unknown method {other:?} (known: paper_esd, combined)"),
-                "method",
-                other,
-            )),
-        }
-    }
+        _ => parameter(e.to_string()),
+    })
 }
 
 /// The limits file from `None` (the compiled-in defaults), a mapping, or the path of a limits JSON file.
@@ -119,7 +76,7 @@ pub fn limits_with_source(value: Option<&Bound<'_, PyAny>>) -> PyResult<(LimitsF
             (text, path.display().to_string())
         }
     };
-    Ok((LimitsFile::parse(&text, &source)?, source))
+    Ok((parse_limits(&text, &source)?, source))
 }
 
 /// A batch evaluator with the CLI's capacity, judging with `method`.
@@ -576,7 +533,7 @@ fn check(
     accel_unit: &str,
 ) -> PyResult<Py<PyAny>> {
     let limits = self::limits(limits)?;
-    let method = limits.method(py, method)?;
+    let method = judging_method(py, &limits, method)?;
     if let Some(l) = wheelbase {
         if !(1.5..=4.5).contains(&l) {
             return Err(crate::errors::parameter_named(

@@ -71,7 +71,7 @@ impl PyEvaluator {
             ));
         }
         let limits = crate::check::limits(limits)?;
-        let method = limits.method(py, method)?;
+        let method = crate::check::judging_method(py, &limits, method)?;
         let mut inner = StreamingEvaluator::new(CriterionConfig::default(), limits.limits(), wheelbase_m, capacity);
         inner.set_method(method);
         Ok(Self { inner, method: method.name(), wheelbase_m, capacity, raise_on_refusal, finished: false })

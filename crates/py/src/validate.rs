@@ -26,7 +26,7 @@ fn validate<'py>(
     method: Option<&str>,
 ) -> PyResult<(Bound<'py, PyAny>, String)> {
     let (limits_file, limits_source) = limits_with_source(limits)?;
-    let method = limits_file.method(py, method)?;
+    let method = crate::check::judging_method(py, &limits_file, method)?;
     let labels_path = labels.unwrap_or_else(|| dir.join("labels.csv"));
     let source = labels_path.display().to_string();
     let text = std::fs::read_to_string(&labels_path).map_err(|e| os_error(&e, &source))?;

@@ -181,3 +181,89 @@ mod tests {
         assert_eq!(sig(0.0), 0.0);
     }
 }
+
+/// Why a limit file cannot be used.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LimitsError {
+    /// The file's (or the requested) method is not one vdamp has.
+    #[error("unknown method {0:?} (known: paper_esd, combined)")]
+    UnknownMethod(String),
+    /// The file's own method is `combined` but it holds no model.
+    #[error("method combined needs a `combined` model")]
+    MissingModel,
+    /// The combined method was asked for a file without a model.
+    #[error("the combined method needs a `combined` model (vdamp sweep writes one)")]
+    CombinedUnavailable,
+    /// A K limit that is not a finite positive number.
+    #[error("`{axle}` must be a finite number > 0, not {value}")]
+    BadLimit {
+        /// `front` or `rear`.
+        axle: &'static str,
+        /// The value given.
+        value: f64,
+    },
+}
+
+/// A limit file as `vdamp check` and the Python module read it: what [`LimitsFile`] writes, with everything
+/// but `method`, `front` and `rear` optional, so that a hand-written file of the paper's method is enough.
+/// The front-ends parse the JSON (and name file, line and column); [`LimitsInput::checked`] applies the rules.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize), serde(deny_unknown_fields))]
+pub struct LimitsInput {
+    /// The file's default method: `paper_esd` or `combined`.
+    pub method: String,
+    /// Front-axle limit of K.
+    pub front: f64,
+    /// Rear-axle limit of K.
+    pub rear: f64,
+    /// How the limits were derived.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub derivation: String,
+    /// Whether the file has the derivation's figures (they are not read).
+    #[cfg(feature = "serde")]
+    #[serde(default)]
+    pub selection: Option<serde::de::IgnoredAny>,
+    /// The combined method's model (required for `"method": "combined"`).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub combined: Option<CombinedModel>,
+}
+
+impl LimitsInput {
+    /// The file, once it passes the rules: a known method, its model where the method is `combined`, finite
+    /// positive limits.
+    ///
+    /// # Errors
+    /// The first rule the file breaks.
+    pub fn checked(self) -> Result<Self, LimitsError> {
+        match self.method.as_str() {
+            "combined" if self.combined.is_none() => return Err(LimitsError::MissingModel),
+            "paper_esd" | "combined" => {}
+            other => return Err(LimitsError::UnknownMethod(other.into())),
+        }
+        for (axle, value) in [("front", self.front), ("rear", self.rear)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(LimitsError::BadLimit { axle, value });
+            }
+        }
+        Ok(self)
+    }
+
+    /// The K limits.
+    pub fn limits(&self) -> crate::criterion::Limits {
+        crate::criterion::Limits { front: self.front, rear: self.rear }
+    }
+
+    /// The method to judge with: `choice` (`paper_esd` or `combined`) or, for `None`, the file's own.
+    ///
+    /// # Errors
+    /// [`LimitsError::UnknownMethod`] for another name, [`LimitsError::CombinedUnavailable`] for `combined`
+    /// with a file that has no model.
+    pub fn method(&self, choice: Option<&str>) -> Result<crate::criterion::Method, LimitsError> {
+        match choice.unwrap_or(&self.method) {
+            "paper_esd" => Ok(crate::criterion::Method::PaperEsd),
+            "combined" => self.combined.map(crate::criterion::Method::Combined).ok_or(LimitsError::CombinedUnavailable),
+            other => Err(LimitsError::UnknownMethod(other.into())),
+        }
+    }
+}
