@@ -6,9 +6,10 @@
 //! 1. Gyro bias and noise from the quiet approach (the first `quiet_s` of the log).
 //! 2. Front axle: the first sustained nose-up excursion of the (5-sample smoothed, bias-free) pitch rate
 //!    locates it; the instant is the kick of the floor's vertical jerk (smoothed `az`) at that excursion.
-//! 3. Rear axle: in the window the wheelbase allows (from the front wheels' swing off the bump to the
-//!    slowest accepted speed), the first kick of the floor that comes with a nose-down rise of the pitch
-//!    rate and reaches a quarter of the window's strongest. Logs without `az` fall back to tangent onsets of the
+//! 3. Rear axle: in the window the wheelbase allows (from the front wheels' swing off the bump, and no
+//!    sooner than 1.25 × the fastest accepted speed allows, to the slowest accepted speed), the first kick
+//!    of the floor that comes with a rise of the body's rear, jerks the rear end at least half as hard as
+//!    the front end, and reaches 15 % of the window's strongest. Logs without `az` fall back to tangent onsets of the
 //!    pitch rate (less precise).
 //! 4. Speed = wheelbase / time between the onsets; both instants are moved by
 //!    `onset_lead_m / speed − onset_delay_s` to the moment the wheel centres are above the bump's leading
@@ -334,7 +335,28 @@ pub struct Warnings {
 const FIRST_KICK_SHARE: f64 = 0.3;
 
 /// Share of the window's strongest climb score that the rear wheels' climb must reach.
-const REAR_KICK_SHARE: f64 = 0.25;
+const REAR_KICK_SHARE: f64 = 0.15;
+
+/// Where the box is assumed to sit: this share of the wheelbase behind the front axle (the floor behind the
+/// driver's seat, 0.55–0.75 in the operating envelope). It places the body's two ends, whose vertical
+/// accelerations `az ∓ x·dwy/dt` separate what each axle does from what the other one does.
+pub const BOX_BEHIND_FRONT_AXLE_SHARE: f64 = 0.65;
+
+/// The rear wheels' climb lifts the body's rear: the climb score weighs the floor's kick by the rise, over
+/// the next 0.1 s, of the vertical velocity of a point this share of the wheelbase behind the box. A point
+/// behind the rear axle moves least with a ringing front end's pitch; chosen on the development set
+/// (`vdamp simulate --random 800 --seed 77`): 0.35 (the rear axle itself) misplaced 122 of its 746 rear
+/// arrivals by more than 0.1 s, 0.65 misplaced 71 and the pitch rate's rise (the previous score) 154.
+const REAR_RISE_LEVER_SHARE: f64 = 0.65;
+
+/// A kick of the rear wheels jerks the body's rear end at least this share as hard as its front end; the
+/// kicks of a badly damped front (its wheels bouncing, its end ringing) jerk the front end harder.
+const REAR_END_JERK_SHARE: f64 = 0.5;
+
+/// The rear search starts at the time the wheelbase takes at this multiple of the fastest accepted speed:
+/// a crossing up to that fast is still found, and refused as too fast, while the front wheels' own kicks at
+/// an oblique crossing (the second wheel's climb and landing) stay out of the window.
+const FASTEST_FOUND_FACTOR: f64 = 1.25;
 
 /// Share of the rear oscillation range a log must cover; the rest may be cut off by its end.
 pub const SHORTENED_FRACTION: f64 = 0.8;
@@ -395,6 +417,8 @@ pub struct Evaluator {
     jerk: Vec<f64>,
     /// Rear-axle detection score per sample.
     score: Vec<f64>,
+    /// Pitch acceleration (derivative of the smoothed pitch rate), rad/s².
+    pitch_accel: Vec<f64>,
     esd: Vec<f64>,
     range: Vec<f64>,
     /// ESDs of the last evaluation's four ranges (front excitation, front oscillation, rear excitation,
@@ -419,6 +443,7 @@ impl Evaluator {
             az_smooth: alloc::vec![0.0; capacity],
             jerk: alloc::vec![0.0; capacity],
             score: alloc::vec![0.0; capacity],
+            pitch_accel: alloc::vec![0.0; capacity],
             esd: alloc::vec![0.0; n / 2 + 1],
             range: alloc::vec![0.0; n],
             last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
@@ -473,6 +498,7 @@ impl Evaluator {
             + self.az_smooth.capacity()
             + self.jerk.capacity()
             + self.score.capacity()
+            + self.pitch_accel.capacity()
             + self.esd.capacity()
             + self.range.capacity()
             + self.last.iter().map(Vec::capacity).sum::<usize>())
@@ -664,7 +690,7 @@ impl Evaluator {
         // nose-up peak) and allows speeds well above the accepted range, so that a too-fast crossing is found
         // and refused as such instead of being mistaken for a slower one.
         let front_swing = first_extremum(smooth, front_peak, 1.0, 80);
-        let lag_min = wheelbase_m / (cfg.max_speed_kmh / 3.6 * 1.8);
+        let lag_min = wheelbase_m / (cfg.max_speed_kmh / 3.6 * FASTEST_FOUND_FACTOR);
         let lag_max = wheelbase_m / (cfg.min_speed_kmh / 3.6 * 0.85);
         let has_az = samples.iter().all(|s| s.az.is_finite());
         let (front_onset, rear_onset) = if has_az {
@@ -700,19 +726,48 @@ impl Evaluator {
             let front = argmax(jerk, first_kick.saturating_sub(1), (first_kick + 2).min(n));
             let lo = ((front.0 + lag_min / DT) as usize).max(front_swing);
             let hi = ((front.0 + lag_max / DT) as usize).min(n.saturating_sub(3));
-            // The rear wheels' climb: a kick of the floor (jerk) together with a nose-down rise of the pitch
-            // rate. The first such peak of at least REAR_KICK_SHARE of the window's strongest is taken, which
-            // skips the kick of the rear wheels landing behind the bump (no nose-down rise) and single kicks of a
-            // badly damped front's free oscillation (weaker, and mostly without the matching pitch rise). The
-            // share trades the two errors on the sweep's fleet: at 40 % half of the stiff rear-oil-empty cars
-            // at 80° had their rear found late (the bounce after the climb scores higher), at 15 % the front's
-            // free oscillation is taken for the rear more often; a quarter misjudges the fewest.
-            let score = &mut self.score[..n];
+            // The rear wheels' climb: a kick of the floor (jerk) while the body's rear rises, and which jerks
+            // the rear end at least REAR_END_JERK_SHARE as hard as the front end. The first such peak of at
+            // least REAR_KICK_SHARE of the window's strongest is taken: that skips the kick of the rear wheels
+            // landing behind the bump (stronger with a worn rear) and the kicks of a badly damped front's
+            // wheels and free oscillation (they jerk the front end, and its pitching does not lift the rear).
+            let rest = az[..quiet].iter().sum::<f64>() / quiet as f64;
+            let pitch_accel = &mut self.pitch_accel[..n];
             for i in 0..n {
-                let rise = smooth[(i + 10).min(n - 1)] - smooth[i];
-                score[i] = jerk[i].max(0.0) * rise.max(0.0);
+                pitch_accel[i] = if i >= 1 && i + 1 < n { (smooth[i + 1] - smooth[i - 1]) / (2.0 * DT) } else { 0.0 };
+            }
+            let pitch_accel = &self.pitch_accel[..n];
+            // Vertical acceleration of the body at `lever` behind the box (nose-down pitch lowers the front).
+            let end_accel = |i: usize, lever: f64| az[i] - rest + lever * pitch_accel[i];
+            let rise_lever = REAR_RISE_LEVER_SHARE * wheelbase_m;
+            let score = &mut self.score[..n];
+            let mut window = 0.0;
+            for i in 0..10.min(n) {
+                window += end_accel(i, rise_lever);
+            }
+            for i in 0..n {
+                score[i] = jerk[i].max(0.0) * window.max(0.0);
+                window += if i + 10 < n { end_accel(i + 10, rise_lever) - end_accel(i, rise_lever) } else { -end_accel(i, rise_lever) };
             }
             let score = &self.score[..n];
+            // Jerk of an end (7-sample means 6 samples apart), at a lever behind the box.
+            let end_jerk = |i: usize, lever: f64| {
+                let mean = |c: usize| (c - 3..=c + 3).map(|k| end_accel(k, lever)).sum::<f64>() / 7.0;
+                (mean(i + 3) - mean(i - 3)) / 6.0
+            };
+            let rear_lever = (1.0 - BOX_BEHIND_FRONT_AXLE_SHARE) * wheelbase_m;
+            let front_lever = -BOX_BEHIND_FRONT_AXLE_SHARE * wheelbase_m;
+            let rear_end_kick = |i: usize| {
+                if i < 10 || i + 10 >= n {
+                    return true;
+                }
+                let (mut rear, mut front) = (f64::NEG_INFINITY, 0.0_f64);
+                for k in i - 4..=i + 4 {
+                    rear = rear.max(end_jerk(k, rear_lever));
+                    front = front.max(end_jerk(k, front_lever).abs());
+                }
+                rear >= REAR_END_JERK_SHARE * front
+            };
             if lo + 1 >= hi {
                 return Err(Refusal::Truncated {
                     needed_s: samples[0].t + front.0 * DT + lag_max,
@@ -726,31 +781,13 @@ impl Evaluator {
             }
             let mut first = at;
             for i in lo.max(1)..hi {
-                if score[i] >= REAR_KICK_SHARE * strongest.1 && score[i] >= score[i - 1] && score[i] >= score[i + 1] {
+                if score[i] >= REAR_KICK_SHARE * strongest.1
+                    && score[i] >= score[i - 1]
+                    && score[i] >= score[i + 1]
+                    && rear_end_kick(i)
+                {
                     first = i;
                     break;
-                }
-            }
-            // A badly damped front can hide the rear wheels' climb: its free oscillation is pitching the
-            // nose up just then, so the climb brings no nose-down rise and the first scored peak is the rear
-            // wheels' landing behind the bump. A landing follows its climb by the time the front wheels took
-            // from their climb to their landing (same bump, same speed), so a kick that much earlier, still
-            // in the window, is the climb.
-            // The front landing: the first jerk peak after the climb's kick has turned into the fall from
-            // the crest (jerk < 0).
-            let f0 = front.0 as usize;
-            let fall = (f0..(f0 + 70).min(n)).find(|&i| jerk[i] < 0.0).unwrap_or(n);
-            let landing = (fall..(f0 + 70).min(n.saturating_sub(1)))
-                .find(|&i| jerk[i] > 6.0 * jerk_noise && jerk[i] >= jerk[i - 1] && jerk[i] >= jerk[i + 1]);
-            let climb_to_landing = landing.map_or(f64::INFINITY, |i| argmax(jerk, i - 1, i + 2).0 - front.0);
-            let earlier = first as f64 - climb_to_landing;
-            if earlier >= lo as f64 {
-                let at = crate::math::round(earlier) as usize;
-                let climb = argmax(jerk, at.saturating_sub(3), (at + 4).min(n));
-                let c = crate::math::round(climb.0) as usize;
-                let kink = c >= 10 && c + 10 < n && (smooth[c + 10] - smooth[c]) > (smooth[c] - smooth[c - 10]);
-                if climb.1 > 6.0 * jerk_noise && climb.1 > 0.25 * jerk[first] && kink {
-                    first = c;
                 }
             }
             // The kick itself: the jerk maximum near the score peak.
