@@ -99,13 +99,14 @@ def sweep(
     registry: Union[str, os.PathLike[str], None] = None,
     top: int = 200,
     levels: Sequence[str] = ("minimum", "average", "maximum"),
-    speeds_kmh: Sequence[float] = (8.73,),
+    speeds_kmh: Sequence[float] = (6.0, 8.73, 11.0),
     angles_deg: Sequence[float] = (80.0, 85.0, 90.0),
+    friction_factors: Sequence[float] = (1.0,),
     partial: Sequence[float] = (),
     single: bool = False,
-    both: bool = False,
+    both: bool = True,
     bump: str = "circular",
-    noise_seed: Optional[int] = None,
+    noise_seed: Optional[int] = 1,
     shard: Optional[tuple[int, int]] = None,
     threads: Optional[int] = None,
     progress: Optional[Callable[[int, int], object]] = None,
@@ -116,7 +117,7 @@ def sweep(
 ) -> SweepResult:
     """Simulates the ``top`` most common parameter sets of a registry (default: the shipped one) intact and with
     worn dampers and judges every crossing: the rows and limits of ``vdamp sweep`` with the same options
-    (``noise_seed`` as ``--noise --seed``, ``shard=(i, n)`` as ``--shard i/n``). Runs on ``threads`` threads
+    (``noise_seed`` as ``--seed``, ``None`` as ``--ideal-box``; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``). Runs on ``threads`` threads
     (default: all cores) without the GIL; ``progress(done, total)`` is called now and then."""
     options: dict[str, Any] = {
         "registry": None if registry is None else os.fspath(registry),
@@ -124,6 +125,7 @@ def sweep(
         "levels": [str(level) for level in ([levels] if isinstance(levels, str) else levels)],
         "speeds_kmh": [float(v) for v in speeds_kmh],
         "angles_deg": [float(v) for v in angles_deg],
+        "friction_factors": [float(v) for v in friction_factors],
         "partial": [float(v) for v in partial],
         "single": bool(single),
         "both": bool(both),

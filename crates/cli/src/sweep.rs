@@ -69,13 +69,18 @@ pub struct SweepArgs {
     /// Estimation levels of every set.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "minimum,average,maximum")]
     pub levels: Vec<LevelArg>,
-    /// Crossing speeds, km/h (comma-separated).
-    #[arg(long, value_delimiter = ',', default_value = "8.73", allow_negative_numbers = true)]
+    /// Crossing speeds, km/h (comma-separated). The default spans the stations' 5–12 km/h: trained at the
+    /// nominal speed only, the combined method misjudges slow and fast crossings more often.
+    #[arg(long, value_delimiter = ',', default_value = "6,8.73,11", allow_negative_numbers = true)]
     pub speeds_kmh: Vec<f64>,
     /// Crossing angles, degrees (comma-separated; 90 = square on). The default spans the stations' 80–90°:
     /// trained square on only, the combined method takes an intact car crossing at 85° for a worn one.
     #[arg(long, value_delimiter = ',', default_value = "80,85,90", allow_negative_numbers = true)]
     pub angles_deg: Vec<f64>,
+    /// Factors on the estimated suspension friction of every set (comma-separated; 1 = the estimate of
+    /// 120 N per front and 80 N per rear corner).
+    #[arg(long, value_delimiter = ',', default_value = "1", allow_negative_numbers = true)]
+    pub friction_factors: Vec<f64>,
     /// Add partial oil loss on each axle: the damping left, e.g. `0.5,0.25` (reported; limits come from the
     /// intact and oil-empty cases only).
     #[arg(long, value_delimiter = ',', value_name = "FRACTION", allow_negative_numbers = true)]
@@ -83,9 +88,10 @@ pub struct SweepArgs {
     /// Add the four cases of one oil-empty absorber (reported; not used for the limits).
     #[arg(long)]
     pub single: bool,
-    /// Add the case of all four absorbers oil-empty (labelled degraded on both axles, so used for the limits).
+    /// Leave out the case of all four absorbers oil-empty (labelled degraded on both axles, so used for the
+    /// limits; without it the combined method learns that a worn front means an intact rear).
     #[arg(long)]
-    pub both: bool,
+    pub no_both: bool,
     /// Bump cross-section.
     #[arg(long, value_enum, default_value = "circular")]
     pub bump: BumpKind,
@@ -98,11 +104,12 @@ pub struct SweepArgs {
     /// Ramp length of a trapezoid bump, mm.
     #[arg(long, allow_negative_numbers = true, default_value_t = 150.0)]
     pub bump_ramp_mm: f64,
-    /// Simulate a real box (misalignment, bias, noise, vibration, 16 bits); crossing i uses seed --seed + i.
+    /// Simulate an ideal box instead of a real one (misalignment, bias, noise, vibration, 16 bits; crossing i
+    /// uses seed --seed + i).
     #[arg(long)]
-    pub noise: bool,
+    pub ideal_box: bool,
     /// Seed of the sensor effects.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = vdamp_core::sweep::DEFAULT_NOISE_SEED)]
     pub seed: u64,
     /// Worker threads (default: all cores). The output does not depend on it.
     #[arg(long)]
@@ -142,12 +149,13 @@ fn spec(args: &SweepArgs) -> CliResult<(SweepSpec, String)> {
         levels: args.levels.iter().map(|&l| l.into()).collect(),
         speeds_kmh: args.speeds_kmh.clone(),
         angles_deg: args.angles_deg.clone(),
+        friction_factors: args.friction_factors.clone(),
         partial: args.partial.clone(),
         single: args.single,
-        both: args.both,
+        both: !args.no_both,
         bump: SweepOptions::bump_from(bump_name, args.bump_height_mm, args.bump_length_mm, args.bump_ramp_mm)
             .ok_or_else(|| CliError::input(format!("--bump {bump_name}: unknown")))?,
-        noise_seed: args.noise.then_some(args.seed),
+        noise_seed: (!args.ideal_box).then_some(args.seed),
     };
     let spec = options.spec(space.top(args.top).to_vec()).map_err(|e| match e {
         vdamp_core::Error::InvalidParameter { name, value, reason } if name == "partial" => {
@@ -297,12 +305,13 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
     );
     let _ = writeln!(
         summary,
-        "levels {}; cases {}; speeds {:?} km/h; angles {:?} deg; sensor {}",
+        "levels {}; cases {}; speeds {:?} km/h; angles {:?} deg; friction x {:?}; sensor {}",
         spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
         spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
         spec.speeds_kmh,
         spec.angles_deg,
-        if args.noise { format!("envelope, seeds from {}", args.seed) } else { "ideal".into() }
+        spec.friction_factors,
+        if args.ideal_box { "ideal".into() } else { format!("envelope, seeds from {}", args.seed) }
     );
     let _ = writeln!(summary, "judged {}, refused {}, not simulated {}", tally.judged, refused(&tally), tally.failures);
     for (reason, n) in &tally.refused {

@@ -26,7 +26,7 @@
 use alloc::vec::Vec;
 
 use crate::sample::{Sample, SAMPLE_RATE_HZ};
-use crate::signal::EsdPlan;
+use crate::signal::{BandPass, EsdPlan};
 
 /// Why a log cannot be judged. Refusing is always better than guessing.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -136,17 +136,23 @@ impl Default for CriterionConfig {
 }
 
 /// Number of features of the combined method.
-pub const FEATURES: usize = 7;
+pub const FEATURES: usize = 12;
 
-/// Names of the combined method's features of an axle, in order.
+/// Names of the combined method's features of an axle, in order: six of the axle itself, then the same six
+/// of the other axle (a worn damper at one end changes how the other end moves too).
 pub const FEATURE_NAMES: [&str; FEATURES] = [
     "ln_k",
-    "ln_oscillation_peak_hz",
-    "ln_excitation_peak_hz",
-    "pitch_decay",
     "heave_decay",
-    "other_axle_pitch_decay",
+    "end_free_ratio",
+    "end_late_ratio",
+    "end_damping",
+    "ln_end_frequency_hz",
     "other_axle_ln_k",
+    "other_axle_heave_decay",
+    "other_axle_end_free_ratio",
+    "other_axle_end_late_ratio",
+    "other_axle_end_damping",
+    "other_axle_ln_end_frequency_hz",
 ];
 
 /// The combined method's linear model of one axle: `score = bias + Σ weights·(feature − mean)/scale`, the
@@ -207,22 +213,32 @@ impl Method {
     }
 }
 
-/// The combined method's features of axle `this` (with `other` the other axle's result). A missing heave
-/// decay (log without `az`) is replaced by the pitch decay; ratios are capped at 2 and frequencies floored at
-/// 0.1 Hz so that no single odd crossing dominates the linear score.
+/// The combined method's features of axle `this` (with `other` the other axle's result), in
+/// [`FEATURE_NAMES`] order. Values are bounded (decays to 0–2, log ratios to ±10, damping ratios to −1…1,
+/// frequencies floored at 0.1 Hz) so that no single odd crossing dominates the linear score. Needs the
+/// evidence of `az`: without it the values are NaN and the method is not used (see [`Warnings`]).
 pub fn features(this: &AxleResult, other: &AxleResult) -> [f64; FEATURES] {
-    let ln_hz = |f: f64| crate::math::ln(f.max(0.1));
-    let ratio = |r: f64| if r.is_finite() { r.clamp(0.0, 2.0) } else { 0.0 };
-    let heave = if this.heave_decay.is_finite() { this.heave_decay } else { this.pitch_decay };
-    [
-        crate::math::ln(this.k.clamp(1e-6, 1e12)),
-        ln_hz(this.oscillation_peak_hz),
-        ln_hz(this.excitation_peak_hz),
-        ratio(this.pitch_decay),
-        ratio(heave),
-        ratio(other.pitch_decay),
-        crate::math::ln(other.k.clamp(1e-6, 1e12)),
-    ]
+    let of = |a: &AxleResult| {
+        [
+            crate::math::ln(a.k.clamp(1e-6, 1e12)),
+            bounded(a.heave_decay, 0.0, 2.0),
+            bounded(a.end_free_ratio, -10.0, 10.0),
+            bounded(a.end_late_ratio, -10.0, 10.0),
+            bounded(a.end_damping, -1.0, 1.0),
+            crate::math::ln(a.end_frequency_hz.max(0.1)),
+        ]
+    };
+    let (a, b) = (of(this), of(other));
+    core::array::from_fn(|i| if i < 6 { a[i] } else { b[i - 6] })
+}
+
+/// `x` clamped to `[lo, hi]`, NaN kept (a missing value must not pass for a bound).
+fn bounded(x: f64, lo: f64, hi: f64) -> f64 {
+    if x.is_nan() {
+        x
+    } else {
+        x.clamp(lo, hi)
+    }
 }
 
 /// Limit values of the criterion, one per axle: an axle fails when its K exceeds its limit.
@@ -284,6 +300,19 @@ pub struct AxleResult {
     pub pitch_decay: f64,
     /// The same for the floor's vertical acceleration.
     pub heave_decay: f64,
+    /// The body's end above this axle (its vertical acceleration, band-passed to the body modes; see
+    /// [`BOX_BEHIND_FRONT_AXLE_SHARE`]): ln of its RMS over the axle's oscillation range over its RMS over the
+    /// axle's excitation range. NaN without `az`.
+    pub end_free_ratio: f64,
+    /// ln of the end's RMS over the late rear oscillation range (from [`LATE_START_S`] on) over its RMS over
+    /// the axle's excitation range: how much of the motion the axle started is left at the end. NaN without
+    /// `az`.
+    pub end_late_ratio: f64,
+    /// Damping ratio of the end's free oscillation in the axle's oscillation range (a second-order
+    /// autoregressive fit; 1 when it does not oscillate). NaN without `az`.
+    pub end_damping: f64,
+    /// Natural frequency of that fit, Hz (0 when it does not oscillate). NaN without `az`.
+    pub end_frequency_hz: f64,
     /// The combined method's score (the axle fails above 0); `None` under the paper's method.
     pub score: Option<f64>,
 }
@@ -329,6 +358,9 @@ pub struct Warnings {
     pub speed_column_disagrees: bool,
     /// The log ends inside the rear oscillation range (but after [`SHORTENED_FRACTION`] of it).
     pub rear_oscillation_shortened: bool,
+    /// The combined method was asked for but the log has no `az`, which its evidence needs: the paper's
+    /// criterion (K against the limits) judged instead.
+    pub paper_method_without_az: bool,
 }
 
 /// Share of the window's strongest floor kick that the front wheels' first kick must reach.
@@ -358,6 +390,17 @@ const REAR_END_JERK_SHARE: f64 = 0.5;
 /// an oblique crossing (the second wheel's climb and landing) stay out of the window.
 const FASTEST_FOUND_FACTOR: f64 = 1.25;
 
+/// The band of the body modes (heave and pitch of the body on its springs), Hz: below it the box's drift,
+/// above it the wheels.
+pub const BODY_BAND_HZ: (f64, f64) = (0.4, 4.0);
+
+/// Where the late part of the rear oscillation range starts, s after its start.
+pub const LATE_START_S: f64 = 0.8;
+
+/// Longest stretch of a log the end evidence is band-passed over (from 1 s before the front axle's arrival to
+/// the end of the rear oscillation range): 20.48 s at 100 Hz, a power of two.
+const BAND_SAMPLES: usize = 2048;
+
 /// Share of the rear oscillation range a log must cover; the rest may be cut off by its end.
 pub const SHORTENED_FRACTION: f64 = 0.8;
 
@@ -370,6 +413,10 @@ impl Warnings {
             (
                 self.speed_column_disagrees,
                 "the speed column and wheelbase / time between axles differ by more than 10 %: check the wheelbase",
+            ),
+            (
+                self.paper_method_without_az,
+                "the log has no az, which the combined method needs: judged by the paper's criterion (K) instead",
             ),
             (
                 self.rear_oscillation_shortened,
@@ -419,6 +466,11 @@ pub struct Evaluator {
     score: Vec<f64>,
     /// Pitch acceleration (derivative of the smoothed pitch rate), rad/s².
     pitch_accel: Vec<f64>,
+    /// Band-pass of the end evidence, and its outputs: the vertical acceleration of the body's front and
+    /// rear end over the band-passed stretch.
+    band: BandPass,
+    front_end: Vec<f64>,
+    rear_end: Vec<f64>,
     esd: Vec<f64>,
     range: Vec<f64>,
     /// ESDs of the last evaluation's four ranges (front excitation, front oscillation, rear excitation,
@@ -444,6 +496,9 @@ impl Evaluator {
             jerk: alloc::vec![0.0; capacity],
             score: alloc::vec![0.0; capacity],
             pitch_accel: alloc::vec![0.0; capacity],
+            band: BandPass::new(BAND_SAMPLES, DT, BODY_BAND_HZ.0, BODY_BAND_HZ.1),
+            front_end: alloc::vec![0.0; BAND_SAMPLES],
+            rear_end: alloc::vec![0.0; BAND_SAMPLES],
             esd: alloc::vec![0.0; n / 2 + 1],
             range: alloc::vec![0.0; n],
             last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
@@ -499,11 +554,14 @@ impl Evaluator {
             + self.jerk.capacity()
             + self.score.capacity()
             + self.pitch_accel.capacity()
+            + self.front_end.capacity()
+            + self.rear_end.capacity()
             + self.esd.capacity()
             + self.range.capacity()
             + self.last.iter().map(Vec::capacity).sum::<usize>())
             * core::mem::size_of::<f64>()
             + self.plan.heap_bytes()
+            + self.band.heap_bytes()
     }
 
     /// Evaluates one crossing of 100 Hz samples.
@@ -593,6 +651,10 @@ impl Evaluator {
                 oscillation_peak_hz: osc.1,
                 pitch_decay: f64::NAN,
                 heave_decay: f64::NAN,
+                end_free_ratio: f64::NAN,
+                end_late_ratio: f64::NAN,
+                end_damping: f64::NAN,
+                end_frequency_hz: f64::NAN,
                 score: None,
             }
         };
@@ -612,7 +674,11 @@ impl Evaluator {
                 f64::NAN
             };
         }
-        if let Method::Combined(model) = &self.method {
+        let has_az = samples.iter().all(|s| s.az.is_finite());
+        if has_az {
+            self.end_evidence(&instants, t0, n, wheelbase_m, &mut front, &mut rear);
+        }
+        if let (Method::Combined(model), true) = (&self.method, has_az) {
             let (f, r) = (features(&front, &rear), features(&rear, &front));
             let (sf, sr) = (model.front.score(&f), model.rear.score(&r));
             front.score = Some(sf);
@@ -640,8 +706,51 @@ impl Evaluator {
                 large_gyro_bias: detection.bias.abs() > 0.01,
                 speed_column_disagrees: detection.speed_column_disagrees,
                 rear_oscillation_shortened,
+                paper_method_without_az: !has_az && matches!(self.method, Method::Combined(_)),
             },
         })
+    }
+
+    /// The evidence of the body's two ends: their vertical accelerations (band-passed together over one
+    /// stretch of the log, so that a stream and a finished log give the same numbers), their RMS ratios
+    /// between ranges and the damping of their free oscillation. Needs `self.az_smooth` and
+    /// `self.pitch_accel` from the detection.
+    fn end_evidence(&mut self, r: &Instants, t0: f64, n: usize, wheelbase_m: f64, front: &mut AxleResult, rear: &mut AxleResult) {
+        let index = |t: f64| ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n);
+        let hi = index(r.rear_oscillation.end_s);
+        let lo = index(r.front_axle_s - 1.0).max(hi.saturating_sub(BAND_SAMPLES));
+        let m = hi - lo;
+        self.band.apply(
+            &self.az_smooth[lo..hi],
+            &self.pitch_accel[lo..hi],
+            &mut self.front_end[..m],
+            &mut self.rear_end[..m],
+        );
+        // Now front_end holds the band-passed az and rear_end the band-passed pitch acceleration.
+        let (front_lever, rear_lever) = (BOX_BEHIND_FRONT_AXLE_SHARE * wheelbase_m, (1.0 - BOX_BEHIND_FRONT_AXLE_SHARE) * wheelbase_m);
+        for (f, r) in self.front_end[..m].iter_mut().zip(&mut self.rear_end[..m]) {
+            let (az, pitch_accel) = (*f, *r);
+            *f = az - front_lever * pitch_accel;
+            *r = az + rear_lever * pitch_accel;
+        }
+        let window = |range: Range| {
+            let (a, b) = (index(range.start_s).clamp(lo, hi) - lo, index(range.end_s).clamp(lo, hi) - lo);
+            a..b.max(a)
+        };
+        let late = window(Range { start_s: r.rear_oscillation.start_s + LATE_START_S, end_s: r.rear_oscillation.end_s });
+        let ln_ratio = |x: &[f64], num: core::ops::Range<usize>, den: core::ops::Range<usize>| {
+            crate::math::ln((rms(&x[num]) + 1e-9) / (rms(&x[den]) + 1e-9))
+        };
+        for (axle, end, excitation, oscillation) in [
+            (front, &self.front_end[..m], window(r.front_excitation), window(r.front_oscillation)),
+            (rear, &self.rear_end[..m], window(r.rear_excitation), window(r.rear_oscillation)),
+        ] {
+            axle.end_free_ratio = ln_ratio(end, oscillation.clone(), excitation.clone());
+            axle.end_late_ratio = ln_ratio(end, late.clone(), excitation);
+            let (damping, frequency_hz) = second_order_mode(&end[oscillation]);
+            axle.end_damping = damping;
+            axle.end_frequency_hz = frequency_hz;
+        }
     }
 
     /// Finds bias, the two onsets and the speed. Fills `self.pitch` (bias-free) and `self.smooth`.
@@ -926,6 +1035,49 @@ fn half_cycle_decay(x: &[f64], lo: usize, hi: usize, base: f64, floor: f64) -> f
         sum += peaks[k] / peaks[k - 1];
     }
     sum / (count - 2) as f64
+}
+
+/// Root mean square (0 for an empty slice).
+fn rms(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        return 0.0;
+    }
+    crate::math::sqrt(x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64)
+}
+
+/// Damping ratio and natural frequency (Hz) of the least-squares second-order autoregression
+/// `x_k = a₁·x_{k−1} + a₂·x_{k−2}` of `x` (mean removed): the oscillator whose free motion sampled at 100 Hz
+/// follows it. `(1, 0)` when the fit does not oscillate (real roots) or `x` is shorter than 0.2 s.
+fn second_order_mode(x: &[f64]) -> (f64, f64) {
+    let n = x.len();
+    if n < 20 {
+        return (1.0, 0.0);
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for k in 2..n {
+        let (y, y1, y2) = (x[k] - mean, x[k - 1] - mean, x[k - 2] - mean);
+        s11 += y1 * y1;
+        s12 += y1 * y2;
+        s22 += y2 * y2;
+        r1 += y * y1;
+        r2 += y * y2;
+    }
+    let det = s11 * s22 - s12 * s12;
+    if !(det > 0.0) {
+        return (1.0, 0.0);
+    }
+    let a1 = (r1 * s22 - r2 * s12) / det;
+    let a2 = (s11 * r2 - s12 * r1) / det;
+    // Complex roots z = ρ·e^{±iθ} of z² − a₁z − a₂ need a₁² + 4a₂ < 0 (so a₂ < 0).
+    if !(a1 * a1 + 4.0 * a2 < 0.0) {
+        return (1.0, 0.0);
+    }
+    let radius = crate::math::sqrt(-a2);
+    let theta = crate::math::acos((a1 / (2.0 * radius)).clamp(-1.0, 1.0));
+    let (sigma, omega) = (crate::math::ln(radius) / DT, theta / DT);
+    let natural = crate::math::sqrt(sigma * sigma + omega * omega);
+    (-sigma / natural, natural / (2.0 * core::f64::consts::PI))
 }
 
 /// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.

@@ -26,6 +26,10 @@ mod imp {
         x.cos()
     }
     #[inline]
+    pub fn acos(x: f64) -> f64 {
+        x.acos()
+    }
+    #[inline]
     pub fn floor(x: f64) -> f64 {
         x.floor()
     }
@@ -60,6 +64,10 @@ mod imp {
     #[inline]
     pub fn cos(x: f64) -> f64 {
         libm::cos(x)
+    }
+    #[inline]
+    pub fn acos(x: f64) -> f64 {
+        libm::acos(x)
     }
     #[inline]
     pub fn floor(x: f64) -> f64 {

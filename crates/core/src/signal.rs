@@ -1,4 +1,5 @@
-//! Spectra: a planned radix-2 FFT and the energy spectral density of zero-padded ranges.
+//! Spectra: a planned radix-2 FFT, the energy spectral density of zero-padded ranges, and an ideal
+//! (brick-wall) band-pass of a pair of signals.
 //!
 //! The FFT is planned once (twiddles and bit-reversal table at set-up) and runs in place on a caller's
 //! buffer, so computing a spectrum allocates nothing. ESD convention (the paper's): `E(f_k) = |Δt·X_k|²`
@@ -154,6 +155,75 @@ impl EsdPlan {
     }
 }
 
+/// An ideal band-pass of two real signals at once: each has its mean removed, is zero-padded to the plan's
+/// length, and keeps only the DFT bins of `lo_hz ≤ |f| ≤ hi_hz` (the pair runs as one complex signal
+/// `a + i·b`, which a real, even filter keeps apart). Zero-phase, so it moves no peak in time; the padding
+/// keeps the circular wrap-around of the two ends apart.
+#[derive(Clone, Debug)]
+pub struct BandPass {
+    fft: Fft,
+    dt: f64,
+    lo_hz: f64,
+    hi_hz: f64,
+    scratch: Vec<Complex>,
+}
+
+impl BandPass {
+    /// Plans a band-pass of signals up to `n` samples (a power of two) at interval `dt` (s).
+    pub fn new(n: usize, dt: f64, lo_hz: f64, hi_hz: f64) -> Self {
+        Self { fft: Fft::new(n), dt, lo_hz, hi_hz, scratch: alloc::vec![Complex::default(); n] }
+    }
+
+    /// The longest signal it filters, samples.
+    pub fn len(&self) -> usize {
+        self.fft.len()
+    }
+
+    /// Whether the length is zero (never).
+    pub fn is_empty(&self) -> bool {
+        self.fft.is_empty()
+    }
+
+    /// Heap bytes held (twiddles, bit-reversal table, scratch).
+    pub fn heap_bytes(&self) -> usize {
+        self.fft.twiddles.capacity() * core::mem::size_of::<Complex>()
+            + self.fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
+            + self.scratch.capacity() * core::mem::size_of::<Complex>()
+    }
+
+    /// Filters `a` into `out_a` and `b` into `out_b` (all of one length, at most [`BandPass::len`]; longer
+    /// inputs are cut to it).
+    pub fn apply(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
+        let n = self.fft.len();
+        let m = a.len().min(b.len()).min(out_a.len()).min(out_b.len()).min(n);
+        if m == 0 {
+            return;
+        }
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / m as f64;
+        let (ma, mb) = (mean(&a[..m]), mean(&b[..m]));
+        for (i, c) in self.scratch.iter_mut().enumerate() {
+            *c = if i < m { Complex { re: a[i] - ma, im: b[i] - mb } } else { Complex::default() };
+        }
+        self.fft.process(&mut self.scratch);
+        let df = 1.0 / (n as f64 * self.dt);
+        for (k, c) in self.scratch.iter_mut().enumerate() {
+            let f = k.min(n - k) as f64 * df;
+            if f < self.lo_hz || f > self.hi_hz {
+                *c = Complex::default();
+            } else {
+                // Conjugated, so that the forward transform below runs as the inverse.
+                c.im = -c.im;
+            }
+        }
+        self.fft.process(&mut self.scratch);
+        let scale = 1.0 / n as f64;
+        for i in 0..m {
+            out_a[i] = self.scratch[i].re * scale;
+            out_b[i] = -self.scratch[i].im * scale;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,5 +292,45 @@ mod tests {
         let y: Vec<f64> = (0..512).map(|i| sin(2.0 * core::f64::consts::PI * 8.0 * i as f64 * dt)).collect();
         plan.esd(&y, &mut esd);
         assert!(plan.max_up_to(&esd, 5.0).0 < 1e-3);
+    }
+
+    #[test]
+    fn band_pass_matches_a_naive_dft_filter_for_both_signals_of_the_pair() {
+        let mut rng = Rng::new(3);
+        let (n, m, dt) = (256, 200, 0.01);
+        let a: Vec<f64> = (0..m).map(|_| rng.normal() + 3.0).collect();
+        let b: Vec<f64> = (0..m).map(|_| rng.normal() - 1.0).collect();
+        let mut band = BandPass::new(n, dt, 0.4, 4.0);
+        let (mut fa, mut fb) = (alloc::vec![0.0; m], alloc::vec![0.0; m]);
+        band.apply(&a, &b, &mut fa, &mut fb);
+        // Reference: each signal alone, mean removed, zero-padded, bins outside the band zeroed, inverse DFT.
+        let reference = |x: &[f64]| -> Vec<f64> {
+            let mean = x.iter().sum::<f64>() / x.len() as f64;
+            let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            let spectrum = naive_dft(&centred, n);
+            (0..m)
+                .map(|i| {
+                    let mut s = 0.0;
+                    for (k, c) in spectrum.iter().enumerate() {
+                        let f = k.min(n - k) as f64 / (n as f64 * dt);
+                        if (0.4..=4.0).contains(&f) {
+                            let w = 2.0 * core::f64::consts::PI * (k * i) as f64 / n as f64;
+                            s += c.re * cos(w) - c.im * sin(w);
+                        }
+                    }
+                    s / n as f64
+                })
+                .collect()
+        };
+        for (got, want) in [(&fa, reference(&a)), (&fb, reference(&b))] {
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() < 1e-9, "{g} vs {w}");
+            }
+        }
+        // A 2 Hz sine (bin 5.12: inside) passes mostly, a 10 Hz one is removed mostly.
+        let sine = |f: f64| -> Vec<f64> { (0..m).map(|i| sin(2.0 * core::f64::consts::PI * f * i as f64 * dt)).collect() };
+        band.apply(&sine(2.0), &sine(10.0), &mut fa, &mut fb);
+        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+        assert!(rms(&fa) > 0.6 && rms(&fb) < 0.1, "{} {}", rms(&fa), rms(&fb));
     }
 }

@@ -12,13 +12,15 @@ use crate::fleet::Parameter;
 
 /// The header line of `crossings.csv` (without its newline).
 pub const HEADER: &str = "index,set_rank,set_share,mass_kg,wheelbase_m,front_axle,rear_axle,level,case,\
-damper_fl,damper_fr,damper_rl,damper_rr,speed_kmh,angle_deg,status,reason,detected_speed_kmh,front_axle_s,\
+damper_fl,damper_fr,damper_rl,damper_rr,speed_kmh,angle_deg,friction_factor,status,reason,detected_speed_kmh,front_axle_s,\
 rear_axle_s,front_k,rear_k,front_excitation_esd_max,front_excitation_peak_hz,front_oscillation_esd_max,\
 front_oscillation_peak_hz,rear_excitation_esd_max,rear_excitation_peak_hz,rear_oscillation_esd_max,\
-rear_oscillation_peak_hz,front_pitch_decay,front_heave_decay,rear_pitch_decay,rear_heave_decay";
+rear_oscillation_peak_hz,front_pitch_decay,front_heave_decay,rear_pitch_decay,rear_heave_decay,\
+front_end_free_ratio,front_end_late_ratio,front_end_damping,front_end_frequency_hz,rear_end_free_ratio,\
+rear_end_late_ratio,rear_end_damping,rear_end_frequency_hz";
 
 /// Number of measured columns (empty unless the crossing was judged).
-pub const MEASURED: usize = 17;
+pub const MEASURED: usize = 25;
 
 /// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
 pub const MEASURED_COLUMNS: [&str; MEASURED] = [
@@ -39,6 +41,14 @@ pub const MEASURED_COLUMNS: [&str; MEASURED] = [
     "front_heave_decay",
     "rear_pitch_decay",
     "rear_heave_decay",
+    "front_end_free_ratio",
+    "front_end_late_ratio",
+    "front_end_damping",
+    "front_end_frequency_hz",
+    "rear_end_free_ratio",
+    "rear_end_late_ratio",
+    "rear_end_damping",
+    "rear_end_frequency_hz",
 ];
 
 /// What happened to a crossing.
@@ -95,6 +105,8 @@ pub struct Record<'a> {
     pub speed_kmh: f64,
     /// Crossing angle, degrees.
     pub angle_deg: f64,
+    /// Factor on the estimated suspension friction.
+    pub friction_factor: f64,
     /// What happened.
     pub status: Status,
     /// Why it was refused or not simulated (empty when judged).
@@ -131,6 +143,14 @@ impl<'a> Record<'a> {
                         f.heave_decay,
                         r.pitch_decay,
                         r.heave_decay,
+                        f.end_free_ratio,
+                        f.end_late_ratio,
+                        f.end_damping,
+                        f.end_frequency_hz,
+                        r.end_free_ratio,
+                        r.end_late_ratio,
+                        r.end_damping,
+                        r.end_frequency_hz,
                     ];
                     (Status::Judged, String::new(), Some(values))
                 }
@@ -151,6 +171,7 @@ impl<'a> Record<'a> {
             dampers: case.states,
             speed_kmh: spec.speeds_kmh[job.speed],
             angle_deg: spec.angles_deg[job.angle],
+            friction_factor: spec.friction_factors[job.friction],
             status,
             reason,
             measured,
@@ -173,7 +194,11 @@ impl<'a> Record<'a> {
         );
         field(out, self.case);
         let d = self.dampers;
-        let _ = write!(out, ",{},{},{},{},{},{}", d[0], d[1], d[2], d[3], self.speed_kmh, self.angle_deg);
+        let _ = write!(
+            out,
+            ",{},{},{},{},{},{},{}",
+            d[0], d[1], d[2], d[3], self.speed_kmh, self.angle_deg, self.friction_factor
+        );
         let _ = write!(out, ",{},", self.status.name());
         field(out, &self.reason);
         match &self.measured {
@@ -204,11 +229,11 @@ fn field(out: &mut String, text: &str) {
 }
 
 /// The `[front, rear]` axle results as far as the measured columns hold them (K, ESD maxima and their
-/// frequencies, decays; the rest default): enough for [`super::LimitDerivation::add_judged`], which sees
+/// frequencies, decays, end evidence; the rest default): enough for [`super::LimitDerivation::add_judged`], which sees
 /// exactly the values of the judged crossing.
 pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
     let m = measured;
-    let axle = |k: f64, esd: &[f64], decay: &[f64]| AxleResult {
+    let axle = |k: f64, esd: &[f64], decay: &[f64], end: &[f64]| AxleResult {
         k,
         excitation_esd_max: esd[0],
         excitation_peak_hz: esd[1],
@@ -216,9 +241,13 @@ pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
         oscillation_peak_hz: esd[3],
         pitch_decay: decay[0],
         heave_decay: decay[1],
+        end_free_ratio: end[0],
+        end_late_ratio: end[1],
+        end_damping: end[2],
+        end_frequency_hz: end[3],
         ..AxleResult::default()
     };
-    [axle(m[3], &m[5..9], &m[13..15]), axle(m[4], &m[9..13], &m[15..17])]
+    [axle(m[3], &m[5..9], &m[13..15], &m[17..21]), axle(m[4], &m[9..13], &m[15..17], &m[21..25])]
 }
 
 /// The truth of the front and rear axle of a row with these damper states (as [`super::DamperCase::truth`]).
@@ -233,8 +262,8 @@ mod tests {
     #[test]
     fn header_ends_with_the_measured_columns_and_fields_are_quoted() {
         let columns: alloc::vec::Vec<&str> = HEADER.split(',').collect();
-        assert_eq!(columns.len(), 17 + MEASURED);
-        assert_eq!(&columns[17..], &MEASURED_COLUMNS[..]);
+        assert_eq!(columns.len(), 18 + MEASURED);
+        assert_eq!(&columns[18..], &MEASURED_COLUMNS[..]);
         let mut out = String::new();
         field(&mut out, "a, \"b\"");
         assert_eq!(out, "\"a, \"\"b\"\"\"");

@@ -138,7 +138,7 @@ impl LimitsFile {
             score_gap: sig(l.separation),
         };
         let derivation_text = alloc::format!(
-            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, {} box: \
+            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {} box: \
              {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
              both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
              the combined method is a logistic regression per axle on the features {:?} (L2 1.0, standardised), \
@@ -148,6 +148,7 @@ impl LimitsFile {
             spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
             spec.speeds_kmh,
             spec.angles_deg,
+            spec.friction_factors,
             if spec.sensor == SensorModel::ideal() { "ideal" } else { "noisy" },
             derivation.judged(),
             derivation.refused(),

@@ -40,6 +40,13 @@ pub const NOMINAL_SPEED_KMH: f64 = 8.73;
 /// The crossing angles of `vdamp sweep` by default, degrees: the stations' 80–90°.
 pub const DEFAULT_ANGLES_DEG: [f64; 3] = [80.0, 85.0, 90.0];
 
+/// The crossing speeds of the default sweep, km/h: the nominal one and two towards the ends of the
+/// stations' 5–12 km/h.
+pub const DEFAULT_SPEEDS_KMH: [f64; 3] = [6.0, NOMINAL_SPEED_KMH, 11.0];
+
+/// The seed of the default sweep's box (crossing `i` uses `DEFAULT_NOISE_SEED + i`).
+pub const DEFAULT_NOISE_SEED: u64 = 1;
+
 /// Default number of parameter sets.
 pub const DEFAULT_SETS: usize = 200;
 
@@ -165,6 +172,8 @@ pub struct SweepSpec {
     pub speeds_kmh: Vec<f64>,
     /// Crossing angles, degrees.
     pub angles_deg: Vec<f64>,
+    /// Factors on the estimated suspension friction of all four corners (1 = the estimate).
+    pub friction_factors: Vec<f64>,
     /// The bump.
     pub bump: Bump,
     /// The box; [`SensorModel::ideal`] by default. With noise, crossing `i` uses the seed `seed + i`.
@@ -188,6 +197,8 @@ pub struct Job {
     pub case: usize,
     /// Index into [`SweepSpec::speeds_kmh`].
     pub speed: usize,
+    /// Index into [`SweepSpec::friction_factors`].
+    pub friction: usize,
 }
 
 impl SweepSpec {
@@ -200,6 +211,7 @@ impl SweepSpec {
             cases: DamperCase::paper(),
             speeds_kmh: alloc::vec![NOMINAL_SPEED_KMH],
             angles_deg: alloc::vec![90.0],
+            friction_factors: alloc::vec![1.0],
             bump: Bump::default(),
             sensor: SensorModel::ideal(),
             criterion: CriterionConfig::default(),
@@ -217,6 +229,7 @@ impl SweepSpec {
             ("cases", self.cases.len()),
             ("speeds_kmh", self.speeds_kmh.len()),
             ("angles_deg", self.angles_deg.len()),
+            ("friction_factors", self.friction_factors.len()),
         ];
         for (name, n) in dims {
             if n == 0 {
@@ -227,6 +240,9 @@ impl SweepSpec {
             for s in case.states {
                 crate::error::in_range("damper_state", s, 0.0, 1.0, "must be between 0 (oil-empty) and 1")?;
             }
+        }
+        for &f in &self.friction_factors {
+            crate::error::in_range("friction_factor", f, 0.0, 10.0, "must be between 0 and 10")?;
         }
         for &speed in &self.speeds_kmh {
             for &angle in &self.angles_deg {
@@ -239,7 +255,12 @@ impl SweepSpec {
 
     /// Number of crossings.
     pub fn len(&self) -> usize {
-        self.sets.len() * self.angles_deg.len() * self.levels.len() * self.cases.len() * self.speeds_kmh.len()
+        self.sets.len()
+            * self.angles_deg.len()
+            * self.levels.len()
+            * self.cases.len()
+            * self.friction_factors.len()
+            * self.speeds_kmh.len()
     }
 
     /// Whether the sweep has no crossing.
@@ -247,7 +268,8 @@ impl SweepSpec {
         self.len() == 0
     }
 
-    /// Decodes crossing `index` (`< len()`): the speed varies fastest, the parameter set slowest.
+    /// Decodes crossing `index` (`< len()`): the speed varies fastest, then the friction factor, the case,
+    /// the level and the angle; the parameter set slowest.
     pub fn job(&self, index: usize) -> Job {
         let mut rest = index;
         let mut take = |n: usize| {
@@ -256,11 +278,12 @@ impl SweepSpec {
             i
         };
         let speed = take(self.speeds_kmh.len());
+        let friction = take(self.friction_factors.len());
         let case = take(self.cases.len());
         let level = take(self.levels.len());
         let angle = take(self.angles_deg.len());
         let set = rest;
-        Job { index, set, angle, level, case, speed }
+        Job { index, set, angle, level, case, speed, friction }
     }
 
     /// The scenario of a job.
@@ -284,6 +307,8 @@ pub struct SweepOptions {
     pub speeds_kmh: Vec<f64>,
     /// Crossing angles, degrees.
     pub angles_deg: Vec<f64>,
+    /// Factors on the estimated suspension friction.
+    pub friction_factors: Vec<f64>,
     /// Partial oil loss cases: the damping left, each on the front and on the rear axle.
     pub partial: Vec<f64>,
     /// Add the four cases of one oil-empty absorber.
@@ -297,17 +322,20 @@ pub struct SweepOptions {
 }
 
 impl Default for SweepOptions {
-    /// The default of `vdamp sweep`: the paper's sweep at [`DEFAULT_ANGLES_DEG`].
+    /// The default of `vdamp sweep`: the paper's sweep extended to what stations see and the combined method
+    /// needs to learn: [`DEFAULT_ANGLES_DEG`], [`DEFAULT_SPEEDS_KMH`], the case of both axles oil-empty and a
+    /// real box (sensor effects seeded from [`DEFAULT_NOISE_SEED`]).
     fn default() -> Self {
         Self {
             levels: LevelKind::ALL.to_vec(),
-            speeds_kmh: alloc::vec![NOMINAL_SPEED_KMH],
+            speeds_kmh: DEFAULT_SPEEDS_KMH.to_vec(),
             angles_deg: DEFAULT_ANGLES_DEG.to_vec(),
+            friction_factors: alloc::vec![1.0],
             partial: Vec::new(),
             single: false,
-            both: false,
+            both: true,
             bump: Bump::default(),
-            noise_seed: None,
+            noise_seed: Some(DEFAULT_NOISE_SEED),
         }
     }
 }
@@ -361,6 +389,7 @@ impl SweepOptions {
         spec.cases = self.cases()?;
         spec.speeds_kmh.clone_from(&self.speeds_kmh);
         spec.angles_deg.clone_from(&self.angles_deg);
+        spec.friction_factors.clone_from(&self.friction_factors);
         spec.bump = self.bump.clone();
         if let Some(seed) = self.noise_seed {
             spec.sensor = SensorModel::envelope(seed);
@@ -452,7 +481,7 @@ pub struct Worker {
     samples: Vec<Sample>,
     roads: RoadCache,
     /// The vehicle of the last job, reused while the set and level stay the same.
-    vehicle: Option<((usize, usize), crate::vehicle::Vehicle)>,
+    vehicle: Option<((usize, usize, usize), crate::vehicle::Vehicle)>,
 }
 
 impl Worker {
@@ -478,9 +507,12 @@ impl Worker {
     /// crossing longer than [`MAX_SAMPLES`]).
     pub fn run(&mut self, spec: &SweepSpec, index: usize) -> Result<Row> {
         let job = spec.job(index);
-        let key = (job.set, job.level);
+        let key = (job.set, job.level, job.friction);
         if self.vehicle.as_ref().is_none_or(|(k, _)| *k != key) {
-            let v = spec.sets[job.set].vehicle(&spec.levels[job.level].level());
+            let mut v = spec.sets[job.set].vehicle(&spec.levels[job.level].level());
+            let factor = spec.friction_factors[job.friction];
+            v.front.friction_n *= factor;
+            v.rear.friction_n *= factor;
             self.vehicle = Some((key, v));
         }
         let Some((_, vehicle)) = &self.vehicle else { unreachable!("set just above") };
@@ -852,7 +884,7 @@ fn choose_threshold(intact: &[f64], degraded: &[f64], geometric: bool) -> Option
         (false, false) => last + 1.0,
     };
     let limit =
-        if below > 0.0 && above.is_finite() { crate::math::sqrt(below * above) } else { f64::midpoint(below, above) };
+        if geometric && below > 0.0 && above.is_finite() { crate::math::sqrt(below * above) } else { f64::midpoint(below, above) };
     let intact_max = intact.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let degraded_min = degraded.iter().copied().fold(f64::INFINITY, f64::min);
     let fp = degraded.iter().filter(|&&k| k <= limit).count();
