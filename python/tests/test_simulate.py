@@ -12,9 +12,10 @@ import vdamp
 from conftest import ROOT
 
 
-# The method is not accurate enough yet (README: "These verdicts are not fit for an inspection station yet"):
+# The method is not accurate enough yet (README, "Accuracy"):
 # known misses are marked strictly, so that a fix shows up as an unexpected pass.
-KNOWN_MISSES = {(2, "both_degraded"): "judged rear_degraded: the oil-empty front is missed"}
+# Crossings the default method is known to misjudge (strict xfail): none at present.
+KNOWN_MISSES: dict[tuple[int, str], str] = {}
 CASES = [
     pytest.param(seed, condition, marks=[pytest.mark.xfail(strict=True, reason=KNOWN_MISSES[(seed, condition)])])
     if (seed, condition) in KNOWN_MISSES

@@ -113,6 +113,14 @@ pub struct PyAxleResult {
     pub pitch_decay: f64,
     /// The same for the floor's vertical acceleration.
     pub heave_decay: f64,
+    /// ln of the RMS of the body's end above the axle over its oscillation range / over its excitation range.
+    pub end_free_ratio: f64,
+    /// ln of that end's RMS over the late rear oscillation range / over the axle's excitation range.
+    pub end_late_ratio: f64,
+    /// Damping ratio of that end's free oscillation (second-order autoregressive fit).
+    pub end_damping: f64,
+    /// Natural frequency of that fit, Hz.
+    pub end_frequency_hz: f64,
     /// The combined method's score (the axle fails above 0); None under the paper's method.
     pub score: Option<f64>,
 }
@@ -129,6 +137,10 @@ impl From<AxleResult> for PyAxleResult {
             oscillation_peak_hz: a.oscillation_peak_hz,
             pitch_decay: a.pitch_decay,
             heave_decay: a.heave_decay,
+            end_free_ratio: a.end_free_ratio,
+            end_late_ratio: a.end_late_ratio,
+            end_damping: a.end_damping,
+            end_frequency_hz: a.end_frequency_hz,
             score: a.score,
         }
     }
@@ -149,6 +161,10 @@ impl PyAxleResult {
         d.set_item("oscillation_peak_hz", json(self.oscillation_peak_hz))?;
         d.set_item("pitch_decay", json(self.pitch_decay))?;
         d.set_item("heave_decay", json(self.heave_decay))?;
+        d.set_item("end_free_ratio", json(self.end_free_ratio))?;
+        d.set_item("end_late_ratio", json(self.end_late_ratio))?;
+        d.set_item("end_damping", json(self.end_damping))?;
+        d.set_item("end_frequency_hz", json(self.end_frequency_hz))?;
         d.set_item("score", self.score.and_then(json))?;
         Ok(d)
     }
