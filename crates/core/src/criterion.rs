@@ -1046,17 +1046,16 @@ fn rms(x: &[f64]) -> f64 {
 }
 
 /// Damping ratio and natural frequency (Hz) of the least-squares second-order autoregression
-/// `x_k = a₁·x_{k−1} + a₂·x_{k−2}` of `x` (mean removed): the oscillator whose free motion sampled at 100 Hz
+/// `x_k = a₁·x_{k−1} + a₂·x_{k−2}` of `x` (band-passed, so without an offset to remove): the oscillator whose free motion sampled at 100 Hz
 /// follows it. `(1, 0)` when the fit does not oscillate (real roots) or `x` is shorter than 0.2 s.
 fn second_order_mode(x: &[f64]) -> (f64, f64) {
     let n = x.len();
     if n < 20 {
         return (1.0, 0.0);
     }
-    let mean = x.iter().sum::<f64>() / n as f64;
     let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for k in 2..n {
-        let (y, y1, y2) = (x[k] - mean, x[k - 1] - mean, x[k - 2] - mean);
+        let (y, y1, y2) = (x[k], x[k - 1], x[k - 2]);
         s11 += y1 * y1;
         s12 += y1 * y2;
         s22 += y2 * y2;
@@ -1295,5 +1294,40 @@ impl StreamingEvaluator {
                 Some(result)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn second_order_mode_recovers_a_sampled_damped_oscillator() {
+        // x_k = e^{−ζωt}·cos(ω_d·t) follows a second-order autoregression exactly (no noise), so the fit
+        // gives back the oscillator's damping ratio and natural frequency (closed form).
+        for (zeta, f) in [(0.05, 1.2), (0.25, 1.5), (0.4, 1.0)] {
+            let omega = 2.0 * core::f64::consts::PI * f;
+            let damped = omega * crate::math::sqrt(1.0 - zeta * zeta);
+            let x: Vec<f64> = (0..300)
+                .map(|k| {
+                    let t = k as f64 * DT;
+                    crate::math::exp(-zeta * omega * t) * crate::math::cos(damped * t)
+                })
+                .collect();
+            let (z, hz) = second_order_mode(&x);
+            assert!((z - zeta).abs() < 1e-9 && (hz - f).abs() < 1e-9, "ζ {zeta} → {z}, f {f} → {hz}");
+        }
+        // A pure decay has real roots; too short a range gives no fit.
+        let decay: Vec<f64> = (0..100).map(|k| crate::math::exp(-0.05 * f64::from(k))).collect();
+        assert_eq!(second_order_mode(&decay), (1.0, 0.0));
+        assert_eq!(second_order_mode(&decay[..10]), (1.0, 0.0));
+    }
+
+    #[test]
+    fn rms_and_bounded() {
+        assert_eq!(rms(&[]), 0.0);
+        assert!((rms(&[3.0, -4.0]) - crate::math::sqrt(12.5)).abs() < 1e-15);
+        assert_eq!(bounded(5.0, 0.0, 2.0), 2.0);
+        assert!(bounded(f64::NAN, 0.0, 2.0).is_nan());
     }
 }

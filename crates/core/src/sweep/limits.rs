@@ -142,7 +142,7 @@ impl LimitsFile {
              {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
              both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
              the combined method is a logistic regression per axle on the features {:?} (L2 1.0, standardised), \
-             its threshold placed the same way",
+             its threshold placed the same way but with a false fail counting {} false passes",
             spec.sets.len(),
             spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
             spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
@@ -153,6 +153,7 @@ impl LimitsFile {
             derivation.judged(),
             derivation.refused(),
             FEATURE_NAMES,
+            super::FALSE_FAIL_WEIGHT,
         );
         LimitsFile {
             method: "combined".into(),

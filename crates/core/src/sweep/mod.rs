@@ -731,10 +731,15 @@ impl LimitDerivation {
     }
 }
 
+/// How many false passes one false fail of the combined method's threshold weighs: the goal allows 0.3 %
+/// false fails (specificity 99.7 %) against 3 % false passes (sensitivity 97 %).
+pub const FALSE_FAIL_WEIGHT: usize = 10;
+
 impl LimitDerivation {
     /// Fits the combined method: per axle an L2-regularised logistic regression of "oil-empty" on the
     /// standardised features, with its threshold then moved (like [`LimitDerivation::derive`]'s limits) to
-    /// where the fewest labelled axles are misjudged, at the midpoint of the gap. Returns the model and the
+    /// where the fewest labelled axles are misjudged, a false fail counting [`FALSE_FAIL_WEIGHT`] times, at
+    /// the midpoint of the gap. Returns the model and the
     /// fit's figures on the sweep (scores in place of criterion values).
     ///
     /// # Errors
@@ -760,7 +765,7 @@ impl LimitDerivation {
                     intact.push(s);
                 }
             }
-            let chosen = choose_threshold(&intact, &degraded, false).ok_or_else(missing)?;
+            let chosen = choose_threshold(&intact, &degraded, false, FALSE_FAIL_WEIGHT).ok_or_else(missing)?;
             model.bias -= chosen.limit;
             let chosen = AxleLimit {
                 limit: 0.0,
@@ -840,12 +845,13 @@ fn fit_logistic(data: &[([f64; FEATURES], bool)], lambda: f64) -> Option<AxleMod
 /// The limit between `intact` and `degraded` values (an axle fails above it) with the fewest misjudged,
 /// ties towards fewer false fails, at the geometric midpoint of its gap.
 fn choose_limit(intact: &[f64], degraded: &[f64]) -> Option<AxleLimit> {
-    choose_threshold(intact, degraded, true)
+    choose_threshold(intact, degraded, true, 1)
 }
 
-/// As [`choose_limit`]; `geometric` puts the threshold at the geometric midpoint of its gap (for ratios),
-/// otherwise at the arithmetic one (for scores), and then the margin is a difference, not a ratio.
-fn choose_threshold(intact: &[f64], degraded: &[f64], geometric: bool) -> Option<AxleLimit> {
+/// As [`choose_limit`] with one false fail counted as `false_fail_weight` false passes; `geometric` puts the
+/// threshold at the geometric midpoint of its gap (for ratios), otherwise at the arithmetic one (for scores),
+/// and then the margin is a difference, not a ratio.
+fn choose_threshold(intact: &[f64], degraded: &[f64], geometric: bool, false_fail_weight: usize) -> Option<AxleLimit> {
     if intact.is_empty() || degraded.is_empty() {
         return None;
     }
@@ -855,7 +861,7 @@ fn choose_threshold(intact: &[f64], degraded: &[f64], geometric: bool) -> Option
     all.sort_by(|a, b| a.0.total_cmp(&b.0));
     // Start with the limit below everything: every intact axle fails, no degraded one passes.
     let (mut false_fails, mut false_passes) = (intact.len(), 0usize);
-    let mut best = (false_fails + false_passes, false_fails, 0usize);
+    let mut best = (false_fail_weight * false_fails + false_passes, false_fails, 0usize);
     for (i, &(_, is_degraded)) in all.iter().enumerate() {
         if is_degraded {
             false_passes += 1;
@@ -866,7 +872,7 @@ fn choose_threshold(intact: &[f64], degraded: &[f64], geometric: bool) -> Option
         if i + 1 < all.len() && all[i + 1].0 == all[i].0 {
             continue;
         }
-        let candidate = (false_fails + false_passes, false_fails, i + 1);
+        let candidate = (false_fail_weight * false_fails + false_passes, false_fails, i + 1);
         if (candidate.0, candidate.1) < (best.0, best.1) {
             best = candidate;
         }
@@ -959,10 +965,24 @@ mod tests {
                 intact.push(model.score(f));
             }
         }
-        let chosen = choose_threshold(&intact, &degraded, false).expect("both");
+        let chosen = choose_threshold(&intact, &degraded, false, 1).expect("both");
         // The noise features get small weights, so a few crossings right at the boundary may be misjudged.
         assert!(chosen.false_fails + chosen.false_passes <= 8, "{chosen:?}");
         assert!(fit_logistic(&data[..0], 1.0).is_none());
+    }
+
+    #[test]
+    fn a_heavier_false_fail_moves_the_threshold_above_intact_outliers() {
+        // Two intact axles score above three degraded ones: counted alike, failing the two costs less than
+        // passing the three; a false fail worth 10 false passes keeps both intact ones passing.
+        let intact = [0.0, 0.5, 1.0, 1.5, 5.0, 5.5];
+        let degraded = [3.0, 3.5, 4.0, 6.0, 7.0];
+        let even = choose_threshold(&intact, &degraded, false, 1).expect("both");
+        assert_eq!((even.false_fails, even.false_passes), (2, 0));
+        assert!((even.limit - 2.25).abs() < 1e-12, "{even:?}");
+        let weighted = choose_threshold(&intact, &degraded, false, 10).expect("both");
+        assert_eq!((weighted.false_fails, weighted.false_passes), (0, 3));
+        assert!((weighted.limit - 5.75).abs() < 1e-12, "{weighted:?}");
     }
 
     #[test]

@@ -253,3 +253,53 @@ fn a_log_ending_inside_the_last_fifth_of_the_rear_range_is_judged_with_a_warning
         other => panic!("expected a truncation refusal, got {other:?}"),
     }
 }
+
+#[test]
+fn end_evidence_shows_which_end_is_badly_damped() {
+    let vehicle = Vehicle::passat_b8();
+    let mut ev = evaluator();
+    let mut run = |dampers: [f64; 4]| {
+        let (s, _) =
+            crossing(&vehicle, &Scenario { damper_state: dampers, ..Scenario::default() }, &SensorModel::ideal());
+        ev.evaluate(&s, vehicle.wheelbase_m).unwrap()
+    };
+    let intact = run([1.0; 4]);
+    let front_worn = run([0.0, 0.0, 1.0, 1.0]);
+    let rear_worn = run([1.0, 1.0, 0.0, 0.0]);
+    // The worn end keeps more of the motion its axle started and oscillates with less damping; the other
+    // end's evidence moves much less.
+    assert!(front_worn.front.end_free_ratio > intact.front.end_free_ratio + 0.3, "{front_worn:?}");
+    assert!(front_worn.front.end_damping < 0.6 * intact.front.end_damping, "{front_worn:?}");
+    assert!(rear_worn.rear.end_late_ratio > intact.rear.end_late_ratio + 0.5, "{rear_worn:?}");
+    assert!(rear_worn.rear.end_damping < 0.6 * intact.rear.end_damping, "{rear_worn:?}");
+    assert!((rear_worn.front.end_free_ratio - intact.front.end_free_ratio).abs() < 0.3);
+    // The body modes sit in 0.8–2 Hz for this car.
+    for e in [&intact, &front_worn, &rear_worn] {
+        for a in [&e.front, &e.rear] {
+            assert!((0.8..2.0).contains(&a.end_frequency_hz), "{a:?}");
+        }
+    }
+}
+
+#[test]
+fn without_az_the_combined_method_gives_way_to_the_papers_with_a_warning() {
+    let vehicle = Vehicle::passat_b8();
+    let (mut samples, _) = crossing(
+        &vehicle,
+        &Scenario { damper_state: [0.0, 0.0, 1.0, 1.0], ..Scenario::default() },
+        &SensorModel::ideal(),
+    );
+    for s in &mut samples {
+        s.az = f64::NAN;
+    }
+    let model = AxleModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], weights: [0.1; FEATURES], bias: -1.0 };
+    let mut ev = evaluator();
+    ev.set_method(Method::Combined(CombinedModel { front: model, rear: model }));
+    let e = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged from the pitch rate");
+    assert!(e.warnings.paper_method_without_az);
+    assert!(e.front.score.is_none() && e.rear.score.is_none() && e.front.end_damping.is_nan());
+    assert_eq!(e.front.pass, e.front.k <= LIMITS.front);
+    assert_eq!(e.rear.pass, e.rear.k <= LIMITS.rear);
+    ev.set_method(Method::PaperEsd);
+    assert!(!ev.evaluate(&samples, vehicle.wheelbase_m).unwrap().warnings.paper_method_without_az);
+}
