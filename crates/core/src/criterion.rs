@@ -715,7 +715,15 @@ impl Evaluator {
     /// stretch of the log, so that a stream and a finished log give the same numbers), their RMS ratios
     /// between ranges and the damping of their free oscillation. Needs `self.az_smooth` and
     /// `self.pitch_accel` from the detection.
-    fn end_evidence(&mut self, r: &Instants, t0: f64, n: usize, wheelbase_m: f64, front: &mut AxleResult, rear: &mut AxleResult) {
+    fn end_evidence(
+        &mut self,
+        r: &Instants,
+        t0: f64,
+        n: usize,
+        wheelbase_m: f64,
+        front: &mut AxleResult,
+        rear: &mut AxleResult,
+    ) {
         let index = |t: f64| ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n);
         let hi = index(r.rear_oscillation.end_s);
         let lo = index(r.front_axle_s - 1.0).max(hi.saturating_sub(BAND_SAMPLES));
@@ -727,7 +735,8 @@ impl Evaluator {
             &mut self.rear_end[..m],
         );
         // Now front_end holds the band-passed az and rear_end the band-passed pitch acceleration.
-        let (front_lever, rear_lever) = (BOX_BEHIND_FRONT_AXLE_SHARE * wheelbase_m, (1.0 - BOX_BEHIND_FRONT_AXLE_SHARE) * wheelbase_m);
+        let (front_lever, rear_lever) =
+            (BOX_BEHIND_FRONT_AXLE_SHARE * wheelbase_m, (1.0 - BOX_BEHIND_FRONT_AXLE_SHARE) * wheelbase_m);
         for (f, r) in self.front_end[..m].iter_mut().zip(&mut self.rear_end[..m]) {
             let (az, pitch_accel) = (*f, *r);
             *f = az - front_lever * pitch_accel;
@@ -737,7 +746,8 @@ impl Evaluator {
             let (a, b) = (index(range.start_s).clamp(lo, hi) - lo, index(range.end_s).clamp(lo, hi) - lo);
             a..b.max(a)
         };
-        let late = window(Range { start_s: r.rear_oscillation.start_s + LATE_START_S, end_s: r.rear_oscillation.end_s });
+        let late =
+            window(Range { start_s: r.rear_oscillation.start_s + LATE_START_S, end_s: r.rear_oscillation.end_s });
         let ln_ratio = |x: &[f64], num: core::ops::Range<usize>, den: core::ops::Range<usize>| {
             crate::math::ln((rms(&x[num]) + 1e-9) / (rms(&x[den]) + 1e-9))
         };
@@ -856,7 +866,11 @@ impl Evaluator {
             }
             for i in 0..n {
                 score[i] = jerk[i].max(0.0) * window.max(0.0);
-                window += if i + 10 < n { end_accel(i + 10, rise_lever) - end_accel(i, rise_lever) } else { -end_accel(i, rise_lever) };
+                window += if i + 10 < n {
+                    end_accel(i + 10, rise_lever) - end_accel(i, rise_lever)
+                } else {
+                    -end_accel(i, rise_lever)
+                };
             }
             let score = &self.score[..n];
             // Jerk of an end (7-sample means 6 samples apart), at a lever behind the box.

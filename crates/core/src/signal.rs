@@ -328,7 +328,8 @@ mod tests {
             }
         }
         // A 2 Hz sine (bin 5.12: inside) passes mostly, a 10 Hz one is removed mostly.
-        let sine = |f: f64| -> Vec<f64> { (0..m).map(|i| sin(2.0 * core::f64::consts::PI * f * i as f64 * dt)).collect() };
+        let sine =
+            |f: f64| -> Vec<f64> { (0..m).map(|i| sin(2.0 * core::f64::consts::PI * f * i as f64 * dt)).collect() };
         band.apply(&sine(2.0), &sine(10.0), &mut fa, &mut fb);
         let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         assert!(rms(&fa) > 0.6 && rms(&fb) < 0.1, "{} {}", rms(&fa), rms(&fb));

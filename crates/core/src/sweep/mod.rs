@@ -889,8 +889,11 @@ fn choose_threshold(intact: &[f64], degraded: &[f64], geometric: bool, false_fai
         (false, true) => last * 2.0,
         (false, false) => last + 1.0,
     };
-    let limit =
-        if geometric && below > 0.0 && above.is_finite() { crate::math::sqrt(below * above) } else { f64::midpoint(below, above) };
+    let limit = if geometric && below > 0.0 && above.is_finite() {
+        crate::math::sqrt(below * above)
+    } else {
+        f64::midpoint(below, above)
+    };
     let intact_max = intact.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let degraded_min = degraded.iter().copied().fold(f64::INFINITY, f64::min);
     let fp = degraded.iter().filter(|&&k| k <= limit).count();
