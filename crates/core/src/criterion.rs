@@ -374,6 +374,10 @@ const REAR_KICK_SHARE: f64 = 0.15;
 /// accelerations `az ∓ x·dwy/dt` separate what each axle does from what the other one does.
 pub const BOX_BEHIND_FRONT_AXLE_SHARE: f64 = 0.65;
 
+/// Where the box is assumed to sit across the car: this far left of the centre line, m (behind the driver's
+/// seat of a left-hand-drive car; 0.2–0.45 m in the operating envelope).
+pub const BOX_LATERAL_OFFSET_M: f64 = 0.33;
+
 /// The rear wheels' climb lifts the body's rear: the climb score weighs the floor's kick by the rise, over
 /// the next 0.1 s, of the vertical velocity of a point this share of the wheelbase behind the box. A point
 /// behind the rear axle moves least with a ringing front end's pitch; chosen on the development set
@@ -471,6 +475,8 @@ pub struct Evaluator {
     band: BandPass,
     front_end: Vec<f64>,
     rear_end: Vec<f64>,
+    /// The floor's vertical acceleration on the body's centre line over the band-passed stretch.
+    floor_centre: Vec<f64>,
     esd: Vec<f64>,
     range: Vec<f64>,
     /// ESDs of the last evaluation's four ranges (front excitation, front oscillation, rear excitation,
@@ -499,6 +505,7 @@ impl Evaluator {
             band: BandPass::new(BAND_SAMPLES, DT, BODY_BAND_HZ.0, BODY_BAND_HZ.1),
             front_end: alloc::vec![0.0; BAND_SAMPLES],
             rear_end: alloc::vec![0.0; BAND_SAMPLES],
+            floor_centre: alloc::vec![0.0; BAND_SAMPLES],
             esd: alloc::vec![0.0; n / 2 + 1],
             range: alloc::vec![0.0; n],
             last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
@@ -556,6 +563,7 @@ impl Evaluator {
             + self.pitch_accel.capacity()
             + self.front_end.capacity()
             + self.rear_end.capacity()
+            + self.floor_centre.capacity()
             + self.esd.capacity()
             + self.range.capacity()
             + self.last.iter().map(Vec::capacity).sum::<usize>())
@@ -676,7 +684,7 @@ impl Evaluator {
         }
         let has_az = samples.iter().all(|s| s.az.is_finite());
         if has_az {
-            self.end_evidence(&instants, t0, n, wheelbase_m, &mut front, &mut rear);
+            self.end_evidence(samples, &instants, t0, n, wheelbase_m, &mut front, &mut rear);
         }
         if let (Method::Combined(model), true) = (&self.method, has_az) {
             let (f, r) = (features(&front, &rear), features(&rear, &front));
@@ -717,6 +725,7 @@ impl Evaluator {
     /// `self.pitch_accel` from the detection.
     fn end_evidence(
         &mut self,
+        samples: &[Sample],
         r: &Instants,
         t0: f64,
         n: usize,
@@ -728,8 +737,19 @@ impl Evaluator {
         let hi = index(r.rear_oscillation.end_s);
         let lo = index(r.front_axle_s - 1.0).max(hi.saturating_sub(BAND_SAMPLES));
         let m = hi - lo;
+        // The floor's vertical acceleration on the body's centre line: the box sits off it, so a roll
+        // (strong at oblique crossings) moves it too. Roll acceleration from the 5-sample means of wx.
+        let has_wx = samples.iter().all(|s| s.wx.is_finite());
+        for i in lo..hi {
+            let roll_accel = if has_wx && i >= 3 && i + 3 < n {
+                (samples[i + 2].wx + samples[i + 3].wx - samples[i - 3].wx - samples[i - 2].wx) / (10.0 * DT)
+            } else {
+                0.0
+            };
+            self.floor_centre[i - lo] = self.az_smooth[i] - BOX_LATERAL_OFFSET_M * roll_accel;
+        }
         self.band.apply(
-            &self.az_smooth[lo..hi],
+            &self.floor_centre[..m],
             &self.pitch_accel[lo..hi],
             &mut self.front_end[..m],
             &mut self.rear_end[..m],
