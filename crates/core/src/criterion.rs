@@ -401,9 +401,10 @@ pub const BODY_BAND_HZ: (f64, f64) = (0.4, 4.0);
 /// Where the late part of the rear oscillation range starts, s after its start.
 pub const LATE_START_S: f64 = 0.8;
 
-/// Longest stretch of a log the end evidence is band-passed over (from 1 s before the front axle's arrival to
-/// the end of the rear oscillation range): 20.48 s at 100 Hz, a power of two.
-const BAND_SAMPLES: usize = 2048;
+/// The band-pass length: the stretch of a log the end evidence is filtered over (from 1 s before the front
+/// axle's arrival to the end of the rear oscillation range, at most 7.3 s for a 4.5 m wheelbase at 5 km/h)
+/// zero-padded to 10.24 s at 100 Hz, a power of two.
+const BAND_SAMPLES: usize = 1024;
 
 /// Share of the rear oscillation range a log must cover; the rest may be cut off by its end.
 pub const SHORTENED_FRACTION: f64 = 0.8;
@@ -477,8 +478,9 @@ pub struct Evaluator {
     rear_end: Vec<f64>,
     /// The floor's vertical acceleration on the body's centre line over the band-passed stretch.
     floor_centre: Vec<f64>,
-    esd: Vec<f64>,
+    /// The two ranges transformed together, zero-padded.
     range: Vec<f64>,
+    range_pair: Vec<f64>,
     /// ESDs of the last evaluation's four ranges (front excitation, front oscillation, rear excitation,
     /// rear oscillation), kept for plots.
     last: [Vec<f64>; 4],
@@ -506,8 +508,8 @@ impl Evaluator {
             front_end: alloc::vec![0.0; BAND_SAMPLES],
             rear_end: alloc::vec![0.0; BAND_SAMPLES],
             floor_centre: alloc::vec![0.0; BAND_SAMPLES],
-            esd: alloc::vec![0.0; n / 2 + 1],
             range: alloc::vec![0.0; n],
+            range_pair: alloc::vec![0.0; n],
             last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
         }
     }
@@ -564,8 +566,8 @@ impl Evaluator {
             + self.front_end.capacity()
             + self.rear_end.capacity()
             + self.floor_centre.capacity()
-            + self.esd.capacity()
             + self.range.capacity()
+            + self.range_pair.capacity()
             + self.last.iter().map(Vec::capacity).sum::<usize>())
             * core::mem::size_of::<f64>()
             + self.plan.heap_bytes()
@@ -631,22 +633,25 @@ impl Evaluator {
             instants.rear_oscillation.end_s = last + DT;
             rear_oscillation_shortened = true;
         }
-        let spectrum = |this: &mut Self, r: Range, slot: usize| -> (f64, f64) {
-            let i0 = (((r.start_s - t0) / DT) + 0.5).max(0.0) as usize;
-            let i1 = ((((r.end_s - t0) / DT) + 0.5).max(0.0) as usize).min(n);
-            let len = i1.saturating_sub(i0).min(this.range.len());
-            for k in 0..this.range.len() {
-                this.range[k] = if k < len { this.pitch[i0 + k] } else { 0.0 };
-            }
-            this.plan.esd(&this.range, &mut this.esd);
-            this.last[slot].copy_from_slice(&this.esd);
-            this.plan.max_up_to(&this.esd, cfg.max_frequency_hz)
+        // Two ranges per transform (excitation and oscillation of an axle), into their slots of `last`.
+        let spectra = |this: &mut Self, a: Range, b: Range, slot: usize| -> [(f64, f64); 2] {
+            let cut = |r: Range, out: &mut [f64], pitch: &[f64]| {
+                let i0 = (((r.start_s - t0) / DT) + 0.5).max(0.0) as usize;
+                let i1 = ((((r.end_s - t0) / DT) + 0.5).max(0.0) as usize).min(n);
+                let len = i1.saturating_sub(i0).min(out.len());
+                for (k, v) in out.iter_mut().enumerate() {
+                    *v = if k < len { pitch[i0 + k] } else { 0.0 };
+                }
+            };
+            cut(a, &mut this.range, &this.pitch);
+            cut(b, &mut this.range_pair, &this.pitch);
+            let [first, second] = &mut this.last[slot..slot + 2] else { unreachable!("two slots") };
+            this.plan.esd_pair(&this.range, &this.range_pair, first, second);
+            [this.plan.max_up_to(first, cfg.max_frequency_hz), this.plan.max_up_to(second, cfg.max_frequency_hz)]
         };
         let scale = wheelbase_m * wheelbase_m * wheelbase_m * wheelbase_m;
-        let fe = spectrum(self, instants.front_excitation, 0);
-        let fo = spectrum(self, instants.front_oscillation, 1);
-        let re = spectrum(self, instants.rear_excitation, 2);
-        let ro = spectrum(self, instants.rear_oscillation, 3);
+        let [fe, fo] = spectra(self, instants.front_excitation, instants.front_oscillation, 0);
+        let [re, ro] = spectra(self, instants.rear_excitation, instants.rear_oscillation, 2);
         let axle = |exc: (f64, f64), osc: (f64, f64), limit: f64| {
             let k = if exc.0 > 0.0 { osc.0 / exc.0 * scale } else { f64::INFINITY };
             AxleResult {

@@ -64,17 +64,22 @@ impl Fft {
                 buf.swap(i, j);
             }
         }
-        let mut half = 1;
+        // The first stage's twiddle is 1: sums and differences of neighbours.
+        for pair in buf.chunks_exact_mut(2) {
+            let (a, b) = (pair[0], pair[1]);
+            pair[0] = Complex { re: a.re + b.re, im: a.im + b.im };
+            pair[1] = Complex { re: a.re - b.re, im: a.im - b.im };
+        }
+        let mut half = 2;
         while half < n {
             let stride = n / (2 * half);
-            for start in (0..n).step_by(2 * half) {
-                for k in 0..half {
+            for block in buf.chunks_exact_mut(2 * half) {
+                let (low, high) = block.split_at_mut(half);
+                for (k, (a, b)) in low.iter_mut().zip(high.iter_mut()).enumerate() {
                     let w = self.twiddles[k * stride];
-                    let a = buf[start + k];
-                    let b = buf[start + k + half];
                     let t = Complex { re: w.re * b.re - w.im * b.im, im: w.re * b.im + w.im * b.re };
-                    buf[start + k] = Complex { re: a.re + t.re, im: a.im + t.im };
-                    buf[start + k + half] = Complex { re: a.re - t.re, im: a.im - t.im };
+                    *b = Complex { re: a.re - t.re, im: a.im - t.im };
+                    *a = Complex { re: a.re + t.re, im: a.im + t.im };
                 }
             }
             half *= 2;
@@ -135,6 +140,29 @@ impl EsdPlan {
         for (k, e) in out.iter_mut().take(bins).enumerate() {
             let c = self.scratch[k];
             *e = self.dt * self.dt * (c.re * c.re + c.im * c.im);
+        }
+        bins
+    }
+
+    /// The ESDs of two signals from one transform (as [`EsdPlan::esd`] of each): `x + i·y` is transformed
+    /// once and split by the symmetry of real signals' spectra, `X_k = (Z_k + Z*_{N−k}) / 2`,
+    /// `Y_k = (Z_k − Z*_{N−k}) / 2i`. Returns the number of bins written to each output.
+    pub fn esd_pair(&mut self, x: &[f64], y: &[f64], out_x: &mut [f64], out_y: &mut [f64]) -> usize {
+        let n = self.fft.len();
+        for (i, c) in self.scratch.iter_mut().enumerate() {
+            *c = Complex { re: x.get(i).copied().unwrap_or(0.0), im: y.get(i).copied().unwrap_or(0.0) };
+        }
+        self.fft.process(&mut self.scratch);
+        let bins = (n / 2 + 1).min(out_x.len()).min(out_y.len());
+        let dt2 = self.dt * self.dt;
+        for k in 0..bins {
+            let z = self.scratch[k];
+            let w = self.scratch[(n - k) % n];
+            // X_k = ((z.re + w.re) + i(z.im − w.im)) / 2, Y_k = ((z.im + w.im) − i(z.re − w.re)) / 2.
+            let (xr, xi) = (0.5 * (z.re + w.re), 0.5 * (z.im - w.im));
+            let (yr, yi) = (0.5 * (z.im + w.im), -0.5 * (z.re - w.re));
+            out_x[k] = dt2 * (xr * xr + xi * xi);
+            out_y[k] = dt2 * (yr * yr + yi * yi);
         }
         bins
     }
@@ -333,5 +361,22 @@ mod tests {
         band.apply(&sine(2.0), &sine(10.0), &mut fa, &mut fb);
         let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         assert!(rms(&fa) > 0.6 && rms(&fb) < 0.1, "{} {}", rms(&fa), rms(&fb));
+    }
+
+    #[test]
+    fn esd_pair_equals_two_single_esds() {
+        let mut rng = Rng::new(4);
+        let x: Vec<f64> = (0..300).map(|_| rng.normal()).collect();
+        let y: Vec<f64> = (0..137).map(|_| rng.normal() * 3.0).collect();
+        let mut plan = EsdPlan::new(512, 0.01);
+        let (mut ex, mut ey, mut px, mut py) =
+            (alloc::vec![0.0; 257], alloc::vec![0.0; 257], alloc::vec![0.0; 257], alloc::vec![0.0; 257]);
+        plan.esd(&x, &mut ex);
+        plan.esd(&y, &mut ey);
+        assert_eq!(plan.esd_pair(&x, &y, &mut px, &mut py), 257);
+        for k in 0..257 {
+            assert!((px[k] - ex[k]).abs() < 1e-12 * ex[k].max(1e-3), "x bin {k}");
+            assert!((py[k] - ey[k]).abs() < 1e-12 * ey[k].max(1e-3), "y bin {k}");
+        }
     }
 }
