@@ -689,7 +689,7 @@ impl Evaluator {
         }
         let has_az = samples.iter().all(|s| s.az.is_finite());
         if has_az {
-            self.end_evidence(samples, &instants, t0, n, wheelbase_m, &mut front, &mut rear);
+            self.end_evidence(samples, &instants, wheelbase_m, &mut front, &mut rear);
         }
         if let (Method::Combined(model), true) = (&self.method, has_az) {
             let (f, r) = (features(&front, &rear), features(&rear, &front));
@@ -732,12 +732,11 @@ impl Evaluator {
         &mut self,
         samples: &[Sample],
         r: &Instants,
-        t0: f64,
-        n: usize,
         wheelbase_m: f64,
         front: &mut AxleResult,
         rear: &mut AxleResult,
     ) {
+        let (t0, n) = (samples[0].t, samples.len());
         let index = |t: f64| ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n);
         let hi = index(r.rear_oscillation.end_s);
         let lo = index(r.front_axle_s - 1.0).max(hi.saturating_sub(BAND_SAMPLES));
