@@ -59,11 +59,8 @@ fn detection_within_two_samples_across_speeds_with_noise_and_misalignment() {
     let mut ev = evaluator();
     let mut worst: f64 = 0.0;
     for (i, speed) in [5.5, 6.5, 7.5, 8.7, 9.5, 10.5, 11.5].into_iter().enumerate() {
+        // A badly damped front keeps the body moving when the rear wheels climb: detected all the same.
         for (dampers, seed) in [([1.0; 4], 11), ([1.0, 1.0, 0.0, 0.0], 12), ([0.0, 0.0, 1.0, 1.0], 13)] {
-            // Front-degraded crossings are checked at the nominal speed only (see the README's limits).
-            if dampers[0] == 0.0 && (speed - 8.7f64).abs() > 1.0 {
-                continue;
-            }
             let sensor = SensorModel::envelope(seed + i as u64 * 100);
             let scenario = Scenario { speed_kmh: speed, damper_state: dampers, ..Scenario::default() };
             let (samples, truth) = crossing(&vehicle, &scenario, &sensor);
