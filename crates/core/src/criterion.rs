@@ -138,57 +138,70 @@ impl Default for CriterionConfig {
 /// Number of features of the combined method.
 pub const FEATURES: usize = 12;
 
-/// Names of the combined method's features of an axle, in order: six of the axle itself, then the same six
-/// of the other axle (a worn damper at one end changes how the other end moves too).
+/// Names of the combined method's features of a crossing, in order: six of the front axle, the same six of
+/// the rear axle.
 pub const FEATURE_NAMES: [&str; FEATURES] = [
-    "ln_k",
-    "heave_decay",
-    "end_free_ratio",
-    "end_late_ratio",
-    "end_damping",
-    "ln_end_frequency_hz",
-    "other_axle_ln_k",
-    "other_axle_heave_decay",
-    "other_axle_end_free_ratio",
-    "other_axle_end_late_ratio",
-    "other_axle_end_damping",
-    "other_axle_ln_end_frequency_hz",
+    "front_ln_k",
+    "front_heave_decay",
+    "front_end_free_ratio",
+    "front_end_late_ratio",
+    "front_end_damping",
+    "front_ln_end_frequency_hz",
+    "rear_ln_k",
+    "rear_heave_decay",
+    "rear_end_free_ratio",
+    "rear_end_late_ratio",
+    "rear_end_damping",
+    "rear_ln_end_frequency_hz",
 ];
 
-/// The combined method's linear model of one axle: `score = bias + Σ weights·(feature − mean)/scale`, the
-/// axle fails when `score > 0`. Fitted by [`crate::sweep`] (logistic regression on the sweep's crossings).
+/// The worn cases the combined method tells from an intact car, in order: front axle, rear axle, both.
+pub const WORN_CASES: [&str; 3] = ["front_oil_empty", "rear_oil_empty", "both_oil_empty"];
+
+/// The combined method's model: a multinomial logistic regression of the four cases (intact, and the
+/// [`WORN_CASES`]) on a crossing's standardised features. Case `c`'s weight is
+/// `exp(bias[c] + Σ weights[c]·(feature − mean)/scale)` against 1 for intact; an axle's score is the log-odds
+/// of it being worn (the cases that include it against the others) minus its threshold, and it fails when
+/// its score is above 0. Fitted by [`crate::sweep`] on the sweep's crossings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
-pub struct AxleModel {
+pub struct CombinedModel {
     /// Feature means of the fitting set.
     pub mean: [f64; FEATURES],
     /// Feature standard deviations of the fitting set.
     pub scale: [f64; FEATURES],
-    /// Weights of the standardised features.
-    pub weights: [f64; FEATURES],
-    /// Offset (the decision threshold folded in).
-    pub bias: f64,
+    /// Weights of the standardised features, per worn case.
+    pub weights: [[f64; FEATURES]; 3],
+    /// Offsets, per worn case.
+    pub biases: [f64; 3],
+    /// `[front, rear]` log-odds above which the axle fails.
+    pub thresholds: [f64; 2],
 }
 
-impl AxleModel {
-    /// The score of a feature vector.
-    pub fn score(&self, features: &[f64; FEATURES]) -> f64 {
-        let mut s = self.bias;
-        for i in 0..FEATURES {
-            s += self.weights[i] * (features[i] - self.mean[i]) / self.scale[i];
+impl CombinedModel {
+    /// The log-odds `[front, rear]` of each axle being worn, before the thresholds.
+    pub fn log_odds(&self, features: &[f64; FEATURES]) -> [f64; 2] {
+        let mut z = [0.0; 3];
+        for (c, zc) in z.iter_mut().enumerate() {
+            *zc = self.biases[c];
+            for i in 0..FEATURES {
+                *zc += self.weights[c][i] * (features[i] - self.mean[i]) / self.scale[i];
+            }
         }
-        s
+        // ln(e^a + e^b) without overflow.
+        let ln_sum = |a: f64, b: f64| {
+            let m = a.max(b);
+            m + crate::math::ln(crate::math::exp(a - m) + crate::math::exp(b - m))
+        };
+        // Intact is the reference case (z = 0).
+        [ln_sum(z[0], z[2]) - ln_sum(0.0, z[1]), ln_sum(z[1], z[2]) - ln_sum(0.0, z[0])]
     }
-}
 
-/// The combined method's models of both axles.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
-pub struct CombinedModel {
-    /// Front axle.
-    pub front: AxleModel,
-    /// Rear axle.
-    pub rear: AxleModel,
+    /// The scores `[front, rear]`: log-odds minus thresholds (an axle fails above 0).
+    pub fn scores(&self, features: &[f64; FEATURES]) -> [f64; 2] {
+        let [f, r] = self.log_odds(features);
+        [f - self.thresholds[0], r - self.thresholds[1]]
+    }
 }
 
 /// How the verdict is reached from a crossing's evidence.
@@ -198,8 +211,8 @@ pub struct CombinedModel {
 pub enum Method {
     /// The paper's criterion: an axle fails when its K exceeds its [`Limits`] value.
     PaperEsd,
-    /// K combined with the oscillation frequencies and the free decay of pitch and heave of both axles in a
-    /// linear model per axle (see [`FEATURE_NAMES`]).
+    /// K combined with the motion of the body's two ends in a model of the four cases (see
+    /// [`CombinedModel`], [`FEATURE_NAMES`]).
     Combined(CombinedModel),
 }
 
@@ -213,11 +226,10 @@ impl Method {
     }
 }
 
-/// The combined method's features of axle `this` (with `other` the other axle's result), in
-/// [`FEATURE_NAMES`] order. Values are bounded (decays to 0–2, log ratios to ±10, damping ratios to −1…1,
+/// The combined method's features of a crossing from its two axles' results, in [`FEATURE_NAMES`] order. Values are bounded (decays to 0–2, log ratios to ±10, damping ratios to −1…1,
 /// frequencies floored at 0.1 Hz) so that no single odd crossing dominates the linear score. Needs the
 /// evidence of `az`: without it the values are NaN and the method is not used (see [`Warnings`]).
-pub fn features(this: &AxleResult, other: &AxleResult) -> [f64; FEATURES] {
+pub fn features(front: &AxleResult, rear: &AxleResult) -> [f64; FEATURES] {
     let of = |a: &AxleResult| {
         [
             crate::math::ln(a.k.clamp(1e-6, 1e12)),
@@ -228,7 +240,7 @@ pub fn features(this: &AxleResult, other: &AxleResult) -> [f64; FEATURES] {
             crate::math::ln(a.end_frequency_hz.max(0.1)),
         ]
     };
-    let (a, b) = (of(this), of(other));
+    let (a, b) = (of(front), of(rear));
     core::array::from_fn(|i| if i < 6 { a[i] } else { b[i - 6] })
 }
 
@@ -692,8 +704,7 @@ impl Evaluator {
             self.end_evidence(samples, &instants, wheelbase_m, &mut front, &mut rear);
         }
         if let (Method::Combined(model), true) = (&self.method, has_az) {
-            let (f, r) = (features(&front, &rear), features(&rear, &front));
-            let (sf, sr) = (model.front.score(&f), model.rear.score(&r));
+            let [sf, sr] = model.scores(&features(&front, &rear));
             front.score = Some(sf);
             rear.score = Some(sr);
             front.pass = !(sf > 0.0);

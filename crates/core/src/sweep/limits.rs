@@ -7,7 +7,7 @@ use alloc::string::String;
 use alloc::vec::Vec;
 
 use super::{AxleLimit, LimitDerivation, SweepSpec};
-use crate::criterion::{AxleModel, CombinedModel, FEATURE_NAMES};
+use crate::criterion::{CombinedModel, FEATURE_NAMES};
 use crate::sensor::SensorModel;
 
 /// Four significant digits, as a number (the limit file's precision: robust to last-bit differences of the
@@ -27,13 +27,13 @@ fn round_to(x: f64, decimals: usize) -> f64 {
 /// The combined model with six significant digits (the file's precision).
 pub fn round_model(m: &CombinedModel) -> CombinedModel {
     let r = |x: f64| round_to(x, 5);
-    let axle = |a: &AxleModel| AxleModel {
-        mean: a.mean.map(r),
-        scale: a.scale.map(r),
-        weights: a.weights.map(r),
-        bias: r(a.bias),
-    };
-    CombinedModel { front: axle(&m.front), rear: axle(&m.rear) }
+    CombinedModel {
+        mean: m.mean.map(r),
+        scale: m.scale.map(r),
+        weights: m.weights.map(|w| w.map(r)),
+        biases: m.biases.map(r),
+        thresholds: m.thresholds.map(r),
+    }
 }
 
 /// How one axle's limit was chosen, as the file shows it.
@@ -141,8 +141,9 @@ impl LimitsFile {
             "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {} box: \
              {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
              both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
-             the combined method is a logistic regression per axle on the features {:?} (L2 1.0, standardised), \
-             its threshold placed the same way but with a false fail counting {} false passes",
+             the combined method is a multinomial logistic regression of the four cases (intact, {:?}) on the \
+             crossing's features {:?} (L2 1.0, standardised), each axle's threshold on its log-odds of being worn \
+             placed the same way but with a false fail counting {} false passes",
             spec.sets.len(),
             spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
             spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
@@ -152,6 +153,7 @@ impl LimitsFile {
             if spec.sensor == SensorModel::ideal() { "ideal" } else { "noisy" },
             derivation.judged(),
             derivation.refused(),
+            crate::criterion::WORN_CASES,
             FEATURE_NAMES,
             super::FALSE_FAIL_WEIGHT,
         );

@@ -24,7 +24,7 @@ use alloc::string::String;
 use alloc::vec::Vec;
 
 use crate::criterion::{
-    features, AxleModel, AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Refusal, FEATURES,
+    features, AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Refusal, FEATURES,
 };
 use crate::error::{Error, Result};
 use crate::estimate::Level;
@@ -609,16 +609,24 @@ impl AxleLimit {
 /// (deterministic: a fixed seed, rows in index order), so memory stays flat for sweeps of any size.
 pub const MAX_LABELLED: usize = 50_000;
 
-/// One labelled axle: its criterion value, its combined-method features and whether it is oil-empty.
+/// One labelled axle: its criterion value and whether it is oil-empty.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Labelled {
     k: f64,
-    features: [f64; FEATURES],
     degraded: bool,
 }
 
-/// Collects the criterion values and features of labelled axles (rows themselves are not kept; at most
-/// [`MAX_LABELLED`] axles each, 72 bytes apiece) and derives the limits.
+/// One crossing with both axles labelled: its combined-method features and its case (0 intact, 1 front
+/// oil-empty, 2 rear oil-empty, 3 both).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LabelledCrossing {
+    features: [f64; FEATURES],
+    case: u8,
+}
+
+/// Collects the criterion values of labelled axles and the features of crossings with both axles labelled
+/// (rows themselves are not kept; at most [`MAX_LABELLED`] of each, 16 and 104 bytes apiece) and derives the
+/// limits.
 #[derive(Clone, Debug)]
 pub struct LimitDerivation {
     /// `[front, rear]` labelled axles (all of them, or a reservoir sample).
@@ -626,6 +634,10 @@ pub struct LimitDerivation {
     /// Labelled axles seen, per axle.
     seen: [usize; 2],
     reservoir: crate::rng::Rng,
+    /// Crossings with both axles labelled (all of them, or a reservoir sample), and how many were seen.
+    crossings: Vec<LabelledCrossing>,
+    crossings_seen: usize,
+    crossing_reservoir: crate::rng::Rng,
     refused: usize,
     judged: usize,
 }
@@ -636,6 +648,9 @@ impl Default for LimitDerivation {
             labelled: [Vec::new(), Vec::new()],
             seen: [0, 0],
             reservoir: crate::rng::Rng::new(0x005E_ED11_4175),
+            crossings: Vec::new(),
+            crossings_seen: 0,
+            crossing_reservoir: crate::rng::Rng::new(0x00C0_55ED),
             refused: 0,
             judged: 0,
         }
@@ -655,14 +670,27 @@ impl LimitDerivation {
     /// decays are used: what [`csv::axle_results`] recovers from a row of `crossings.csv`).
     pub fn add_judged(&mut self, truth: [AxleTruth; 2], front: &AxleResult, rear: &AxleResult) {
         self.judged += 1;
-        let f = [features(front, rear), features(rear, front)];
+        let mut labels = [None, None];
         for (axle, k) in [front.k, rear.k].into_iter().enumerate() {
             let degraded = match truth[axle] {
                 AxleTruth::Intact => false,
                 AxleTruth::Degraded => true,
                 AxleTruth::Unlabelled => continue,
             };
-            self.keep(axle, Labelled { k, features: f[axle], degraded });
+            labels[axle] = Some(degraded);
+            self.keep(axle, Labelled { k, degraded });
+        }
+        if let [Some(f), Some(r)] = labels {
+            let item = LabelledCrossing { features: features(front, rear), case: u8::from(f) + 2 * u8::from(r) };
+            self.crossings_seen += 1;
+            if self.crossings.len() < MAX_LABELLED {
+                self.crossings.push(item);
+            } else {
+                let j = (self.crossing_reservoir.next_u64() % self.crossings_seen as u64) as usize;
+                if j < MAX_LABELLED {
+                    self.crossings[j] = item;
+                }
+            }
         }
     }
 
@@ -736,110 +764,193 @@ impl LimitDerivation {
 pub const FALSE_FAIL_WEIGHT: usize = 10;
 
 impl LimitDerivation {
-    /// Fits the combined method: per axle an L2-regularised logistic regression of "oil-empty" on the
-    /// standardised features, with its threshold then moved (like [`LimitDerivation::derive`]'s limits) to
-    /// where the fewest labelled axles are misjudged, a false fail counting [`FALSE_FAIL_WEIGHT`] times, at
-    /// the midpoint of the gap. Returns the model and the
-    /// fit's figures on the sweep (scores in place of criterion values).
+    /// Fits the combined method: an L2-regularised multinomial logistic regression of the four cases on the
+    /// standardised features of the crossings with both axles labelled; then per axle the threshold on its
+    /// log-odds of being worn, placed (like [`LimitDerivation::derive`]'s limits) where the fewest labelled
+    /// axles are misjudged, a false fail counting [`FALSE_FAIL_WEIGHT`] times, at the midpoint of the gap.
+    /// Returns the model and the fit's figures on the sweep (scores in place of criterion values).
     ///
     /// # Errors
-    /// As [`LimitDerivation::derive`].
+    /// [`Error::InvalidParameter`] unless every one of the four cases was judged at least once, or when the
+    /// fit does not converge to a finite model.
     pub fn fit_combined(&self) -> Result<(CombinedModel, [AxleLimit; 2])> {
-        let mut models = [None, None];
+        let missing = |name: &str| {
+            Error::InvalidParameter {
+            name: name.into(),
+            value: 0.0,
+            reason: "the combined method needs judged crossings of all four cases: intact, front, rear and both axles oil-empty",
+        }
+        };
+        let mut model = fit_multinomial(&self.crossings, 1.0).ok_or_else(|| missing("cases"))?;
         let mut limits = [None, None];
         for axle in 0..2 {
-            let data: Vec<([f64; FEATURES], bool)> =
-                self.labelled[axle].iter().map(|l| (l.features, l.degraded)).collect();
-            let missing = || Error::InvalidParameter {
-                name: if axle == 0 { "front".into() } else { "rear".into() },
-                value: 0.0,
-                reason: "the sweep has no judged crossing with this axle intact, or none with it oil-empty",
-            };
-            let mut model = fit_logistic(&data, 1.0).ok_or_else(missing)?;
             let (mut intact, mut degraded) = (Vec::new(), Vec::new());
-            for (f, bad) in &data {
-                let s = model.score(f);
-                if *bad {
+            for c in &self.crossings {
+                let s = model.log_odds(&c.features)[axle];
+                if (c.case >> axle) & 1 == 1 {
                     degraded.push(s);
                 } else {
                     intact.push(s);
                 }
             }
-            let chosen = choose_threshold(&intact, &degraded, false, FALSE_FAIL_WEIGHT).ok_or_else(missing)?;
-            model.bias -= chosen.limit;
-            let chosen = AxleLimit {
+            let name = if axle == 0 { "front" } else { "rear" };
+            let chosen = choose_threshold(&intact, &degraded, false, FALSE_FAIL_WEIGHT).ok_or_else(|| missing(name))?;
+            model.thresholds[axle] = chosen.limit;
+            limits[axle] = Some(AxleLimit {
                 limit: 0.0,
                 intact_max: chosen.intact_max - chosen.limit,
                 degraded_min: chosen.degraded_min - chosen.limit,
                 ..chosen
-            };
-            models[axle] = Some(model);
-            limits[axle] = Some(chosen);
+            });
         }
-        let ([Some(front), Some(rear)], [Some(lf), Some(lr)]) = (models, limits) else {
-            unreachable!("both filled above")
-        };
-        Ok((CombinedModel { front, rear }, [lf, lr]))
+        let [Some(lf), Some(lr)] = limits else { unreachable!("both filled above") };
+        Ok((model, [lf, lr]))
     }
 }
 
-/// L2-regularised logistic regression (Newton's method, standardised features): `None` without both
-/// classes or when the Newton system is singular.
-fn fit_logistic(data: &[([f64; FEATURES], bool)], lambda: f64) -> Option<AxleModel> {
-    const P: usize = FEATURES + 1;
+/// Index of the case pair `c ≤ k` (of three) among the six.
+fn pair_index(c: usize, k: usize) -> usize {
+    match (c, k) {
+        (0, 0) => 0,
+        (0, 1) => 1,
+        (0, 2) => 2,
+        (1, 1) => 3,
+        (1, 2) => 4,
+        _ => 5,
+    }
+}
+
+/// A worn case the sweep did not simulate gets this offset (and no weights): it never wins.
+const ABSENT_CASE_BIAS: f64 = -50.0;
+
+/// L2-regularised multinomial logistic regression of the four cases (Newton's method on the standardised
+/// features, intact the reference case, intercepts not penalised). A worn case the data lacks (a sweep
+/// without the both-axles case) is left out of the fit with [`ABSENT_CASE_BIAS`]. `None` without intact
+/// crossings, without a worn case of each axle, or when the Newton system is singular or the fit does not
+/// settle.
+fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedModel> {
+    const X: usize = FEATURES + 1;
+    const P: usize = 3 * X;
     let n = data.len();
-    if n == 0 || data.iter().all(|d| d.1) || data.iter().all(|d| !d.1) {
+    let present: [bool; 4] = core::array::from_fn(|c| data.iter().any(|d| usize::from(d.case) == c));
+    if !present[0] || !(present[1] || present[3]) || !(present[2] || present[3]) {
         return None;
     }
     let mut mean = [0.0; FEATURES];
     let mut scale = [0.0; FEATURES];
-    for (f, _) in data {
+    for d in data {
         for i in 0..FEATURES {
-            mean[i] += f[i] / n as f64;
+            mean[i] += d.features[i] / n as f64;
         }
     }
-    for (f, _) in data {
+    for d in data {
         for i in 0..FEATURES {
-            scale[i] += (f[i] - mean[i]) * (f[i] - mean[i]) / n as f64;
+            scale[i] += (d.features[i] - mean[i]) * (d.features[i] - mean[i]) / n as f64;
         }
     }
     for s in &mut scale {
         *s = if *s > 0.0 { crate::math::sqrt(*s) } else { 1.0 };
     }
-    let mut w = [0.0; P];
-    let x = |f: &[f64; FEATURES], i: usize| if i == 0 { 1.0 } else { (f[i - 1] - mean[i - 1]) / scale[i - 1] };
-    for _ in 0..50 {
-        let mut h = [[0.0; P]; P];
+    // θ[c·X + i]: worn case c's weight of input i (input 0 the intercept).
+    let mut theta = [0.0; P];
+    for c in 0..3 {
+        if !present[c + 1] {
+            theta[c * X] = ABSENT_CASE_BIAS;
+        }
+    }
+    let mut settled = false;
+    for _ in 0..60 {
+        // The Hessian's 3 × 3 blocks are weighted sums of x·xᵀ: accumulated once per case pair c ≤ k and
+        // per upper triangle, then mirrored.
+        let mut blocks = [[[0.0; X]; X]; 6];
         let mut g = [0.0; P];
-        for (f, bad) in data {
-            let z: f64 = (0..P).map(|i| w[i] * x(f, i)).sum();
-            let p = 1.0 / (1.0 + crate::math::exp(-z));
-            let y = if *bad { 1.0 } else { 0.0 };
-            for i in 0..P {
-                g[i] += (p - y) * x(f, i);
-                for j in 0..P {
-                    h[i][j] += p * (1.0 - p) * x(f, i) * x(f, j);
+        for d in data {
+            let mut x = [1.0; X];
+            for i in 0..FEATURES {
+                x[i + 1] = (d.features[i] - mean[i]) / scale[i];
+            }
+            let z: [f64; 3] = core::array::from_fn(|c| (0..X).map(|i| theta[c * X + i] * x[i]).sum());
+            let top = z.iter().copied().fold(0.0_f64, f64::max);
+            let e = z.map(|zc| crate::math::exp(zc - top));
+            let total = crate::math::exp(-top) + e.iter().sum::<f64>();
+            let p = e.map(|ec| ec / total);
+            for c in 0..3 {
+                let y = if usize::from(d.case) == c + 1 { 1.0 } else { 0.0 };
+                for i in 0..X {
+                    g[c * X + i] += (p[c] - y) * x[i];
+                }
+                for k in c..3 {
+                    let w = p[c] * (if c == k { 1.0 } else { 0.0 } - p[k]);
+                    let block = &mut blocks[pair_index(c, k)];
+                    for i in 0..X {
+                        let wx = w * x[i];
+                        for j in i..X {
+                            block[i][j] += wx * x[j];
+                        }
+                    }
                 }
             }
         }
-        // The intercept is not penalised.
-        for i in 1..P {
-            g[i] += lambda * w[i];
-            h[i][i] += lambda;
+        let mut h = [[0.0; P]; P];
+        for c in 0..3 {
+            for k in c..3 {
+                let block = &blocks[pair_index(c, k)];
+                for i in 0..X {
+                    for j in i..X {
+                        let v = block[i][j];
+                        for (r, q) in [
+                            (c * X + i, k * X + j),
+                            (c * X + j, k * X + i),
+                            (k * X + j, c * X + i),
+                            (k * X + i, c * X + j),
+                        ] {
+                            h[r][q] = v;
+                        }
+                    }
+                }
+            }
+        }
+        for c in 0..3 {
+            for i in 1..X {
+                g[c * X + i] += lambda * theta[c * X + i];
+                h[c * X + i][c * X + i] += lambda;
+            }
+            if !present[c + 1] {
+                // Held where it is: no gradient, a unit curvature, so its Newton step is zero.
+                for i in 0..X {
+                    g[c * X + i] = 0.0;
+                    for j in 0..P {
+                        h[c * X + i][j] = 0.0;
+                        h[j][c * X + i] = 0.0;
+                    }
+                    h[c * X + i][c * X + i] = 1.0;
+                }
+            }
         }
         let step = crate::model::solve_dense(h, g)?;
         let mut largest = 0.0_f64;
-        for i in 0..P {
-            w[i] -= step[i];
-            largest = largest.max(step[i].abs());
+        for (t, s) in theta.iter_mut().zip(step) {
+            *t -= s;
+            largest = largest.max(s.abs());
         }
-        if largest < 1e-10 {
+        if !largest.is_finite() {
+            return None;
+        }
+        if largest < 1e-9 {
+            settled = true;
             break;
         }
     }
-    let mut weights = [0.0; FEATURES];
-    weights.copy_from_slice(&w[1..]);
-    Some(AxleModel { mean, scale, weights, bias: w[0] })
+    if !settled {
+        return None;
+    }
+    Some(CombinedModel {
+        mean,
+        scale,
+        weights: core::array::from_fn(|c| core::array::from_fn(|i| theta[c * X + i + 1])),
+        biases: core::array::from_fn(|c| theta[c * X]),
+        thresholds: [0.0; 2],
+    })
 }
 
 /// The limit between `intact` and `degraded` values (an axle fails above it) with the fewest misjudged,
@@ -944,34 +1055,49 @@ mod tests {
     }
 
     #[test]
-    fn logistic_fit_separates_what_one_feature_separates() {
-        // Oil-empty exactly when feature 3 exceeds 0.6; the others are noise from a fixed sequence.
+    fn multinomial_fit_finds_each_axles_evidence_and_copes_without_the_both_case() {
+        // The front is oil-empty exactly when feature 2 exceeds 0.6, the rear when feature 9 does; the other
+        // features are noise from a fixed sequence.
         let mut rng = crate::rng::Rng::new(7);
-        let data: Vec<([f64; FEATURES], bool)> = (0..400)
+        let data: Vec<LabelledCrossing> = (0..800)
             .map(|_| {
-                let mut f = [0.0; FEATURES];
-                for v in &mut f {
+                let mut features = [0.0; FEATURES];
+                for v in &mut features {
                     *v = rng.uniform();
                 }
-                (f, f[3] > 0.6)
+                let case = u8::from(features[2] > 0.6) + 2 * u8::from(features[9] > 0.6);
+                LabelledCrossing { features, case }
             })
             .collect();
-        let model = fit_logistic(&data, 1.0).expect("both classes");
-        let weights = model.weights.map(f64::abs);
-        let largest = weights.iter().copied().fold(0.0, f64::max);
-        assert_eq!(weights[3], largest, "{weights:?}");
-        let (mut intact, mut degraded) = (Vec::new(), Vec::new());
-        for (f, bad) in &data {
-            if *bad {
-                degraded.push(model.score(f));
-            } else {
-                intact.push(model.score(f));
-            }
+        let model = fit_multinomial(&data, 1.0).expect("all four cases");
+        // Front worn (case 0) and both worn (case 2) lean on feature 2 most, rear worn (case 1) on feature 9.
+        for (case, feature) in [(0, 2), (1, 9), (2, 2)] {
+            let w = model.weights[case].map(f64::abs);
+            let order = w.iter().filter(|&&x| x > w[feature]).count();
+            assert!(order <= usize::from(case == 2), "case {case}: {w:?}");
         }
-        let chosen = choose_threshold(&intact, &degraded, false, 1).expect("both");
-        // The noise features get small weights, so a few crossings right at the boundary may be misjudged.
-        assert!(chosen.false_fails + chosen.false_passes <= 8, "{chosen:?}");
-        assert!(fit_logistic(&data[..0], 1.0).is_none());
+        let misjudged = |m: &CombinedModel, d: &[LabelledCrossing]| {
+            let mut errors = 0;
+            for c in d {
+                let odds = m.log_odds(&c.features);
+                for (axle, z) in odds.into_iter().enumerate() {
+                    errors += usize::from((z > 0.0) != ((c.case >> axle) & 1 == 1));
+                }
+            }
+            errors
+        };
+        assert!(misjudged(&model, &data) <= 16, "{}", misjudged(&model, &data));
+        // Without the both case its class is held out of the fit and never wins.
+        let three: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case != 3).collect();
+        let model = fit_multinomial(&three, 1.0).expect("intact, front and rear");
+        assert_eq!(model.biases[2], ABSENT_CASE_BIAS);
+        assert!(model.weights[2].iter().all(|&w| w == 0.0));
+        assert!(misjudged(&model, &three) <= 16, "{}", misjudged(&model, &three));
+        // Without intact crossings, or without a worn rear, there is nothing to fit.
+        let no_intact: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case != 0).collect();
+        assert!(fit_multinomial(&no_intact, 1.0).is_none());
+        let front_only: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case <= 1).collect();
+        assert!(fit_multinomial(&front_only, 1.0).is_none());
     }
 
     #[test]
@@ -994,7 +1120,7 @@ mod tests {
         let mut b = LimitDerivation::default();
         let n = MAX_LABELLED + 20_000;
         for i in 0..n {
-            let item = Labelled { k: i as f64, features: [0.0; FEATURES], degraded: i % 3 == 0 };
+            let item = Labelled { k: i as f64, degraded: i % 3 == 0 };
             a.keep(0, item);
             b.keep(0, item);
         }

@@ -4,7 +4,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use vdamp_core::criterion::{
-    AxleModel, CombinedModel, CriterionConfig, Evaluator, Limits, Method, Refusal, StreamingEvaluator, FEATURES,
+    CombinedModel, CriterionConfig, Evaluator, Limits, Method, Refusal, StreamingEvaluator, FEATURES,
 };
 use vdamp_core::{Bump, Sample, Scenario, SensorModel, Simulation, Vehicle};
 
@@ -43,6 +43,17 @@ fn allocations_during(f: impl FnOnce()) -> usize {
 }
 
 const LIMITS: Limits = Limits { front: 250.0, rear: 489.0 };
+
+/// A combined model with arbitrary weights (for what does not depend on them).
+fn some_model() -> CombinedModel {
+    CombinedModel {
+        mean: [0.0; FEATURES],
+        scale: [1.0; FEATURES],
+        weights: [[0.1; FEATURES]; 3],
+        biases: [-1.0; 3],
+        thresholds: [0.0; 2],
+    }
+}
 
 fn crossing(vehicle: &Vehicle, scenario: &Scenario, sensor: &SensorModel) -> (Vec<Sample>, vdamp_core::Truth) {
     let sim = Simulation::new(vehicle, scenario, sensor).unwrap();
@@ -163,8 +174,7 @@ fn evaluation_allocates_nothing_after_set_up() {
         }
     });
     // The combined method (the default limits' one) neither.
-    let model = AxleModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], weights: [0.1; FEATURES], bias: -1.0 };
-    ev.set_method(Method::Combined(CombinedModel { front: model, rear: model }));
+    ev.set_method(Method::Combined(some_model()));
     let combined = allocations_during(|| {
         let e = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged");
         assert!(e.front.score.is_some() && e.rear.score.is_some());
@@ -289,9 +299,8 @@ fn without_az_the_combined_method_gives_way_to_the_papers_with_a_warning() {
     for s in &mut samples {
         s.az = f64::NAN;
     }
-    let model = AxleModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], weights: [0.1; FEATURES], bias: -1.0 };
     let mut ev = evaluator();
-    ev.set_method(Method::Combined(CombinedModel { front: model, rear: model }));
+    ev.set_method(Method::Combined(some_model()));
     let e = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged from the pitch rate");
     assert!(e.warnings.paper_method_without_az);
     assert!(e.front.score.is_none() && e.rear.score.is_none() && e.front.end_damping.is_nan());
