@@ -108,3 +108,21 @@ def test_other_loggers_through_a_column_mapping(tmp_path: Path) -> None:
     a = vdamp.check(path, columns="t=time,wy=gyro_y,az=acc_z")
     b = vdamp.check(path, columns=mapping)
     assert a.verdict == b.verdict == "intact"
+
+
+def test_a_box_on_the_right_judges_the_mirrored_car_like_the_car(tmp_path: Path) -> None:
+    sim = vdamp.simulate(condition="rear_degraded", angle_deg=82.0, seed=4)
+    assert sim.ay is not None and sim.az is not None and sim.wx is not None and sim.wz is not None
+    # The log a mirrored car records: the lateral axis and the rates about x and z change sign.
+    columns = [sim.t, sim.ax, -sim.ay, sim.az, -sim.wx, sim.wy, -sim.wz]
+    rows = "\n".join(",".join(repr(float(v)) for v in row) for row in zip(*columns))
+    path = tmp_path / "mirrored.csv"
+    path.write_text(f"# wheelbase_m: {sim.wheelbase_m}\nt,ax,ay,az,wx,wy,wz\n{rows}\n")
+    original = vdamp.check(sim).to_dict()
+    mirrored = vdamp.check(path, box_side="right").to_dict()
+    for record in (original, mirrored):
+        record.pop("file")
+    assert mirrored == original
+    assert vdamp.check(path).to_dict()["rear"]["end_late_ratio"] != original["rear"]["end_late_ratio"]
+    with pytest.raises(vdamp.ParameterError, match="box_side"):
+        vdamp.check(path, box_side="middle")

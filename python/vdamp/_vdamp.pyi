@@ -195,6 +195,7 @@ def check(  # type: ignore[overload-overlap]  # a str is an Iterable too: the fi
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
+    box_side: str = "left",
 ) -> CheckResult: ...
 @overload
 def check(
@@ -207,6 +208,7 @@ def check(
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
+    box_side: str = "left",
 ) -> list[CheckResult]: ...
 
 @final

@@ -51,10 +51,14 @@ pub struct CheckArgs {
     /// Unit of the accelerometer columns: m/s2 or g.
     #[arg(long, default_value = "m/s2")]
     pub accel_unit: String,
-    /// Method: `combined` (K with frequencies and free decay, the default limits' method) or `paper_esd`
+    /// Method: `combined` (K with the free motion of the body's two ends, the default limits' method) or `paper_esd`
     /// (the paper's K alone); default: the limits file's.
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
+    /// Side of the car the box sits on, behind the driver's seat: `left` (left-hand drive) or `right`
+    /// (right-hand drive). The combined method takes the roll the box sees out of `az` with this sign.
+    #[arg(long, value_enum, default_value = "left")]
+    pub box_side: BoxSide,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
@@ -64,13 +68,31 @@ pub struct CheckArgs {
     pub plot: Option<PathBuf>,
 }
 
+/// The side of the car the box sits on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BoxSide {
+    /// Left of the centre line (behind a left-hand-drive car's driver).
+    Left,
+    /// Right of it (right-hand drive).
+    Right,
+}
+
+impl BoxSide {
+    /// The criterion settings for a box on this side (the default distance from the centre line).
+    pub fn config(self) -> CriterionConfig {
+        let d = CriterionConfig::default();
+        let left = d.box_left_of_centre_m.abs();
+        CriterionConfig { box_left_of_centre_m: if self == BoxSide::Left { left } else { -left }, ..d }
+    }
+}
+
 /// A method on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 #[value(rename_all = "snake_case")]
 pub enum MethodArg {
     /// The paper's criterion K against its limit per axle.
     PaperEsd,
-    /// K, oscillation frequencies and free decay of both axles in a fitted linear score per axle.
+    /// K and the free motion of the body's end above each axle, in a model of the four cases fitted on the sweep.
     Combined,
 }
 
@@ -191,11 +213,17 @@ pub struct Checker {
 }
 
 impl Checker {
-    /// Sets up the check path with `method`. `limits` must have passed [`parse_limits`]; `wheelbase`
-    /// overrides the logs'.
-    pub fn new(limits: &LimitsFile, method: &Method, wheelbase: Option<f64>, opts: ReadOptions) -> Self {
+    /// Sets up the check path with `method` and the criterion settings `cfg`. `limits` must have passed
+    /// [`parse_limits`]; `wheelbase` overrides the logs'.
+    pub fn new(
+        limits: &LimitsFile,
+        method: &Method,
+        wheelbase: Option<f64>,
+        opts: ReadOptions,
+        cfg: CriterionConfig,
+    ) -> Self {
         let limits = limits.limits();
-        let mut evaluator = Evaluator::new(CriterionConfig::default(), limits, EVALUATOR_CAPACITY);
+        let mut evaluator = Evaluator::new(cfg, limits, EVALUATOR_CAPACITY);
         evaluator.set_method(*method);
         Self { method: *method, opts, wheelbase, evaluator }
     }
@@ -293,7 +321,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     }
     let opts = read_options(args)?;
     let method = method(&limits_file, args.method, &limits_source)?;
-    let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts);
+    let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts, args.box_side.config());
     let mut results = Vec::new();
     let mut plotted = false;
     for path in &args.logs {

@@ -83,7 +83,13 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
         }
     }
     let method = crate::check::method(&limits_file, args.method, &limits_source)?;
-    let mut checker = Checker::new(&limits_file, &method, None, ReadOptions::default());
+    let mut checker = Checker::new(
+        &limits_file,
+        &method,
+        None,
+        ReadOptions::default(),
+        vdamp_core::criterion::CriterionConfig::default(),
+    );
     let mut tally = Tally::default();
     let step = (rows.len() / 10).max(1);
     for (k, (r, path)) in rows.iter().zip(&paths).enumerate() {

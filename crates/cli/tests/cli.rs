@@ -561,3 +561,64 @@ fn sensitivity_csv_shape_plot_and_table_golden() {
         assert!(run.stdout.is_empty(), "{bad:?}");
     }
 }
+
+/// The log a mirrored car records: lateral axes and the rates about x and z change sign.
+fn mirrored(log: &str) -> String {
+    let mut out = String::new();
+    let mut header: Vec<String> = Vec::new();
+    for line in log.lines() {
+        if line.starts_with('#') {
+            out.push_str(line);
+        } else if header.is_empty() {
+            header = line.split(',').map(str::to_string).collect();
+            out.push_str(line);
+        } else {
+            let cells: Vec<String> = line
+                .split(',')
+                .zip(&header)
+                .map(|(cell, name)| match name.as_str() {
+                    "ay" | "wx" | "wz" => {
+                        let v: f64 = cell.parse().unwrap();
+                        format!("{}", -v)
+                    }
+                    _ => cell.to_string(),
+                })
+                .collect();
+            out.push_str(&cells.join(","));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn a_box_on_the_right_judges_the_mirrored_car_like_the_car() {
+    let original = tmp("oblique.csv");
+    let run = vdamp(&[
+        "simulate",
+        "--condition",
+        "rear_degraded",
+        "--angle-deg",
+        "82",
+        "--noise",
+        "--seed",
+        "4",
+        "--out",
+        original.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let mirror = tmp("oblique-mirrored.csv");
+    std::fs::write(&mirror, mirrored(&std::fs::read_to_string(&original).unwrap())).unwrap();
+    let judge = |path: &PathBuf, side: &str| {
+        let run = vdamp(&["check", path.to_str().unwrap(), "--box-side", side, "--format", "json"]);
+        assert!(run.status.code().is_some_and(|c| c <= 1), "{}", String::from_utf8_lossy(&run.stderr));
+        let mut doc: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+        doc["results"][0]["file"] = serde_json::Value::Null;
+        doc["results"][0].clone()
+    };
+    let left = judge(&original, "left");
+    assert_eq!(judge(&mirror, "right"), left);
+    // The side matters: judged as if on the left, the mirrored car's end evidence is another one.
+    let wrong = judge(&mirror, "left");
+    assert_ne!(wrong["rear"]["end_late_ratio"], left["rear"]["end_late_ratio"]);
+}

@@ -115,6 +115,12 @@ pub struct CriterionConfig {
     pub onset_lead_m: f64,
     /// Delay of the detected kick behind the physical one (smoothing and differencing), s.
     pub onset_delay_s: f64,
+    /// Where the box sits along the car: this share of the wheelbase behind the front axle (see
+    /// [`BOX_BEHIND_FRONT_AXLE_SHARE`]).
+    pub box_behind_front_axle_share: f64,
+    /// Where the box sits across the car: this far left of the centre line, m; negative on the right (see
+    /// [`BOX_LATERAL_OFFSET_M`]: a right-hand-drive car's box behind the driver is at about −0.33 m).
+    pub box_left_of_centre_m: f64,
 }
 
 impl Default for CriterionConfig {
@@ -131,6 +137,8 @@ impl Default for CriterionConfig {
             // 5.3–11.7 km/h (crates/core/examples/detection_study.rs): residual within ±1 sample.
             onset_lead_m: 0.058,
             onset_delay_s: 0.025,
+            box_behind_front_axle_share: BOX_BEHIND_FRONT_AXLE_SHARE,
+            box_left_of_centre_m: BOX_LATERAL_OFFSET_M,
         }
     }
 }
@@ -227,7 +235,7 @@ impl Method {
 }
 
 /// The combined method's features of a crossing from its two axles' results, in [`FEATURE_NAMES`] order. Values are bounded (decays to 0–2, log ratios to ±10, damping ratios to −1…1,
-/// frequencies floored at 0.1 Hz) so that no single odd crossing dominates the linear score. Needs the
+/// frequencies floored at 0.1 Hz) so that no single odd crossing dominates the model's scores. Needs the
 /// evidence of `az`: without it the values are NaN and the method is not used (see [`Warnings`]).
 pub fn features(front: &AxleResult, rear: &AxleResult) -> [f64; FEATURES] {
     let of = |a: &AxleResult| {
@@ -381,13 +389,15 @@ const FIRST_KICK_SHARE: f64 = 0.3;
 /// Share of the window's strongest climb score that the rear wheels' climb must reach.
 const REAR_KICK_SHARE: f64 = 0.15;
 
-/// Where the box is assumed to sit: this share of the wheelbase behind the front axle (the floor behind the
+/// Where the box is assumed to sit by default ([`CriterionConfig::box_behind_front_axle_share`]): this share
+/// of the wheelbase behind the front axle (the floor behind the
 /// driver's seat, 0.55–0.75 in the operating envelope). It places the body's two ends, whose vertical
 /// accelerations `az ∓ x·dwy/dt` separate what each axle does from what the other one does.
 pub const BOX_BEHIND_FRONT_AXLE_SHARE: f64 = 0.65;
 
-/// Where the box is assumed to sit across the car: this far left of the centre line, m (behind the driver's
-/// seat of a left-hand-drive car; 0.2–0.45 m in the operating envelope).
+/// Where the box is assumed to sit across the car by default ([`CriterionConfig::box_left_of_centre_m`]):
+/// this far left of the centre line, m (behind the driver's seat of a left-hand-drive car; 0.2–0.45 m in
+/// the operating envelope).
 pub const BOX_LATERAL_OFFSET_M: f64 = 0.33;
 
 /// The rear wheels' climb lifts the body's rear: the climb score weighs the floor's kick by the rise, over
@@ -761,7 +771,7 @@ impl Evaluator {
             } else {
                 0.0
             };
-            self.floor_centre[i - lo] = self.az_smooth[i] - BOX_LATERAL_OFFSET_M * roll_accel;
+            self.floor_centre[i - lo] = self.az_smooth[i] - self.cfg.box_left_of_centre_m * roll_accel;
         }
         self.band.apply(
             &self.floor_centre[..m],
@@ -770,8 +780,10 @@ impl Evaluator {
             &mut self.rear_end[..m],
         );
         // Now front_end holds the band-passed az and rear_end the band-passed pitch acceleration.
-        let (front_lever, rear_lever) =
-            (BOX_BEHIND_FRONT_AXLE_SHARE * wheelbase_m, (1.0 - BOX_BEHIND_FRONT_AXLE_SHARE) * wheelbase_m);
+        let (front_lever, rear_lever) = (
+            self.cfg.box_behind_front_axle_share * wheelbase_m,
+            (1.0 - self.cfg.box_behind_front_axle_share) * wheelbase_m,
+        );
         for (f, r) in self.front_end[..m].iter_mut().zip(&mut self.rear_end[..m]) {
             let (az, pitch_accel) = (*f, *r);
             *f = az - front_lever * pitch_accel;
@@ -913,8 +925,8 @@ impl Evaluator {
                 let mean = |c: usize| (c - 3..=c + 3).map(|k| end_accel(k, lever)).sum::<f64>() / 7.0;
                 (mean(i + 3) - mean(i - 3)) / 6.0
             };
-            let rear_lever = (1.0 - BOX_BEHIND_FRONT_AXLE_SHARE) * wheelbase_m;
-            let front_lever = -BOX_BEHIND_FRONT_AXLE_SHARE * wheelbase_m;
+            let rear_lever = (1.0 - cfg.box_behind_front_axle_share) * wheelbase_m;
+            let front_lever = -cfg.box_behind_front_axle_share * wheelbase_m;
             let rear_end_kick = |i: usize| {
                 if i < 10 || i + 10 >= n {
                     return true;

@@ -79,9 +79,14 @@ pub fn limits_with_source(value: Option<&Bound<'_, PyAny>>) -> PyResult<(LimitsF
     Ok((parse_limits(&text, &source)?, source))
 }
 
-/// A batch evaluator with the CLI's capacity, judging with `method`.
+/// A batch evaluator with the CLI's capacity, judging with `method` (default criterion settings).
 pub fn evaluator(limits: &LimitsFile, method: Method) -> Evaluator {
-    let mut evaluator = Evaluator::new(CriterionConfig::default(), limits.limits(), EVALUATOR_CAPACITY);
+    evaluator_with(limits, method, CriterionConfig::default())
+}
+
+/// As [`evaluator`] with criterion settings `cfg`.
+pub fn evaluator_with(limits: &LimitsFile, method: Method, cfg: CriterionConfig) -> Evaluator {
+    let mut evaluator = Evaluator::new(cfg, limits.limits(), EVALUATOR_CAPACITY);
     evaluator.set_method(method);
     evaluator
 }
@@ -534,7 +539,7 @@ impl Input {
 #[pyfunction]
 #[pyo3(signature = (
     logs, *, wheelbase = None, limits = None, method = None, raise_on_refusal = false, columns = None,
-    gyro_unit = "rad/s", accel_unit = "m/s2"
+    gyro_unit = "rad/s", accel_unit = "m/s2", box_side = "left"
 ))]
 #[allow(clippy::too_many_arguments)]
 fn check(
@@ -547,8 +552,22 @@ fn check(
     columns: Option<&Bound<'_, PyAny>>,
     gyro_unit: &str,
     accel_unit: &str,
+    box_side: &str,
 ) -> PyResult<Py<PyAny>> {
     let limits = self::limits(limits)?;
+    let mut cfg = CriterionConfig::default();
+    cfg.box_left_of_centre_m = match box_side {
+        "left" => cfg.box_left_of_centre_m.abs(),
+        "right" => -cfg.box_left_of_centre_m.abs(),
+        other => {
+            return Err(crate::errors::parameter_named(
+                py,
+                format!("box_side {other:?}: must be \"left\" or \"right\""),
+                "box_side",
+                other,
+            ))
+        }
+    };
     let method = judging_method(py, &limits, method)?;
     if let Some(l) = wheelbase {
         if !(1.5..=4.5).contains(&l) {
@@ -571,7 +590,7 @@ fn check(
             .collect::<PyResult<_>>()?
     };
     let outcomes: Vec<(Option<String>, Outcome)> = py.detach(|| {
-        let mut evaluator = evaluator(&limits, method);
+        let mut evaluator = evaluator_with(&limits, method, cfg);
         inputs
             .into_iter()
             .map(|input| match input {
