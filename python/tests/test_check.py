@@ -126,3 +126,11 @@ def test_a_box_on_the_right_judges_the_mirrored_car_like_the_car(tmp_path: Path)
     assert vdamp.check(path).to_dict()["rear"]["end_late_ratio"] != original["rear"]["end_late_ratio"]
     with pytest.raises(vdamp.ParameterError, match="box_side"):
         vdamp.check(path, box_side="middle")
+    # The streaming evaluator takes the side too, and gives the batch numbers.
+    mirror = vdamp.read_log(path)
+    assert mirror.ax is not None and mirror.ay is not None and mirror.az is not None
+    assert mirror.wx is not None and mirror.wz is not None
+    evaluator = vdamp.Evaluator(wheelbase_m=sim.wheelbase_m or 2.791, box_side="right")
+    streamed = evaluator.push_many(mirror.t, mirror.ax, mirror.ay, mirror.az, mirror.wx, mirror.wy, mirror.wz)
+    assert streamed is not None
+    assert streamed.rear is not None and original["rear"]["end_late_ratio"] == streamed.rear.end_late_ratio

@@ -221,6 +221,7 @@ class Evaluator:
         method: Optional[str] = None,
         capacity: int = 1500,
         raise_on_refusal: bool = False,
+        box_side: str = "left",
     ) -> Evaluator: ...
     def push(
         self, t: float, ax: float, ay: float, az: float, wx: float, wy: float, wz: float

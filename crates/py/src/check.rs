@@ -79,6 +79,27 @@ pub fn limits_with_source(value: Option<&Bound<'_, PyAny>>) -> PyResult<(LimitsF
     Ok((parse_limits(&text, &source)?, source))
 }
 
+/// The criterion settings for a box on `box_side` (`"left"` or `"right"`, as the CLI's `--box-side`).
+///
+/// # Errors
+/// `ParameterError` for another side.
+pub fn criterion_config(py: Python<'_>, box_side: &str) -> PyResult<CriterionConfig> {
+    let mut cfg = CriterionConfig::default();
+    cfg.box_left_of_centre_m = match box_side {
+        "left" => cfg.box_left_of_centre_m.abs(),
+        "right" => -cfg.box_left_of_centre_m.abs(),
+        other => {
+            return Err(crate::errors::parameter_named(
+                py,
+                format!("box_side {other:?}: must be \"left\" or \"right\""),
+                "box_side",
+                other,
+            ))
+        }
+    };
+    Ok(cfg)
+}
+
 /// A batch evaluator with the CLI's capacity, judging with `method` (default criterion settings).
 pub fn evaluator(limits: &LimitsFile, method: Method) -> Evaluator {
     evaluator_with(limits, method, CriterionConfig::default())
@@ -555,19 +576,7 @@ fn check(
     box_side: &str,
 ) -> PyResult<Py<PyAny>> {
     let limits = self::limits(limits)?;
-    let mut cfg = CriterionConfig::default();
-    cfg.box_left_of_centre_m = match box_side {
-        "left" => cfg.box_left_of_centre_m.abs(),
-        "right" => -cfg.box_left_of_centre_m.abs(),
-        other => {
-            return Err(crate::errors::parameter_named(
-                py,
-                format!("box_side {other:?}: must be \"left\" or \"right\""),
-                "box_side",
-                other,
-            ))
-        }
-    };
+    let cfg = criterion_config(py, box_side)?;
     let method = judging_method(py, &limits, method)?;
     if let Some(l) = wheelbase {
         if !(1.5..=4.5).contains(&l) {

@@ -3,7 +3,7 @@
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use vdamp_core::criterion::{CriterionConfig, Evaluation, Refusal, StreamingEvaluator};
+use vdamp_core::criterion::{Evaluation, Refusal, StreamingEvaluator};
 use vdamp_core::signal::EsdPlan;
 use vdamp_core::Sample;
 
@@ -45,7 +45,9 @@ impl PyEvaluator {
 #[pymethods]
 impl PyEvaluator {
     #[new]
-    #[pyo3(signature = (wheelbase_m, *, limits = None, method = None, capacity = 1500, raise_on_refusal = false))]
+    #[pyo3(signature = (
+        wheelbase_m, *, limits = None, method = None, capacity = 1500, raise_on_refusal = false, box_side = "left"
+    ))]
     fn new(
         py: Python<'_>,
         wheelbase_m: f64,
@@ -53,6 +55,7 @@ impl PyEvaluator {
         method: Option<&str>,
         capacity: usize,
         raise_on_refusal: bool,
+        box_side: &str,
     ) -> PyResult<Self> {
         if !(1.5..=4.5).contains(&wheelbase_m) {
             return Err(parameter_named(
@@ -72,7 +75,8 @@ impl PyEvaluator {
         }
         let limits = crate::check::limits(limits)?;
         let method = crate::check::judging_method(py, &limits, method)?;
-        let mut inner = StreamingEvaluator::new(CriterionConfig::default(), limits.limits(), wheelbase_m, capacity);
+        let cfg = crate::check::criterion_config(py, box_side)?;
+        let mut inner = StreamingEvaluator::new(cfg, limits.limits(), wheelbase_m, capacity);
         inner.set_method(method);
         Ok(Self { inner, method: method.name(), wheelbase_m, capacity, raise_on_refusal, finished: false })
     }
