@@ -622,3 +622,36 @@ fn a_box_on_the_right_judges_the_mirrored_car_like_the_car() {
     let wrong = judge(&mirror, "left");
     assert_ne!(wrong["rear"]["end_late_ratio"], left["rear"]["end_late_ratio"]);
 }
+
+#[test]
+fn a_log_without_az_is_judged_by_k_with_a_warning() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    // (The pitch-only detection refuses the intact example log as one axle only: it is the weaker one.)
+    let text = std::fs::read_to_string(root.join("fixtures/logs/front_degraded.csv")).unwrap();
+    let mut pitch_only = String::new();
+    let mut columns = None;
+    for line in text.lines() {
+        if line.starts_with('#') {
+            pitch_only.push_str(line);
+        } else {
+            let cells: Vec<&str> = line.split(',').collect();
+            let (t, wy) = *columns.get_or_insert_with(|| {
+                (cells.iter().position(|c| *c == "t").unwrap(), cells.iter().position(|c| *c == "wy").unwrap())
+            });
+            let _ = write!(pitch_only, "{},{}", cells[t], cells[wy]);
+        }
+        pitch_only.push('\n');
+    }
+    let path = tmp("pitch_only.csv");
+    std::fs::write(&path, pitch_only).unwrap();
+    let run = vdamp(&["check", path.to_str().unwrap(), "--format", "json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let result = &doc["results"][0];
+    let warnings = result["warnings"].as_array().unwrap();
+    assert!(warnings.iter().any(|w| w.as_str().unwrap().contains("judged by the paper's criterion")), "{warnings:?}");
+    for axle in ["front", "rear"] {
+        assert!(result[axle]["score"].is_null());
+        let (k, limit) = (result[axle]["k"].as_f64().unwrap(), result[axle]["limit"].as_f64().unwrap());
+        assert_eq!(result[axle]["pass"].as_bool().unwrap(), k <= limit);
+    }
+}
