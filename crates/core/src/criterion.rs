@@ -428,6 +428,12 @@ pub const LATE_START_S: f64 = 0.8;
 /// zero-padded to 10.24 s at 100 Hz, a power of two.
 const BAND_SAMPLES: usize = 1024;
 
+/// Without `az`, the rear wheels' climb is the first nose-down rise of the pitch rate of at least this
+/// share of the window's steepest. On the development set (`vdamp simulate --random 800 --seed 77`, its
+/// logs cut to `t,wy`): rear arrivals misplaced by more than 0.1 s 214, refused 171, where the steepest rise
+/// (the previous rule, which also asked for twice the noise threshold) misplaced 356 and refused 258.
+const PITCH_RISE_SHARE: f64 = 0.5;
+
 /// Share of the rear oscillation range a log must cover; the rest may be cut off by its end.
 pub const SHORTENED_FRACTION: f64 = 0.8;
 
@@ -981,10 +987,15 @@ impl Evaluator {
                     best = (d, i);
                 }
             }
-            if !(best.0 > 2.0 * threshold) {
+            if !(best.0 > threshold) {
                 return Err(Refusal::OnlyOneAxle);
             }
-            let rise_start = best.1;
+            // The first rise of at least PITCH_RISE_SHARE of the strongest: a worn axle's bounce after the
+            // climb can rise more steeply than the climb itself.
+            let rise = |i: usize| smooth[(i + 8).min(n - 1)] - smooth[i];
+            let rise_start = (lo.max(1)..hi)
+                .find(|&i| rise(i) >= PITCH_RISE_SHARE * best.0 && rise(i) >= rise(i - 1) && rise(i) >= rise(i + 1))
+                .unwrap_or(best.1);
             let rear_peak = first_extremum(smooth, rise_start, 1.0, 50);
             let base_lo = rise_start.saturating_sub(20);
             let base_hi = rise_start.saturating_sub(6).max(base_lo + 2);
