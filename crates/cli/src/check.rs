@@ -80,9 +80,7 @@ pub enum BoxSide {
 impl BoxSide {
     /// The criterion settings for a box on this side (the default distance from the centre line).
     pub fn config(self) -> CriterionConfig {
-        let d = CriterionConfig::default();
-        let left = d.box_left_of_centre_m.abs();
-        CriterionConfig { box_left_of_centre_m: if self == BoxSide::Left { left } else { -left }, ..d }
+        CriterionConfig::default().with_box_on_the_right(self == BoxSide::Right)
     }
 }
 

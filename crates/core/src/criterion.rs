@@ -123,6 +123,16 @@ pub struct CriterionConfig {
     pub box_left_of_centre_m: f64,
 }
 
+impl CriterionConfig {
+    /// These settings with the box on the right of the centre line (`right`) or on its left, at the same
+    /// distance from it.
+    #[must_use]
+    pub fn with_box_on_the_right(self, right: bool) -> Self {
+        let d = self.box_left_of_centre_m.abs();
+        Self { box_left_of_centre_m: if right { -d } else { d }, ..self }
+    }
+}
+
 impl Default for CriterionConfig {
     fn default() -> Self {
         Self {
@@ -709,13 +719,13 @@ impl Evaluator {
         for (a, r) in [(&mut front, front_span), (&mut rear, rear_span)] {
             let (lo, hi) = (index(r.start_s), index(r.end_s));
             a.pitch_decay = half_cycle_decay(&self.smooth[..n], lo, hi, 0.0, 3.0 * detection.noise.max(1e-4));
-            a.heave_decay = if samples[0].az.is_finite() {
+            a.heave_decay = if detection.has_az {
                 half_cycle_decay(&self.az_smooth[..n], lo, hi, detection.az_rest, 0.02)
             } else {
                 f64::NAN
             };
         }
-        let has_az = samples.iter().all(|s| s.az.is_finite());
+        let has_az = detection.has_az;
         if has_az {
             self.end_evidence(samples, &instants, wheelbase_m, &mut front, &mut rear);
         }
@@ -865,7 +875,7 @@ impl Evaluator {
         let lag_min = wheelbase_m / (cfg.max_speed_kmh / 3.6 * FASTEST_FOUND_FACTOR);
         let lag_max = wheelbase_m / (cfg.min_speed_kmh / 3.6 * 0.85);
         let has_az = samples.iter().all(|s| s.az.is_finite());
-        let (front_onset, rear_onset) = if has_az {
+        let (front_onset, rear_onset, az_rest) = if has_az {
             // The floor's vertical jerk: an axle hitting the bump kicks the body up within a few samples,
             // while the free pitch oscillation changes az smoothly. 5-sample smoothing removes engine vibration.
             let jerk = &mut self.jerk[..n];
@@ -968,7 +978,7 @@ impl Evaluator {
             }
             // The kick itself: the jerk maximum near the score peak.
             let rear = argmax(jerk, first.saturating_sub(3), (first + 4).min(n));
-            (front.0, rear.0)
+            (front.0, rear.0, rest)
         } else {
             // Pitch rate only: tangent onsets; the rear is the steepest nose-down rise in its window.
             let front_onset = tangent_onset(smooth, cross.saturating_sub(25).max(quiet / 2), front_peak, -1.0, None);
@@ -980,11 +990,11 @@ impl Evaluator {
                     got_s: samples[n - 1].t,
                 });
             }
+            let rise = |i: usize| smooth[(i + 8).min(n - 1)] - smooth[i];
             let mut best = (f64::NEG_INFINITY, lo);
             for i in lo..hi {
-                let d = smooth[(i + 8).min(n - 1)] - smooth[i];
-                if d > best.0 {
-                    best = (d, i);
+                if rise(i) > best.0 {
+                    best = (rise(i), i);
                 }
             }
             if !(best.0 > threshold) {
@@ -992,7 +1002,6 @@ impl Evaluator {
             }
             // The first rise of at least PITCH_RISE_SHARE of the strongest: a worn axle's bounce after the
             // climb can rise more steeply than the climb itself.
-            let rise = |i: usize| smooth[(i + 8).min(n - 1)] - smooth[i];
             let rise_start = (lo.max(1)..hi)
                 .find(|&i| rise(i) >= PITCH_RISE_SHARE * best.0 && rise(i) >= rise(i - 1) && rise(i) >= rise(i + 1))
                 .unwrap_or(best.1);
@@ -1000,7 +1009,8 @@ impl Evaluator {
             let base_lo = rise_start.saturating_sub(20);
             let base_hi = rise_start.saturating_sub(6).max(base_lo + 2);
             let baseline = line_fit(smooth, base_lo, base_hi);
-            (front_onset, tangent_onset(smooth, rise_start.saturating_sub(8), rear_peak, 1.0, Some(baseline)))
+            let rear_onset = tangent_onset(smooth, rise_start.saturating_sub(8), rear_peak, 1.0, Some(baseline));
+            (front_onset, rear_onset, f64::NAN)
         };
 
         let lag = (rear_onset - front_onset) * DT;
@@ -1024,7 +1034,6 @@ impl Evaluator {
                 max_kmh: cfg.max_speed_kmh,
             });
         }
-        let az_rest = if has_az { self.az_smooth[..quiet].iter().sum::<f64>() / quiet as f64 } else { f64::NAN };
         let lead = cfg.onset_lead_m / speed - cfg.onset_delay_s;
         let t0 = samples[0].t;
         Ok(Detection {
@@ -1034,6 +1043,7 @@ impl Evaluator {
             bias,
             noise,
             az_rest,
+            has_az,
             speed_column_disagrees,
         })
     }
@@ -1047,6 +1057,8 @@ struct Detection {
     noise: f64,
     /// Mean of the smoothed floor acceleration in the quiet approach, m/s² (NaN without az).
     az_rest: f64,
+    /// Whether the log has `az` (and the detection filled `az_smooth` and `pitch_accel`).
+    has_az: bool,
     speed_column_disagrees: bool,
 }
 

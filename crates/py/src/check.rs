@@ -84,10 +84,9 @@ pub fn limits_with_source(value: Option<&Bound<'_, PyAny>>) -> PyResult<(LimitsF
 /// # Errors
 /// `ParameterError` for another side.
 pub fn criterion_config(py: Python<'_>, box_side: &str) -> PyResult<CriterionConfig> {
-    let mut cfg = CriterionConfig::default();
-    cfg.box_left_of_centre_m = match box_side {
-        "left" => cfg.box_left_of_centre_m.abs(),
-        "right" => -cfg.box_left_of_centre_m.abs(),
+    let right = match box_side {
+        "left" => false,
+        "right" => true,
         other => {
             return Err(crate::errors::parameter_named(
                 py,
@@ -97,7 +96,7 @@ pub fn criterion_config(py: Python<'_>, box_side: &str) -> PyResult<CriterionCon
             ))
         }
     };
-    Ok(cfg)
+    Ok(CriterionConfig::default().with_box_on_the_right(right))
 }
 
 /// A batch evaluator with the CLI's capacity, judging with `method` (default criterion settings).

@@ -624,6 +624,20 @@ struct LabelledCrossing {
     case: u8,
 }
 
+/// Adds the `seen`-th item of a stream to `items`, a uniform sample of at most [`MAX_LABELLED`] of them
+/// (reservoir sampling with `rng`).
+fn reservoir_push<T>(items: &mut Vec<T>, seen: &mut usize, item: T, rng: &mut crate::rng::Rng) {
+    *seen += 1;
+    if items.len() < MAX_LABELLED {
+        items.push(item);
+    } else {
+        let j = (rng.next_u64() % *seen as u64) as usize;
+        if j < MAX_LABELLED {
+            items[j] = item;
+        }
+    }
+}
+
 /// Collects the criterion values of labelled axles and the features of crossings with both axles labelled
 /// (rows themselves are not kept; at most [`MAX_LABELLED`] of each, 16 and 104 bytes apiece) and derives the
 /// limits.
@@ -682,15 +696,7 @@ impl LimitDerivation {
         }
         if let [Some(f), Some(r)] = labels {
             let item = LabelledCrossing { features: features(front, rear), case: u8::from(f) + 2 * u8::from(r) };
-            self.crossings_seen += 1;
-            if self.crossings.len() < MAX_LABELLED {
-                self.crossings.push(item);
-            } else {
-                let j = (self.crossing_reservoir.next_u64() % self.crossings_seen as u64) as usize;
-                if j < MAX_LABELLED {
-                    self.crossings[j] = item;
-                }
-            }
+            reservoir_push(&mut self.crossings, &mut self.crossings_seen, item, &mut self.crossing_reservoir);
         }
     }
 
@@ -701,15 +707,7 @@ impl LimitDerivation {
 
     /// Keeps `item` (reservoir sampling once [`MAX_LABELLED`] are held).
     fn keep(&mut self, axle: usize, item: Labelled) {
-        self.seen[axle] += 1;
-        if self.labelled[axle].len() < MAX_LABELLED {
-            self.labelled[axle].push(item);
-        } else {
-            let j = (self.reservoir.next_u64() % self.seen[axle] as u64) as usize;
-            if j < MAX_LABELLED {
-                self.labelled[axle][j] = item;
-            }
-        }
+        reservoir_push(&mut self.labelled[axle], &mut self.seen[axle], item, &mut self.reservoir);
     }
 
     /// Labelled axles kept, per axle (at most [`MAX_LABELLED`]).
