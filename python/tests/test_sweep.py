@@ -87,7 +87,7 @@ def test_pickles_threads_progress_and_pandas(whole: vdamp.SweepResult) -> None:
     np.testing.assert_array_equal(part["front_k"], whole["front_k"][:240])  # NaN for refused rows
     pandas = pytest.importorskip("pandas")
     frame = whole.to_pandas()
-    assert isinstance(frame, pandas.DataFrame) and frame.shape == (480, 43)
+    assert isinstance(frame, pandas.DataFrame) and frame.shape == (480, 49)
     assert set(frame["case"]) >= {"intact", "front_50pct", "rr_oil_empty"}
 
 
@@ -105,6 +105,12 @@ def test_bad_options_raise_parameter_error() -> None:
         vdamp.sweep(top=1, partial=(1.5,))
     with pytest.raises(vdamp.ParameterError, match="speed"):
         vdamp.sweep(top=1, speeds_kmh=(-3.0,))
+    # A bump of one's own replaces the stations' bumps only under nominal conditions.
+    with pytest.raises(vdamp.ParameterError, match="nominal conditions") as info:
+        vdamp.sweep(top=1, bump="cosine")
+    assert info.value.name == "bump"
+    cosine = vdamp.sweep(top=1, bump="cosine", conditions_seed=None, speeds_kmh=(8.73,), angles_deg=(90.0,))
+    assert len(cosine) == 3 * 4
 
     def interrupt(done: int, total: int) -> None:
         raise KeyboardInterrupt

@@ -107,6 +107,7 @@ def sweep(
     both: bool = True,
     bump: str = "circular",
     noise_seed: Optional[int] = 1,
+    conditions_seed: Optional[int] = 1,
     shard: Optional[tuple[int, int]] = None,
     threads: Optional[int] = None,
     progress: Optional[Callable[[int, int], object]] = None,
@@ -117,7 +118,8 @@ def sweep(
 ) -> SweepResult:
     """Simulates the ``top`` most common parameter sets of a registry (default: the shipped one) intact and with
     worn dampers and judges every crossing: the rows and limits of ``vdamp sweep`` with the same options
-    (``noise_seed`` as ``--seed``, ``None`` as ``--ideal-box``; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``). Runs on ``threads`` threads
+    (``noise_seed`` and ``conditions_seed`` as ``--seed``, ``noise_seed=None`` as ``--ideal-box``,
+    ``conditions_seed=None`` as ``--nominal-conditions``, which the ``bump*`` arguments need; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``). Runs on ``threads`` threads
     (default: all cores) without the GIL; ``progress(done, total)`` is called now and then."""
     options: dict[str, Any] = {
         "registry": None if registry is None else os.fspath(registry),
@@ -134,6 +136,7 @@ def sweep(
         "bump_length_mm": float(bump_length_mm),
         "bump_ramp_mm": float(bump_ramp_mm),
         "noise_seed": noise_seed,
+        "envelope_seed": conditions_seed,
     }
     raw = _vdamp.sweep(options, shard, threads, progress)
     limits = None if raw["limits"] is None else json.loads(raw["limits"])

@@ -56,6 +56,7 @@ impl From<LevelArg> for LevelKind {
 
 /// Arguments of `vdamp sweep`.
 #[derive(Debug, Args)]
+#[allow(clippy::struct_excessive_bools)] // command-line switches, each on its own
 pub struct SweepArgs {
     /// Output directory for crossings.csv, limits.json and summary.txt.
     #[arg(long, value_name = "DIR")]
@@ -92,23 +93,30 @@ pub struct SweepArgs {
     /// limits; without it the combined method learns that a worn front means an intact rear).
     #[arg(long)]
     pub no_both: bool,
-    /// Bump cross-section.
-    #[arg(long, value_enum, default_value = "circular")]
+    /// Keep every set's estimate as it is and cross the one bump of `--bump` (the paper's sweep). By
+    /// default each set × angle × level draws the stations' conditions from the operating envelope (friction
+    /// 40–250 N per corner, spring and damper shapes, the box's position, a bump of 40–80 mm of the three
+    /// shapes; intact absorbers at 85–100 %), seeded by --seed: trained on the estimates alone, the combined
+    /// method takes high-friction or low-bump crossings for damped ones.
+    #[arg(long)]
+    pub nominal_conditions: bool,
+    /// Bump cross-section (with --nominal-conditions).
+    #[arg(long, value_enum, default_value = "circular", requires = "nominal_conditions")]
     pub bump: BumpKind,
-    /// Bump height, mm.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 50.0)]
+    /// Bump height, mm (with --nominal-conditions).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 50.0, requires = "nominal_conditions")]
     pub bump_height_mm: f64,
-    /// Bump length across its crest, mm.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 500.0)]
+    /// Bump length across its crest, mm (with --nominal-conditions).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 500.0, requires = "nominal_conditions")]
     pub bump_length_mm: f64,
-    /// Ramp length of a trapezoid bump, mm.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 150.0)]
+    /// Ramp length of a trapezoid bump, mm (with --nominal-conditions).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 150.0, requires = "nominal_conditions")]
     pub bump_ramp_mm: f64,
     /// Simulate an ideal box instead of a real one (misalignment, bias, noise, vibration, 16 bits; crossing i
     /// uses seed --seed + i).
     #[arg(long)]
     pub ideal_box: bool,
-    /// Seed of the sensor effects.
+    /// Seed of the sensor effects and of the stations' conditions.
     #[arg(long, default_value_t = vdamp_core::sweep::DEFAULT_NOISE_SEED)]
     pub seed: u64,
     /// Worker threads (default: all cores). The output does not depend on it.
@@ -156,6 +164,7 @@ fn spec(args: &SweepArgs) -> CliResult<(SweepSpec, String)> {
         bump: SweepOptions::bump_from(bump_name, args.bump_height_mm, args.bump_length_mm, args.bump_ramp_mm)
             .ok_or_else(|| CliError::input(format!("--bump {bump_name}: unknown")))?,
         noise_seed: (!args.ideal_box).then_some(args.seed),
+        envelope_seed: (!args.nominal_conditions).then_some(args.seed),
     };
     let spec = options.spec(space.top(args.top).to_vec()).map_err(|e| match e {
         vdamp_core::Error::InvalidParameter { name, value, reason } if name == "partial" => {
@@ -305,13 +314,14 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
     );
     let _ = writeln!(
         summary,
-        "levels {}; cases {}; speeds {:?} km/h; angles {:?} deg; friction x {:?}; sensor {}",
+        "levels {}; cases {}; speeds {:?} km/h; angles {:?} deg; friction x {:?}; sensor {}; conditions {}",
         spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
         spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
         spec.speeds_kmh,
         spec.angles_deg,
         spec.friction_factors,
-        if args.ideal_box { "ideal".into() } else { format!("envelope, seeds from {}", args.seed) }
+        if args.ideal_box { "ideal".into() } else { format!("envelope, seeds from {}", args.seed) },
+        if args.nominal_conditions { "nominal".into() } else { format!("envelope, seed {}", args.seed) }
     );
     let _ = writeln!(summary, "judged {}, refused {}, not simulated {}", tally.judged, refused(&tally), tally.failures);
     for (reason, n) in &tally.refused {

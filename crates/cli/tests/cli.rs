@@ -487,6 +487,8 @@ fn sweep_refuses_bad_options() {
         (vec!["--partial", "1.5"], "--partial 1.5"),
         (vec!["--speeds-kmh", "-3"], "speed_kmh"),
         (vec!["--shard", "3/3"], "needs 0 <= I < N"),
+        (vec!["--bump", "cosine"], "--nominal-conditions"),
+        (vec!["--nominal-conditions", "--bump-height-mm", "-5"], "height"),
     ] {
         let mut all = vec!["sweep", "--out", "/nonexistent-never-written"];
         all.extend(args);

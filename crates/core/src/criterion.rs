@@ -26,7 +26,7 @@
 use alloc::vec::Vec;
 
 use crate::sample::{Sample, SAMPLE_RATE_HZ};
-use crate::signal::{BandPass, EsdPlan};
+use crate::signal::{BandPass, EsdPlan, NARROW_DECIMATION};
 
 /// Why a log cannot be judged. Refusing is always better than guessing.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -154,10 +154,15 @@ impl Default for CriterionConfig {
 }
 
 /// Number of features of the combined method.
-pub const FEATURES: usize = 12;
+pub const FEATURES: usize = 2 * AXLE_FEATURES + 4;
 
-/// Names of the combined method's features of a crossing, in order: six of the front axle, the same six of
-/// the rear axle.
+/// Number of features of one axle.
+pub const AXLE_FEATURES: usize = 9;
+
+/// Names of the combined method's features of a crossing, in order: nine of the front axle, the same nine
+/// of the rear axle, then the four products of the front's and the rear's ln K and end free ratio. The
+/// products let the model read one axle's evidence in the light of the other's: behind a worn front axle
+/// the body still swings when the rear wheels climb, which makes the rear's ratios look damped.
 pub const FEATURE_NAMES: [&str; FEATURES] = [
     "front_ln_k",
     "front_heave_decay",
@@ -165,12 +170,22 @@ pub const FEATURE_NAMES: [&str; FEATURES] = [
     "front_end_late_ratio",
     "front_end_damping",
     "front_ln_end_frequency_hz",
+    "front_end_swing_1",
+    "front_end_swing_2",
+    "front_end_swing_3",
     "rear_ln_k",
     "rear_heave_decay",
     "rear_end_free_ratio",
     "rear_end_late_ratio",
     "rear_end_damping",
     "rear_ln_end_frequency_hz",
+    "rear_end_swing_1",
+    "rear_end_swing_2",
+    "rear_end_swing_3",
+    "front_ln_k*rear_ln_k",
+    "front_ln_k*rear_end_free_ratio",
+    "front_end_free_ratio*rear_ln_k",
+    "front_end_free_ratio*rear_end_free_ratio",
 ];
 
 /// The worn cases the combined method tells from an intact car, in order: front axle, rear axle, both.
@@ -256,10 +271,18 @@ pub fn features(front: &AxleResult, rear: &AxleResult) -> [f64; FEATURES] {
             bounded(a.end_late_ratio, -10.0, 10.0),
             bounded(a.end_damping, -1.0, 1.0),
             crate::math::ln(a.end_frequency_hz.max(0.1)),
+            bounded(a.end_swing_ratios[0], -10.0, 10.0),
+            bounded(a.end_swing_ratios[1], -10.0, 10.0),
+            bounded(a.end_swing_ratios[2], -10.0, 10.0),
         ]
     };
     let (a, b) = (of(front), of(rear));
-    core::array::from_fn(|i| if i < 6 { a[i] } else { b[i - 6] })
+    let products = [a[0] * b[0], a[0] * b[2], a[2] * b[0], a[2] * b[2]];
+    core::array::from_fn(|i| match i {
+        _ if i < AXLE_FEATURES => a[i],
+        _ if i < 2 * AXLE_FEATURES => b[i - AXLE_FEATURES],
+        _ => products[i - 2 * AXLE_FEATURES],
+    })
 }
 
 /// `x` clamped to `[lo, hi]`, NaN kept (a missing value must not pass for a bound).
@@ -343,6 +366,11 @@ pub struct AxleResult {
     pub end_damping: f64,
     /// Natural frequency of that fit, Hz (0 when it does not oscillate). NaN without `az`.
     pub end_frequency_hz: f64,
+    /// The end's swings after the excitation: ln of its largest excursion in each of the
+    /// [`SWING_WINDOWS_S`] after the axle's excitation range over its largest in the excitation range (and
+    /// [`SWING_EXCITATION_TAIL_S`] past it), in the band up to [`SWING_BAND_HI_HZ`]. A damper takes most
+    /// of the first swing out; a friction alone, only a fixed amount per swing. NaN without `az`.
+    pub end_swing_ratios: [f64; 3],
     /// The combined method's score (the axle fails above 0); `None` under the paper's method.
     pub score: Option<f64>,
 }
@@ -433,6 +461,20 @@ pub const BODY_BAND_HZ: (f64, f64) = (0.4, 4.0);
 /// Where the late part of the rear oscillation range starts, s after its start.
 pub const LATE_START_S: f64 = 0.8;
 
+/// Upper edge of the narrower band the swings are measured in, Hz: it keeps the body modes (0.8–1.8 Hz)
+/// and drops the 3–5 Hz motion of a body whose suspension friction holds it on its tires, which rings on
+/// after a crossing whatever the dampers' state (a strong friction locks an intact suspension as well as an
+/// oil-empty one) and would hide the swings' decay.
+pub const SWING_BAND_HI_HZ: f64 = 2.5;
+
+/// The windows of the swings after an axle's excitation range ends, s: about the first, second and third
+/// half-cycle of a body mode.
+pub const SWING_WINDOWS_S: [(f64, f64); 3] = [(0.0, 0.35), (0.35, 0.7), (0.7, 1.2)];
+
+/// How far past its excitation range the excitation's swing is looked for, s (the body's answer to the
+/// climb peaks a little after the wheels' climb ends).
+pub const SWING_EXCITATION_TAIL_S: f64 = 0.15;
+
 /// The band-pass length: the stretch of a log the end evidence is filtered over (from 1 s before the front
 /// axle's arrival to the end of the rear oscillation range, at most 7.3 s for a 4.5 m wheelbase at 5 km/h)
 /// zero-padded to 10.24 s at 100 Hz, a power of two.
@@ -514,6 +556,9 @@ pub struct Evaluator {
     band: BandPass,
     front_end: Vec<f64>,
     rear_end: Vec<f64>,
+    /// The same two ends in the swings' narrower band, at every [`NARROW_DECIMATION`]-th sample.
+    front_swing: Vec<f64>,
+    rear_swing: Vec<f64>,
     /// The floor's vertical acceleration on the body's centre line over the band-passed stretch.
     floor_centre: Vec<f64>,
     /// The two ranges transformed together, zero-padded.
@@ -545,6 +590,8 @@ impl Evaluator {
             band: BandPass::new(BAND_SAMPLES, DT, BODY_BAND_HZ.0, BODY_BAND_HZ.1),
             front_end: alloc::vec![0.0; BAND_SAMPLES],
             rear_end: alloc::vec![0.0; BAND_SAMPLES],
+            front_swing: alloc::vec![0.0; BAND_SAMPLES / NARROW_DECIMATION],
+            rear_swing: alloc::vec![0.0; BAND_SAMPLES / NARROW_DECIMATION],
             floor_centre: alloc::vec![0.0; BAND_SAMPLES],
             range: alloc::vec![0.0; n],
             range_pair: alloc::vec![0.0; n],
@@ -603,6 +650,8 @@ impl Evaluator {
             + self.pitch_accel.capacity()
             + self.front_end.capacity()
             + self.rear_end.capacity()
+            + self.front_swing.capacity()
+            + self.rear_swing.capacity()
             + self.floor_centre.capacity()
             + self.range.capacity()
             + self.range_pair.capacity()
@@ -706,6 +755,7 @@ impl Evaluator {
                 end_late_ratio: f64::NAN,
                 end_damping: f64::NAN,
                 end_frequency_hz: f64::NAN,
+                end_swing_ratios: [f64::NAN; 3],
                 score: None,
             }
         };
@@ -789,18 +839,28 @@ impl Evaluator {
             };
             self.floor_centre[i - lo] = self.az_smooth[i] - self.cfg.box_left_of_centre_m * roll_accel;
         }
-        self.band.apply(
+        self.band.apply_with_narrow(
             &self.floor_centre[..m],
             &self.pitch_accel[lo..hi],
+            SWING_BAND_HI_HZ,
             &mut self.front_end[..m],
             &mut self.rear_end[..m],
+            &mut self.front_swing,
+            &mut self.rear_swing,
         );
-        // Now front_end holds the band-passed az and rear_end the band-passed pitch acceleration.
+        let decimated = m.div_ceil(NARROW_DECIMATION);
+        // Now front_end holds the band-passed az and rear_end the band-passed pitch acceleration (and the
+        // swing buffers the same in the narrow band).
         let (front_lever, rear_lever) = (
             self.cfg.box_behind_front_axle_share * wheelbase_m,
             (1.0 - self.cfg.box_behind_front_axle_share) * wheelbase_m,
         );
         for (f, r) in self.front_end[..m].iter_mut().zip(&mut self.rear_end[..m]) {
+            let (az, pitch_accel) = (*f, *r);
+            *f = az - front_lever * pitch_accel;
+            *r = az + rear_lever * pitch_accel;
+        }
+        for (f, r) in self.front_swing[..decimated].iter_mut().zip(&mut self.rear_swing[..decimated]) {
             let (az, pitch_accel) = (*f, *r);
             *f = az - front_lever * pitch_accel;
             *r = az + rear_lever * pitch_accel;
@@ -814,10 +874,29 @@ impl Evaluator {
         let ln_ratio = |x: &[f64], num: core::ops::Range<usize>, den: core::ops::Range<usize>| {
             crate::math::ln((rms(&x[num]) + 1e-9) / (rms(&x[den]) + 1e-9))
         };
-        for (axle, end, excitation, oscillation) in [
-            (front, &self.front_end[..m], window(r.front_excitation), window(r.front_oscillation)),
-            (rear, &self.rear_end[..m], window(r.rear_excitation), window(r.rear_oscillation)),
+        let samples_of = |s: f64| (s * SAMPLE_RATE_HZ + 0.5) as usize;
+        for (axle, end, swing, excitation, oscillation) in [
+            (
+                front,
+                &self.front_end[..m],
+                &self.front_swing[..decimated],
+                window(r.front_excitation),
+                window(r.front_oscillation),
+            ),
+            (
+                rear,
+                &self.rear_end[..m],
+                &self.rear_swing[..decimated],
+                window(r.rear_excitation),
+                window(r.rear_oscillation),
+            ),
         ] {
+            let climb =
+                largest_decimated(swing, excitation.start, excitation.end + samples_of(SWING_EXCITATION_TAIL_S));
+            for (ratio, (from_s, to_s)) in axle.end_swing_ratios.iter_mut().zip(SWING_WINDOWS_S) {
+                let (a, b) = (excitation.end + samples_of(from_s), excitation.end + samples_of(to_s));
+                *ratio = crate::math::ln((largest_decimated(swing, a, b) + 1e-9) / (climb + 1e-9));
+            }
             axle.end_free_ratio = ln_ratio(end, oscillation.clone(), excitation.clone());
             axle.end_late_ratio = ln_ratio(end, late.clone(), excitation);
             let (damping, frequency_hz) = second_order_mode(&end[oscillation]);
@@ -1065,14 +1144,22 @@ struct Detection {
 /// Centred 5-sample moving average of `x` into `out` (shorter windows at the ends).
 fn moving_average(x: &[f64], out: &mut [f64]) {
     let n = out.len().min(x.len());
-    for i in 0..n {
-        let lo = i.saturating_sub(2);
-        let hi = (i + 3).min(n);
-        let mut acc = 0.0;
-        for v in &x[lo..hi] {
-            acc += v;
+    let edge = |i: usize| {
+        let (lo, hi) = (i.saturating_sub(2), (i + 3).min(n));
+        x[lo..hi].iter().fold(0.0, |acc, v| acc + v) / (hi - lo) as f64
+    };
+    if n < 5 {
+        for (i, o) in out.iter_mut().enumerate().take(n) {
+            *o = edge(i);
         }
-        out[i] = acc / (hi - lo) as f64;
+        return;
+    }
+    // The interior without bounds checks, summed in the edges' order (bit-identical to them).
+    for (o, w) in out[2..n - 2].iter_mut().zip(x[..n].windows(5)) {
+        *o = w.iter().fold(0.0, |acc, v| acc + v) / 5.0;
+    }
+    for i in [0, 1, n - 2, n - 1] {
+        out[i] = edge(i);
     }
 }
 
@@ -1161,6 +1248,46 @@ fn second_order_mode(x: &[f64]) -> (f64, f64) {
     let (sigma, omega) = (crate::math::ln(radius) / DT, theta / DT);
     let natural = crate::math::sqrt(sigma * sigma + omega * omega);
     (-sigma / natural, natural / (2.0 * core::f64::consts::PI))
+}
+
+/// The largest |value| over the samples `a..b` of a signal held at every [`NARROW_DECIMATION`]-th sample
+/// (`x[j]` at sample `NARROW_DECIMATION·j`): the largest of the held samples inside, refined by a parabola
+/// through its neighbours, taken at its vertex or at the window's end the vertex lies beyond (the held rate is
+/// ten samples per cycle of the narrow band's fastest content, so a peak falls between two of them), and of
+/// the two ends, interpolated
+/// linearly (a decaying swing is largest at its window's start, which a held sample may miss by three).
+/// 0 for an empty range.
+fn largest_decimated(x: &[f64], a: usize, b: usize) -> f64 {
+    let at = |i: usize| {
+        let (j, frac) = (i / NARROW_DECIMATION, (i % NARROW_DECIMATION) as f64 / NARROW_DECIMATION as f64);
+        match (x.get(j), x.get(j + 1)) {
+            (Some(&v), Some(&w)) => (v + frac * (w - v)).abs(),
+            (Some(&v), None) => v.abs(),
+            _ => 0.0,
+        }
+    };
+    if a >= b {
+        return 0.0;
+    }
+    let (lo, hi) = (a.div_ceil(NARROW_DECIMATION), b.div_ceil(NARROW_DECIMATION).min(x.len()));
+    let (mut best, mut peak) = (0.0_f64, None);
+    for (j, v) in x.iter().enumerate().take(hi).skip(lo) {
+        if v.abs() > best {
+            (best, peak) = (v.abs(), Some(j));
+        }
+    }
+    if let Some(j) = peak.filter(|&j| j > 0 && j + 1 < x.len()) {
+        let (p, c, q) = (x[j - 1].abs(), best, x[j + 1].abs());
+        let curvature = p - 2.0 * c + q;
+        if curvature < 0.0 {
+            // The parabola at its vertex, or at the window's end the vertex lies beyond (in held samples
+            // from j).
+            let d = NARROW_DECIMATION as f64;
+            let t = (0.5 * (p - q) / curvature).clamp(a as f64 / d - j as f64, (b - 1) as f64 / d - j as f64);
+            best = best.max(c + 0.5 * (q - p) * t + 0.5 * curvature * t * t);
+        }
+    }
+    best.max(at(a)).max(at(b - 1))
 }
 
 /// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.
@@ -1384,6 +1511,27 @@ impl StreamingEvaluator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn largest_of_a_decimated_swing_matches_the_full_rate_one() {
+        // A decaying 1.6 Hz swing at 100 Hz, and the same held at every 4th sample: over windows of the
+        // swings' lengths at every offset, the held samples give the full-rate largest value within 3 %.
+        let full: Vec<f64> = (0..400)
+            .map(|i| {
+                let t = i as f64 * DT;
+                crate::math::exp(-1.2 * t) * crate::math::sin(2.0 * core::f64::consts::PI * 1.6 * t + 0.3)
+            })
+            .collect();
+        let held: Vec<f64> = full.iter().step_by(NARROW_DECIMATION).copied().collect();
+        for length in [15, 35, 50] {
+            for a in 0..(400 - length) {
+                let want = full[a..a + length].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let got = largest_decimated(&held, a, a + length);
+                assert!((got - want).abs() <= 0.03 * want.max(0.05), "{a}..{}: {got} vs {want}", a + length);
+            }
+        }
+        assert_eq!(largest_decimated(&held, 10, 10), 0.0);
+    }
 
     #[test]
     fn second_order_mode_recovers_a_sampled_damped_oscillator() {

@@ -555,7 +555,16 @@ fn degressive_fast(v: f64, knee: f64, inv_knee: f64, beta: f64) -> f64 {
 }
 
 /// Gaussian elimination with partial pivoting on a small dense system.
-pub(crate) fn solve_dense<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+pub(crate) fn solve_dense<const N: usize>(mut a: [[f64; N]; N], b: [f64; N]) -> Option<[f64; N]> {
+    solve_rows(&mut a, b)
+}
+
+/// [`solve_dense`] on `N` rows held anywhere (a system too large for the stack lives on the heap);
+/// overwrites `a`.
+pub(crate) fn solve_rows<const N: usize>(a: &mut [[f64; N]], mut b: [f64; N]) -> Option<[f64; N]> {
+    if a.len() != N {
+        return None;
+    }
     for col in 0..N {
         let pivot = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
         if a[pivot][col].abs() < 1e-300 {

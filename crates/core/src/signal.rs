@@ -18,11 +18,15 @@ pub struct Complex {
     pub im: f64,
 }
 
-/// An iterative radix-2 decimation-in-time FFT of one power-of-two length.
+/// An iterative decimation-in-time FFT of one power-of-two length: radix-4 passes (three twiddle
+/// products per four outputs, half the passes over the buffer of radix 2), after one radix-2 stage when the
+/// length is an odd power of two.
 #[derive(Clone, Debug)]
 pub struct Fft {
     n: usize,
-    twiddles: Vec<Complex>,
+    /// The twiddles of the radix-4 pass that joins quarters of length `h`: at `h..2h`, for `k < h`,
+    /// `[w, w², w³]` with `w = e^{−2πik/(4h)}`.
+    twiddles: Vec<[Complex; 3]>,
     bit_reverse: Vec<u32>,
 }
 
@@ -33,15 +37,32 @@ impl Fft {
     /// If `n` is not a power of two of at least 2 (a programming error, not user input).
     pub fn new(n: usize) -> Self {
         assert!(n >= 2 && n.is_power_of_two(), "FFT length must be a power of two >= 2");
-        let twiddles = (0..n / 2)
-            .map(|k| {
-                let a = -2.0 * core::f64::consts::PI * k as f64 / n as f64;
-                Complex { re: cos(a), im: sin(a) }
-            })
-            .collect();
+        let twiddle = |k: usize| {
+            let a = -2.0 * core::f64::consts::PI * k as f64 / n as f64;
+            Complex { re: cos(a), im: sin(a) }
+        };
+        // Quarters are at most n / 4, so the last pass's twiddles end before n / 2.
+        let mut twiddles = alloc::vec![[Complex::default(); 3]; n / 2];
+        let mut quarter = Self::first_quarter(n);
+        while quarter < n {
+            let stride = n / (4 * quarter);
+            for k in 0..quarter {
+                twiddles[quarter + k] = [twiddle(k * stride), twiddle(2 * k * stride), twiddle(3 * k * stride)];
+            }
+            quarter *= 4;
+        }
         let bits = n.trailing_zeros();
         let bit_reverse = (0..n as u32).map(|i| i.reverse_bits() >> (32 - bits)).collect();
         Self { n, twiddles, bit_reverse }
+    }
+
+    /// The quarter length of the first radix-4 pass: 2 after a radix-2 stage (odd powers of two), else 1.
+    fn first_quarter(n: usize) -> usize {
+        if n.trailing_zeros() % 2 == 1 {
+            2
+        } else {
+            1
+        }
     }
 
     /// Length.
@@ -64,25 +85,44 @@ impl Fft {
                 buf.swap(i, j);
             }
         }
-        // The first stage's twiddle is 1: sums and differences of neighbours.
-        for pair in buf.chunks_exact_mut(2) {
-            let (a, b) = (pair[0], pair[1]);
-            pair[0] = Complex { re: a.re + b.re, im: a.im + b.im };
-            pair[1] = Complex { re: a.re - b.re, im: a.im - b.im };
+        let mut quarter = Self::first_quarter(n);
+        if quarter == 2 {
+            // The radix-2 stage's twiddle is 1: sums and differences of neighbours.
+            for pair in buf.chunks_exact_mut(2) {
+                let (a, b) = (pair[0], pair[1]);
+                pair[0] = Complex { re: a.re + b.re, im: a.im + b.im };
+                pair[1] = Complex { re: a.re - b.re, im: a.im - b.im };
+            }
         }
-        let mut half = 2;
-        while half < n {
-            let stride = n / (2 * half);
-            for block in buf.chunks_exact_mut(2 * half) {
-                let (low, high) = block.split_at_mut(half);
-                for (k, (a, b)) in low.iter_mut().zip(high.iter_mut()).enumerate() {
-                    let w = self.twiddles[k * stride];
-                    let t = Complex { re: w.re * b.re - w.im * b.im, im: w.re * b.im + w.im * b.re };
-                    *b = Complex { re: a.re - t.re, im: a.im - t.im };
-                    *a = Complex { re: a.re + t.re, im: a.im + t.im };
+        let mul = |w: Complex, x: Complex| Complex { re: w.re * x.re - w.im * x.im, im: w.re * x.im + w.im * x.re };
+        while quarter < n {
+            let twiddles = &self.twiddles[quarter..2 * quarter];
+            for block in buf.chunks_exact_mut(4 * quarter) {
+                let (q01, q23) = block.split_at_mut(2 * quarter);
+                let (q0, q1) = q01.split_at_mut(quarter);
+                let (q2, q3) = q23.split_at_mut(quarter);
+                for ((((x0, x1), x2), x3), w) in
+                    q0.iter_mut().zip(q1.iter_mut()).zip(q2.iter_mut()).zip(q3.iter_mut()).zip(twiddles)
+                {
+                    // The quarters hold, in bit-reversed order, the transforms of the samples ≡ 0, 2, 1, 3
+                    // (mod 4): X = (a0 + w²a1) + w(a2 + w²a3) and its three shifts by a quarter.
+                    let (a0, b1, b2, b3) = (*x0, mul(w[1], *x1), mul(w[0], *x2), mul(w[2], *x3));
+                    let (s, d) = (
+                        Complex { re: a0.re + b1.re, im: a0.im + b1.im },
+                        Complex { re: a0.re - b1.re, im: a0.im - b1.im },
+                    );
+                    let (t, u) = (
+                        Complex { re: b2.re + b3.re, im: b2.im + b3.im },
+                        Complex { re: b2.re - b3.re, im: b2.im - b3.im },
+                    );
+                    *x0 = Complex { re: s.re + t.re, im: s.im + t.im };
+                    *x2 = Complex { re: s.re - t.re, im: s.im - t.im };
+                    // d ∓ i·u
+                    *x1 = Complex { re: d.re + u.im, im: d.im - u.re };
+                    *x3 = Complex { re: d.re - u.im, im: d.im + u.re };
                 }
             }
-            half *= 2;
+            quarter *= 4;
         }
     }
 }
@@ -103,7 +143,7 @@ impl EsdPlan {
 
     /// Heap bytes held by the plan (twiddles, bit-reversal table, scratch).
     pub fn heap_bytes(&self) -> usize {
-        self.fft.twiddles.capacity() * core::mem::size_of::<Complex>()
+        self.fft.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
             + self.fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
             + self.scratch.capacity() * core::mem::size_of::<Complex>()
     }
@@ -194,12 +234,27 @@ pub struct BandPass {
     lo_hz: f64,
     hi_hz: f64,
     scratch: Vec<Complex>,
+    /// The narrow band's plan and buffer, [`NARROW_DECIMATION`] times shorter.
+    narrow_fft: Fft,
+    narrow: Vec<Complex>,
 }
+
+/// The narrow band of [`BandPass::apply_with_narrow`] comes out at every this many samples: its content lies
+/// far below the slower rate's Nyquist frequency, and the shorter inverse transform costs a fifth.
+pub const NARROW_DECIMATION: usize = 4;
 
 impl BandPass {
     /// Plans a band-pass of signals up to `n` samples (a power of two) at interval `dt` (s).
     pub fn new(n: usize, dt: f64, lo_hz: f64, hi_hz: f64) -> Self {
-        Self { fft: Fft::new(n), dt, lo_hz, hi_hz, scratch: alloc::vec![Complex::default(); n] }
+        Self {
+            fft: Fft::new(n),
+            dt,
+            lo_hz,
+            hi_hz,
+            scratch: alloc::vec![Complex::default(); n],
+            narrow_fft: Fft::new((n / NARROW_DECIMATION).max(2)),
+            narrow: alloc::vec![Complex::default(); (n / NARROW_DECIMATION).max(2)],
+        }
     }
 
     /// The longest signal it filters, samples.
@@ -214,18 +269,81 @@ impl BandPass {
 
     /// Heap bytes held (twiddles, bit-reversal table, scratch).
     pub fn heap_bytes(&self) -> usize {
-        self.fft.twiddles.capacity() * core::mem::size_of::<Complex>()
+        self.fft.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
             + self.fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
-            + self.scratch.capacity() * core::mem::size_of::<Complex>()
+            + self.narrow_fft.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
+            + self.narrow_fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
+            + (self.scratch.capacity() + self.narrow.capacity()) * core::mem::size_of::<Complex>()
     }
 
     /// Filters `a` into `out_a` and `b` into `out_b` (all of one length, at most [`BandPass::len`]; longer
     /// inputs are cut to it).
     pub fn apply(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
-        let n = self.fft.len();
-        let m = a.len().min(b.len()).min(out_a.len()).min(out_b.len()).min(n);
+        let m = self.forward(a, b, out_a.len().min(out_b.len()));
+        if m > 0 {
+            Self::inverse(
+                &self.fft,
+                &mut self.scratch,
+                self.lo_hz,
+                self.hi_hz,
+                self.dt,
+                &mut out_a[..m],
+                &mut out_b[..m],
+            );
+        }
+    }
+
+    /// [`BandPass::apply`], and from the same forward transform also the narrower band up to
+    /// `narrow_hi_hz` (below the plan's upper edge and below `1 / (2·NARROW_DECIMATION·dt)`) into `narrow_a`
+    /// and `narrow_b` at every [`NARROW_DECIMATION`]-th sample: `narrow_a[j]` is the filtered `a` at sample
+    /// `NARROW_DECIMATION·j`, for `j` up to the input's length / `NARROW_DECIMATION` (rounded up).
+    #[allow(clippy::too_many_arguments)] // two pairs in, two pairs out: a struct would only rename them
+    pub fn apply_with_narrow(
+        &mut self,
+        a: &[f64],
+        b: &[f64],
+        narrow_hi_hz: f64,
+        out_a: &mut [f64],
+        out_b: &mut [f64],
+        narrow_a: &mut [f64],
+        narrow_b: &mut [f64],
+    ) {
+        let m = self.forward(a, b, out_a.len().min(out_b.len()));
         if m == 0 {
             return;
+        }
+        // The narrow band's bins, the negative frequencies at the short buffer's end: an inverse transform of
+        // the short length gives the signal at every NARROW_DECIMATION-th sample (the bins outside it are 0).
+        let (n, short) = (self.fft.len(), self.narrow.len());
+        let df = 1.0 / (n as f64 * self.dt);
+        for (j, c) in self.narrow.iter_mut().enumerate() {
+            let k = if j < short / 2 { j } else { n - (short - j) };
+            let f = k.min(n - k) as f64 * df;
+            *c = if f < self.lo_hz || f > narrow_hi_hz || j == short / 2 {
+                Complex::default()
+            } else {
+                // Conjugated, so that the forward transform below runs as the inverse.
+                Complex { re: self.scratch[k].re, im: -self.scratch[k].im }
+            };
+        }
+        self.narrow_fft.process(&mut self.narrow);
+        let scale = 1.0 / n as f64;
+        let kept = m.div_ceil(NARROW_DECIMATION).min(short);
+        for (j, (na, nb)) in narrow_a.iter_mut().zip(narrow_b.iter_mut()).take(kept).enumerate() {
+            *na = self.narrow[j].re * scale;
+            *nb = -self.narrow[j].im * scale;
+        }
+        let (lo, hi, dt) = (self.lo_hz, self.hi_hz, self.dt);
+        Self::inverse(&self.fft, &mut self.scratch, lo, hi, dt, &mut out_a[..m], &mut out_b[..m]);
+    }
+
+    /// The pair `a + i·b` (means removed, zero-padded) transformed into `self.scratch`; returns the length
+    /// used (the shortest of the inputs, `out_len` and the plan).
+    fn forward(&mut self, a: &[f64], b: &[f64], out_len: usize) -> usize {
+        let n = self.fft.len();
+        let m = a.len().min(b.len()).min(out_len).min(n);
+        if m == 0 {
+            return 0;
         }
         let mean = |x: &[f64]| x.iter().sum::<f64>() / m as f64;
         let (ma, mb) = (mean(&a[..m]), mean(&b[..m]));
@@ -233,21 +351,35 @@ impl BandPass {
             *c = if i < m { Complex { re: a[i] - ma, im: b[i] - mb } } else { Complex::default() };
         }
         self.fft.process(&mut self.scratch);
-        let df = 1.0 / (n as f64 * self.dt);
-        for (k, c) in self.scratch.iter_mut().enumerate() {
+        m
+    }
+
+    /// Keeps the bins of `lo_hz ≤ |f| ≤ hi_hz` of `spectrum` and transforms back into the pair's two outputs.
+    fn inverse(
+        fft: &Fft,
+        spectrum: &mut [Complex],
+        lo_hz: f64,
+        hi_hz: f64,
+        dt: f64,
+        out_a: &mut [f64],
+        out_b: &mut [f64],
+    ) {
+        let n = fft.len();
+        let df = 1.0 / (n as f64 * dt);
+        for (k, c) in spectrum.iter_mut().enumerate() {
             let f = k.min(n - k) as f64 * df;
-            if f < self.lo_hz || f > self.hi_hz {
+            if f < lo_hz || f > hi_hz {
                 *c = Complex::default();
             } else {
                 // Conjugated, so that the forward transform below runs as the inverse.
                 c.im = -c.im;
             }
         }
-        self.fft.process(&mut self.scratch);
+        fft.process(spectrum);
         let scale = 1.0 / n as f64;
-        for i in 0..m {
-            out_a[i] = self.scratch[i].re * scale;
-            out_b[i] = -self.scratch[i].im * scale;
+        for (i, (a, b)) in out_a.iter_mut().zip(out_b.iter_mut()).enumerate() {
+            *a = spectrum[i].re * scale;
+            *b = -spectrum[i].im * scale;
         }
     }
 }
@@ -274,7 +406,7 @@ mod tests {
     #[test]
     fn fft_matches_naive_dft() {
         let mut rng = Rng::new(1);
-        for n in [2, 8, 64, 512] {
+        for n in [2, 4, 8, 16, 64, 256, 512, 1024] {
             let x: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
             let mut buf: Vec<Complex> = x.iter().map(|&re| Complex { re, im: 0.0 }).collect();
             Fft::new(n).process(&mut buf);
@@ -361,6 +493,40 @@ mod tests {
         band.apply(&sine(2.0), &sine(10.0), &mut fa, &mut fb);
         let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         assert!(rms(&fa) > 0.6 && rms(&fb) < 0.1, "{} {}", rms(&fa), rms(&fb));
+    }
+
+    #[test]
+    fn the_narrow_band_equals_its_own_band_pass_and_leaves_the_wide_one_unchanged() {
+        let mut rng = Rng::new(5);
+        let m = 700;
+        let a: Vec<f64> = (0..m).map(|_| rng.normal() + 1.0).collect();
+        let b: Vec<f64> = (0..m).map(|_| rng.normal() * 2.0).collect();
+        let mut both = BandPass::new(1024, 0.01, 0.4, 4.0);
+        let mut wide = BandPass::new(1024, 0.01, 0.4, 4.0);
+        let mut narrow = BandPass::new(1024, 0.01, 0.4, 2.5);
+        let mut out: [Vec<f64>; 8] = core::array::from_fn(|_| alloc::vec![0.0; m]);
+        let [wa, wb, na, nb, ra, rb, sa, sb] = &mut out;
+        both.apply_with_narrow(&a, &b, 2.5, wa, wb, na, nb);
+        wide.apply(&a, &b, ra, rb);
+        narrow.apply(&a, &b, sa, sb);
+        for (got, want) in [(&*wa, &*ra), (&*wb, &*rb)] {
+            for (g, w) in got.iter().zip(want.iter()) {
+                assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+            }
+        }
+        // The narrow outputs are the full-rate narrow band at every NARROW_DECIMATION-th sample.
+        for (got, want) in [(&*na, &*sa), (&*nb, &*sb)] {
+            for j in 0..m.div_ceil(NARROW_DECIMATION) {
+                let (g, w) = (got[j], want[j * NARROW_DECIMATION]);
+                assert!((g - w).abs() < 1e-12, "sample {j}: {g} vs {w}");
+            }
+        }
+        // The narrow band really is narrower: a 3 Hz sine passes the wide band only.
+        let sine: Vec<f64> = (0..m).map(|i| sin(2.0 * core::f64::consts::PI * 3.0 * i as f64 * 0.01)).collect();
+        both.apply_with_narrow(&sine, &sine, 2.5, wa, wb, na, nb);
+        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+        let kept = m.div_ceil(NARROW_DECIMATION);
+        assert!(rms(wa) > 0.6 && rms(&na[..kept]) < 0.1, "{} {}", rms(wa), rms(&na[..kept]));
     }
 
     #[test]

@@ -146,6 +146,9 @@ pub struct PyAxleResult {
     pub end_damping: f64,
     /// Natural frequency of that fit, Hz.
     pub end_frequency_hz: f64,
+    /// ln of that end's largest swing in each of the three windows after the excitation over its largest in
+    /// the excitation (band up to 2.5 Hz).
+    pub end_swing_ratios: [f64; 3],
     /// The combined method's score (the axle fails above 0); None under the paper's method.
     pub score: Option<f64>,
 }
@@ -166,6 +169,7 @@ impl From<AxleResult> for PyAxleResult {
             end_late_ratio: a.end_late_ratio,
             end_damping: a.end_damping,
             end_frequency_hz: a.end_frequency_hz,
+            end_swing_ratios: a.end_swing_ratios,
             score: a.score,
         }
     }
@@ -190,6 +194,7 @@ impl PyAxleResult {
         d.set_item("end_late_ratio", json(self.end_late_ratio))?;
         d.set_item("end_damping", json(self.end_damping))?;
         d.set_item("end_frequency_hz", json(self.end_frequency_hz))?;
+        d.set_item("end_swing_ratios", self.end_swing_ratios.map(json).to_vec())?;
         d.set_item("score", self.score.and_then(json))?;
         Ok(d)
     }

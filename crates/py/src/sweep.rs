@@ -40,6 +40,7 @@ struct Options {
     bump_length_mm: f64,
     bump_ramp_mm: f64,
     noise_seed: Option<u64>,
+    envelope_seed: Option<u64>,
 }
 
 /// The spec of the options, with the registry's name.
@@ -78,6 +79,7 @@ fn spec(py: Python<'_>, o: &Options) -> PyResult<(SweepSpec, String)> {
         both: o.both,
         bump,
         noise_seed: o.noise_seed,
+        envelope_seed: o.envelope_seed,
     };
     let (name, registry) = crate::fleet::load_registry(py, o.registry.as_deref())?;
     let spec = py

@@ -17,10 +17,11 @@ rear_axle_s,front_k,rear_k,front_excitation_esd_max,front_excitation_peak_hz,fro
 front_oscillation_peak_hz,rear_excitation_esd_max,rear_excitation_peak_hz,rear_oscillation_esd_max,\
 rear_oscillation_peak_hz,front_pitch_decay,front_heave_decay,rear_pitch_decay,rear_heave_decay,\
 front_end_free_ratio,front_end_late_ratio,front_end_damping,front_end_frequency_hz,rear_end_free_ratio,\
-rear_end_late_ratio,rear_end_damping,rear_end_frequency_hz";
+rear_end_late_ratio,rear_end_damping,rear_end_frequency_hz,front_end_swing_1,front_end_swing_2,front_end_swing_3,\
+rear_end_swing_1,rear_end_swing_2,rear_end_swing_3";
 
 /// Number of measured columns (empty unless the crossing was judged).
-pub const MEASURED: usize = 25;
+pub const MEASURED: usize = 31;
 
 /// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
 pub const MEASURED_COLUMNS: [&str; MEASURED] = [
@@ -49,6 +50,12 @@ pub const MEASURED_COLUMNS: [&str; MEASURED] = [
     "rear_end_late_ratio",
     "rear_end_damping",
     "rear_end_frequency_hz",
+    "front_end_swing_1",
+    "front_end_swing_2",
+    "front_end_swing_3",
+    "rear_end_swing_1",
+    "rear_end_swing_2",
+    "rear_end_swing_3",
 ];
 
 /// What happened to a crossing.
@@ -151,6 +158,12 @@ impl<'a> Record<'a> {
                         r.end_late_ratio,
                         r.end_damping,
                         r.end_frequency_hz,
+                        f.end_swing_ratios[0],
+                        f.end_swing_ratios[1],
+                        f.end_swing_ratios[2],
+                        r.end_swing_ratios[0],
+                        r.end_swing_ratios[1],
+                        r.end_swing_ratios[2],
                     ];
                     (Status::Judged, String::new(), Some(values))
                 }
@@ -233,7 +246,7 @@ fn field(out: &mut String, text: &str) {
 /// exactly the values of the judged crossing.
 pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
     let m = measured;
-    let axle = |k: f64, esd: &[f64], decay: &[f64], end: &[f64]| AxleResult {
+    let axle = |k: f64, esd: &[f64], decay: &[f64], end: &[f64], swing: &[f64]| AxleResult {
         k,
         excitation_esd_max: esd[0],
         excitation_peak_hz: esd[1],
@@ -245,9 +258,13 @@ pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
         end_late_ratio: end[1],
         end_damping: end[2],
         end_frequency_hz: end[3],
+        end_swing_ratios: [swing[0], swing[1], swing[2]],
         ..AxleResult::default()
     };
-    [axle(m[3], &m[5..9], &m[13..15], &m[17..21]), axle(m[4], &m[9..13], &m[15..17], &m[21..25])]
+    [
+        axle(m[3], &m[5..9], &m[13..15], &m[17..21], &m[25..28]),
+        axle(m[4], &m[9..13], &m[15..17], &m[21..25], &m[28..31]),
+    ]
 }
 
 /// The truth of the front and rear axle of a row with these damper states (as [`super::DamperCase::truth`]).

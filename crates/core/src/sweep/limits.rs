@@ -138,7 +138,7 @@ impl LimitsFile {
             score_gap: sig(l.separation),
         };
         let derivation_text = alloc::format!(
-            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {} box: \
+            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {} box, {}: \
              {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
              both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
              the combined method is a multinomial logistic regression of the four cases (intact, {:?}) on the \
@@ -151,6 +151,10 @@ impl LimitsFile {
             spec.angles_deg,
             spec.friction_factors,
             if spec.sensor == SensorModel::ideal() { "ideal" } else { "noisy" },
+            match spec.envelope_seed {
+                Some(seed) => alloc::format!("stations' conditions from the envelope (seed {seed})"),
+                None => "nominal conditions".into(),
+            },
             derivation.judged(),
             derivation.refused(),
             crate::criterion::WORN_CASES,

@@ -159,6 +159,9 @@ impl DamperCase {
     }
 }
 
+/// What a [`Worker`] keys its vehicle on: set, angle, level and friction factor.
+type GroupKey = (usize, usize, usize, usize);
+
 /// The crossings of a sweep.
 #[derive(Clone, Debug)]
 pub struct SweepSpec {
@@ -178,6 +181,13 @@ pub struct SweepSpec {
     pub bump: Bump,
     /// The box; [`SensorModel::ideal`] by default. With noise, crossing `i` uses the seed `seed + i`.
     pub sensor: SensorModel,
+    /// Stations' conditions from the operating envelope: with a seed, each group of crossings of one set,
+    /// angle and level (its cases, friction factors and speeds) gets its own variation of the vehicle
+    /// ([`crate::validation::vary_within_envelope`]: friction, spring and damper shapes, the box's
+    /// position, ...) and its own bump ([`crate::validation::envelope_bump`], instead of
+    /// [`SweepSpec::bump`]), and each crossing's intact absorbers 85–100 % of the estimate; the draws come
+    /// from the seed and the group (or crossing) index alone. `None`: the estimate as it is, on `bump`.
+    pub envelope_seed: Option<u64>,
     /// The criterion's settings.
     pub criterion: CriterionConfig,
 }
@@ -214,8 +224,15 @@ impl SweepSpec {
             friction_factors: alloc::vec![1.0],
             bump: Bump::default(),
             sensor: SensorModel::ideal(),
+            envelope_seed: None,
             criterion: CriterionConfig::default(),
         }
+    }
+
+    /// The group of crossing `job` that shares one variation of the vehicle and one bump under
+    /// [`SweepSpec::envelope_seed`]: its set, angle and level.
+    pub fn group(&self, job: &Job) -> usize {
+        (job.set * self.angles_deg.len() + job.angle) * self.levels.len() + job.level
     }
 
     /// Checks that the spec describes at least one valid crossing.
@@ -286,15 +303,42 @@ impl SweepSpec {
         Job { index, set, angle, level, case, speed, friction }
     }
 
-    /// The scenario of a job.
+    /// The scenario of a job, on [`SweepSpec::bump`] (under [`SweepSpec::envelope_seed`] the bump of
+    /// [`SweepSpec::vehicle_and_bump`] replaces it), with the intact absorbers' scatter of the envelope.
     pub fn scenario(&self, job: &Job) -> Scenario {
+        let mut damper_state = self.cases[job.case].states;
+        if let Some(seed) = self.envelope_seed {
+            // The crossing's own draw; the groups draw from case_seed(seed, group), this from the complement
+            // of the seed, so that the two never share a stream.
+            let mut r = crate::rng::Rng::new(crate::validation::case_seed(!seed, job.index as u64));
+            for state in &mut damper_state {
+                *state *= r.range(0.85, 1.0);
+            }
+        }
         Scenario {
             speed_kmh: self.speeds_kmh[job.speed],
             angle_deg: self.angles_deg[job.angle],
             bump: self.bump.clone(),
-            damper_state: self.cases[job.case].states,
+            damper_state,
             ..Scenario::default()
         }
+    }
+
+    /// The vehicle and bump of a job: its set's estimate at its level with its friction factor, on
+    /// [`SweepSpec::bump`]; under [`SweepSpec::envelope_seed`] varied and on a bump drawn for its
+    /// [`SweepSpec::group`].
+    pub fn vehicle_and_bump(&self, job: &Job) -> (crate::vehicle::Vehicle, Bump) {
+        let mut vehicle = self.sets[job.set].vehicle(&self.levels[job.level].level());
+        let mut bump = self.bump.clone();
+        if let Some(seed) = self.envelope_seed {
+            let mut r = crate::rng::Rng::new(crate::validation::case_seed(seed, self.group(job) as u64));
+            crate::validation::vary_within_envelope(&mut vehicle, &mut r);
+            bump = crate::validation::envelope_bump(&mut r).0;
+        }
+        let factor = self.friction_factors[job.friction];
+        vehicle.front.friction_n *= factor;
+        vehicle.rear.friction_n *= factor;
+        (vehicle, bump)
     }
 }
 
@@ -319,6 +363,9 @@ pub struct SweepOptions {
     pub bump: Bump,
     /// Sensor effects of a real box with this seed (crossing `i` uses `seed + i`); `None`: the ideal box.
     pub noise_seed: Option<u64>,
+    /// Stations' conditions drawn from the envelope with this seed ([`SweepSpec::envelope_seed`]); `None`:
+    /// the estimate on [`SweepOptions::bump`].
+    pub envelope_seed: Option<u64>,
 }
 
 impl Default for SweepOptions {
@@ -336,6 +383,7 @@ impl Default for SweepOptions {
             both: true,
             bump: Bump::default(),
             noise_seed: Some(DEFAULT_NOISE_SEED),
+            envelope_seed: Some(DEFAULT_NOISE_SEED),
         }
     }
 }
@@ -393,6 +441,14 @@ impl SweepOptions {
         spec.bump = self.bump.clone();
         if let Some(seed) = self.noise_seed {
             spec.sensor = SensorModel::envelope(seed);
+        }
+        spec.envelope_seed = self.envelope_seed;
+        if spec.envelope_seed.is_some() && self.bump != Bump::default() {
+            return Err(Error::InvalidParameter {
+                name: "bump".into(),
+                value: self.bump.height_m * 1e3,
+                reason: "a bump of one's own needs nominal conditions: the stations' conditions draw the bumps",
+            });
         }
         spec.validate()?;
         Ok(spec)
@@ -480,8 +536,9 @@ pub struct Worker {
     evaluator: Evaluator,
     samples: Vec<Sample>,
     roads: RoadCache,
-    /// The vehicle of the last job, reused while the set and level stay the same.
-    vehicle: Option<((usize, usize, usize), crate::vehicle::Vehicle)>,
+    /// The vehicle and bump of the last job, reused while the set, angle, level and friction factor stay
+    /// the same.
+    vehicle: Option<(GroupKey, crate::vehicle::Vehicle, Bump)>,
 }
 
 impl Worker {
@@ -507,16 +564,14 @@ impl Worker {
     /// crossing longer than [`MAX_SAMPLES`]).
     pub fn run(&mut self, spec: &SweepSpec, index: usize) -> Result<Row> {
         let job = spec.job(index);
-        let key = (job.set, job.level, job.friction);
-        if self.vehicle.as_ref().is_none_or(|(k, _)| *k != key) {
-            let mut v = spec.sets[job.set].vehicle(&spec.levels[job.level].level());
-            let factor = spec.friction_factors[job.friction];
-            v.front.friction_n *= factor;
-            v.rear.friction_n *= factor;
-            self.vehicle = Some((key, v));
+        let key = (job.set, job.angle, job.level, job.friction);
+        if self.vehicle.as_ref().is_none_or(|(k, _, _)| *k != key) {
+            let (vehicle, bump) = spec.vehicle_and_bump(&job);
+            self.vehicle = Some((key, vehicle, bump));
         }
-        let Some((_, vehicle)) = &self.vehicle else { unreachable!("set just above") };
+        let Some((_, vehicle, bump)) = &self.vehicle else { unreachable!("set just above") };
         let mut scenario = spec.scenario(&job);
+        scenario.bump.clone_from(bump);
         // Simulate only as long as the criterion looks: to the end of the rear oscillation range at the
         // nominal speed, plus a second for a slower detected speed (8 s logs would cost a third more).
         let cfg = &spec.criterion;
@@ -860,7 +915,7 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
     for _ in 0..60 {
         // The Hessian's 3 × 3 blocks are weighted sums of x·xᵀ: accumulated once per case pair c ≤ k and
         // per upper triangle, then mirrored.
-        let mut blocks = [[[0.0; X]; X]; 6];
+        let mut blocks = alloc::vec![[[0.0; X]; X]; 6];
         let mut g = [0.0; P];
         for d in data {
             let mut x = [1.0; X];
@@ -889,7 +944,7 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
                 }
             }
         }
-        let mut h = [[0.0; P]; P];
+        let mut h = alloc::vec![[0.0; P]; P];
         for c in 0..3 {
             for k in c..3 {
                 let block = &blocks[pair_index(c, k)];
@@ -925,7 +980,7 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
                 }
             }
         }
-        let step = crate::model::solve_dense(h, g)?;
+        let step = crate::model::solve_rows(&mut h, g)?;
         let mut largest = 0.0_f64;
         for (t, s) in theta.iter_mut().zip(step) {
             *t -= s;

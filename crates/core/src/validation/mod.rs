@@ -231,6 +231,50 @@ pub fn random_case(seed: u64, index: u64) -> Case {
         rear_concept.name()
     );
 
+    vary_within_envelope(&mut vehicle, &mut r);
+
+    let speed_kmh = if r.uniform() < 0.7 { r.range(7.0, 9.0) } else { r.range(5.5, 11.5) };
+    let angle_deg = r.range(80.0, 90.0);
+    let (bump, bump_ramp_mm) = envelope_bump(&mut r);
+    let approach_s = r.range(1.0, 3.0);
+    let run_out_s = r.range(2.5, 5.0);
+    // The last rear wheel leaves the bump: the bump's span along the path plus the rear track's offset at the
+    // angle (the scenario's own truth times the mean of the two wheels).
+    let rad = angle_deg.to_radians();
+    let path = wheelbase + bump.length_m / sin(rad) + track_rear / 2.0 * cos(rad) / sin(rad);
+    let duration_s = approach_s + path / (speed_kmh / 3.6) + run_out_s;
+    let degraded = degraded_axles(condition);
+    let mut damper_state = [0.0; 4];
+    for (i, d) in damper_state.iter_mut().enumerate() {
+        let intact = r.range(0.85, 1.0);
+        *d = if degraded[i / 2] { 0.0 } else { intact };
+    }
+    let scenario = Scenario { speed_kmh, angle_deg, bump, damper_state, approach_s, duration_s, ..Scenario::default() };
+    let sensor = SensorModel::envelope(r.next_u64());
+
+    let labels = Labels {
+        set_seed: seed,
+        index,
+        case_seed: cs,
+        tire_width_mm,
+        tire_aspect_ratio: aspect,
+        rim_in,
+        body_frequency_hz: [f_front, f_rear],
+        damping_ratio: [z_front, z_rear],
+        tire_stiffness_factor: tire_factor,
+        mass_property_scatter: scatter,
+        bump_ramp_mm,
+        run_out_s,
+    };
+    Case { vehicle, scenario, sensor, condition, labels }
+}
+
+/// Varies `vehicle` the ways the envelope does and [`estimate::vehicle`] never does (the table's rows from
+/// unsprung mass to sensor position: wheel masses, anti-roll bars, friction, tire damping, spring and damper
+/// shapes, driver, the box's position), drawing from `r`. [`random_case`] draws its vehicles' variations
+/// with it, and a sweep with [`crate::sweep::SweepSpec::envelope_seed`] its parameter sets'.
+pub fn vary_within_envelope(vehicle: &mut Vehicle, r: &mut Rng) {
+    let size = (vehicle.mass_kg - 900.0) / 1700.0;
     let unsprung_factor = (0.75 + 0.45 * size) * r.range(0.9, 1.1);
     for (axle, roll_bar) in [(&mut vehicle.front, r.range(0.2, 0.6)), (&mut vehicle.rear, r.range(0.0, 0.3))] {
         axle.unsprung_mass_kg *= unsprung_factor;
@@ -254,11 +298,16 @@ pub fn random_case(seed: u64, index: u64) -> Case {
     }
     vehicle.driver_mass_kg = r.range(60.0, 110.0);
     let a_body = vehicle.body_cog_behind_front_axle_m();
-    vehicle.sensor_position_m =
-        [a_body - r.range(0.55, 0.75) * wheelbase, r.range(0.20, 0.45), r.range(0.20, 0.35) - vehicle.cog_height_m];
+    vehicle.sensor_position_m = [
+        a_body - r.range(0.55, 0.75) * vehicle.wheelbase_m,
+        r.range(0.20, 0.45),
+        r.range(0.20, 0.35) - vehicle.cog_height_m,
+    ];
+}
 
-    let speed_kmh = if r.uniform() < 0.7 { r.range(7.0, 9.0) } else { r.range(5.5, 11.5) };
-    let angle_deg = r.range(80.0, 90.0);
+/// A station's bump from the envelope (shape in equal shares, height, length, a trapezoid's ramps), drawn
+/// from `r`, with the ramp length in mm (0 for the other shapes).
+pub fn envelope_bump(r: &mut Rng) -> (Bump, f64) {
     let height_m = r.range(0.040, 0.080);
     let length_m = r.range(0.300, 0.600);
     let (shape, bump_ramp_mm) = match (r.uniform() * 3.0) as u32 {
@@ -269,45 +318,7 @@ pub fn random_case(seed: u64, index: u64) -> Case {
         }
         _ => (BumpShape::Cosine, 0.0),
     };
-    let approach_s = r.range(1.0, 3.0);
-    let run_out_s = r.range(2.5, 5.0);
-    // The last rear wheel leaves the bump: the bump's span along the path plus the rear track's offset at the
-    // angle (the scenario's own truth times the mean of the two wheels).
-    let rad = angle_deg.to_radians();
-    let path = wheelbase + length_m / sin(rad) + track_rear / 2.0 * cos(rad) / sin(rad);
-    let duration_s = approach_s + path / (speed_kmh / 3.6) + run_out_s;
-    let degraded = degraded_axles(condition);
-    let mut damper_state = [0.0; 4];
-    for (i, d) in damper_state.iter_mut().enumerate() {
-        let intact = r.range(0.85, 1.0);
-        *d = if degraded[i / 2] { 0.0 } else { intact };
-    }
-    let scenario = Scenario {
-        speed_kmh,
-        angle_deg,
-        bump: Bump { shape, height_m, length_m },
-        damper_state,
-        approach_s,
-        duration_s,
-        ..Scenario::default()
-    };
-    let sensor = SensorModel::envelope(r.next_u64());
-
-    let labels = Labels {
-        set_seed: seed,
-        index,
-        case_seed: cs,
-        tire_width_mm,
-        tire_aspect_ratio: aspect,
-        rim_in,
-        body_frequency_hz: [f_front, f_rear],
-        damping_ratio: [z_front, z_rear],
-        tire_stiffness_factor: tire_factor,
-        mass_property_scatter: scatter,
-        bump_ramp_mm,
-        run_out_s,
-    };
-    Case { vehicle, scenario, sensor, condition, labels }
+    (Bump { shape, height_m, length_m }, bump_ramp_mm)
 }
 
 impl Case {

@@ -4,7 +4,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use vdamp_core::criterion::{
-    CombinedModel, CriterionConfig, Evaluator, Limits, Method, Refusal, StreamingEvaluator, FEATURES,
+    CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method, Refusal, StreamingEvaluator, FEATURES,
 };
 use vdamp_core::{Bump, Sample, Scenario, SensorModel, Simulation, Vehicle};
 
@@ -284,6 +284,36 @@ fn end_evidence_shows_which_end_is_badly_damped() {
     for e in [&intact, &front_worn, &rear_worn] {
         for a in [&e.front, &e.rear] {
             assert!((0.8..2.0).contains(&a.end_frequency_hz), "{a:?}");
+        }
+    }
+}
+
+#[test]
+fn the_worn_ends_swings_outlast_the_intact_ones_even_under_strong_friction() {
+    // At 250 N per corner the friction holds an intact and an oil-empty suspension alike once the motion is
+    // small (both ends then ring on their tires at 3–5 Hz), so the ratios over whole ranges move little;
+    // the first swings after the climb still tell: a damper takes most of each out, the friction a fixed
+    // amount.
+    let mut ev = evaluator();
+    for (friction_n, height_m) in [(80.0, 0.05), (250.0, 0.04)] {
+        let mut vehicle = Vehicle::passat_b8();
+        vehicle.front.friction_n = friction_n;
+        vehicle.rear.friction_n = friction_n;
+        let mut run = |dampers: [f64; 4]| {
+            let scenario =
+                Scenario { damper_state: dampers, bump: Bump { height_m, ..Bump::default() }, ..Scenario::default() };
+            let (s, _) = crossing(&vehicle, &scenario, &SensorModel::ideal());
+            ev.evaluate(&s, vehicle.wheelbase_m).unwrap()
+        };
+        let intact = run([1.0; 4]);
+        for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
+            let e = run(dampers);
+            let axles = |e: &Evaluation| [e.front, e.rear];
+            let (got, base) = (axles(&e), axles(&intact));
+            let (w, o) = (got[worn].end_swing_ratios, base[worn].end_swing_ratios);
+            assert!(w[0] > o[0] + 0.15 && w[1] > o[1] + 0.5, "{friction_n} N, axle {worn}: {w:?} vs {o:?}");
+            let (w, o) = (got[1 - worn].end_swing_ratios, base[1 - worn].end_swing_ratios);
+            assert!((w[0] - o[0]).abs() < 0.1 && (w[1] - o[1]).abs() < 0.25, "other axle: {w:?} vs {o:?}");
         }
     }
 }

@@ -5,4 +5,5 @@ mod log_reader;
 mod model;
 mod nhtsa;
 mod sensitivity;
+mod sweep;
 mod validation;

@@ -1,0 +1,51 @@
+//! The sweep's crossings: what each one simulates.
+
+use vdamp_core::fleet::{ParameterSpace, Registry};
+use vdamp_core::sweep::SweepOptions;
+use vdamp_core::{Bump, Error};
+
+const REGISTRY: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/fleet/registry.csv"));
+
+#[test]
+fn stations_conditions_vary_per_group_and_are_shared_within_it() {
+    let sets = ParameterSpace::new(&Registry::parse(REGISTRY).unwrap()).top(2).to_vec();
+    let mut options = SweepOptions::default();
+    let spec = options.spec(sets.clone()).unwrap();
+    let per_group = spec.speeds_kmh.len() * spec.friction_factors.len() * spec.cases.len();
+    let conditions = |i: usize| spec.vehicle_and_bump(&spec.job(i));
+    // One group (set, angle, level): every case and speed sees the same car and bump ...
+    let (first, bump) = conditions(0);
+    for i in 1..per_group {
+        assert_eq!(spec.group(&spec.job(i)), 0);
+        assert_eq!(conditions(i), (first.clone(), bump.clone()), "crossing {i}");
+    }
+    // ... the next group another, inside the envelope, and the same on every call.
+    let (other, other_bump) = conditions(per_group);
+    assert_ne!(first.front.friction_n, other.front.friction_n);
+    assert_ne!(bump, other_bump);
+    for v in [&first, &other] {
+        for axle in [&v.front, &v.rear] {
+            assert!((40.0..=250.0).contains(&axle.friction_n), "{}", axle.friction_n);
+        }
+    }
+    assert!((0.04..=0.08).contains(&bump.height_m));
+    assert_eq!(conditions(per_group), (other, other_bump));
+    // Intact absorbers scatter per crossing, oil-empty ones stay empty.
+    let states = |i: usize| spec.scenario(&spec.job(i)).damper_state;
+    let (a, b) = (states(0), states(1));
+    assert_ne!(a, b);
+    assert!(a.iter().all(|s| (0.85..=1.0).contains(s)), "{a:?}");
+    let rear_empty = (0..per_group).find(|&i| spec.cases[spec.job(i).case].name == "rear_oil_empty").unwrap();
+    assert_eq!(&states(rear_empty)[2..], &[0.0, 0.0]);
+    // Nominal conditions: the estimate itself on the sweep's bump, intact at 1.
+    options.envelope_seed = None;
+    let nominal = options.spec(sets.clone()).unwrap();
+    let (v, b) = nominal.vehicle_and_bump(&nominal.job(per_group));
+    assert_eq!(v, sets[0].vehicle(&nominal.levels[1].level()));
+    assert_eq!(b, Bump::default());
+    assert_eq!(nominal.scenario(&nominal.job(0)).damper_state, [1.0; 4]);
+    // A bump of one's own needs nominal conditions.
+    options.envelope_seed = Some(1);
+    options.bump.height_m = 0.07;
+    assert!(matches!(options.spec(sets), Err(Error::InvalidParameter { name, .. }) if name == "bump"));
+}
