@@ -931,7 +931,7 @@ impl Evaluator {
         let smooth = &mut self.smooth[..n];
         moving_average(pitch, smooth);
         let smooth = &self.smooth[..n];
-        let threshold = (5.0 * noise).max(0.015);
+        let threshold = excursion_threshold(|i| smooth[i], quiet);
 
         // Front axle: the first sustained excursion beyond the threshold must be nose-up.
         let sustained = |i: usize, sign: f64| (0..3).all(|k| i + k < n && smooth[i + k] * sign > threshold);
@@ -1139,6 +1139,20 @@ struct Detection {
     /// Whether the log has `az` (and the detection filled `az_smooth` and `pitch_accel`).
     has_az: bool,
     speed_column_disagrees: bool,
+}
+
+/// The level a pitch-rate excursion must pass for 3 samples to count as a crossing: 5 standard deviations
+/// of the smoothed (bias-free) pitch rate `smooth(i)` over the approach's first `quiet` samples, at least
+/// 0.015 rad/s. The excursion is looked for in the smoothed signal, which has shed most of the raw one's
+/// noise and engine vibration: measured against the raw noise, a small car's climb over a low bump at a
+/// noisy box stayed below it and its nose-down swing back was taken for a reversed crossing.
+fn excursion_threshold(smooth: impl Fn(usize) -> f64, quiet: usize) -> f64 {
+    // Interior samples only: their 5-sample means do not reach past the approach.
+    let (lo, hi) = (2, quiet.saturating_sub(2).max(4));
+    let count = (hi - lo) as f64;
+    let mean = (lo..hi).map(&smooth).sum::<f64>() / count;
+    let var = (lo..hi).map(|i| (smooth(i) - mean) * (smooth(i) - mean)).sum::<f64>() / (count - 1.0);
+    (5.0 * crate::math::sqrt(var)).max(0.015)
 }
 
 /// Centred 5-sample moving average of `x` into `out` (shorter windows at the ends).
@@ -1364,8 +1378,9 @@ pub struct StreamingEvaluator {
     wheelbase_m: f64,
     buffer: Vec<Sample>,
     len: usize,
-    sum: f64,
-    sum_sq: f64,
+    /// The approach's mean pitch rate and the excursion threshold, once the approach is in.
+    bias: f64,
+    threshold: f64,
     above: usize,
     front_at: Option<usize>,
     next_attempt: usize,
@@ -1380,8 +1395,8 @@ impl StreamingEvaluator {
             wheelbase_m,
             buffer: alloc::vec![Sample::default(); capacity],
             len: 0,
-            sum: 0.0,
-            sum_sq: 0.0,
+            bias: 0.0,
+            threshold: f64::INFINITY,
             above: 0,
             front_at: None,
             next_attempt: usize::MAX,
@@ -1397,8 +1412,7 @@ impl StreamingEvaluator {
     /// Forgets everything pushed so far (no allocation).
     pub fn reset(&mut self) {
         self.len = 0;
-        self.sum = 0.0;
-        self.sum_sq = 0.0;
+        self.threshold = f64::INFINITY;
         self.above = 0;
         self.front_at = None;
         self.next_attempt = usize::MAX;
@@ -1431,6 +1445,18 @@ impl StreamingEvaluator {
         self.evaluator.heap_bytes() + self.buffer.capacity() * core::mem::size_of::<Sample>()
     }
 
+    /// The bias and excursion threshold of the approach `buffer[..quiet]`, as the batch detection takes them.
+    fn approach(&mut self, quiet: usize) {
+        let approach = &self.buffer[..quiet];
+        self.bias = approach.iter().map(|s| s.wy).sum::<f64>() / quiet as f64;
+        let bias = self.bias;
+        let smooth = |i: usize| {
+            let window = &approach[i.saturating_sub(2)..(i + 3).min(quiet)];
+            window.iter().map(|s| s.wy).sum::<f64>() / window.len() as f64 - bias
+        };
+        self.threshold = excursion_threshold(smooth, quiet);
+    }
+
     /// Takes the next sample. Returns the evaluation (or refusal) once, when the crossing is complete.
     pub fn push(&mut self, sample: Sample) -> Option<Result<Evaluation, Refusal>> {
         if self.finished {
@@ -1447,28 +1473,24 @@ impl StreamingEvaluator {
             let keep = self.buffer.len() / 2;
             self.buffer.copy_within(self.len - keep.., 0);
             self.len = keep;
-            self.sum = 0.0;
-            self.sum_sq = 0.0;
-            for s in &self.buffer[..quiet.min(keep)] {
-                self.sum += s.wy;
-                self.sum_sq += s.wy * s.wy;
-            }
+            self.approach(quiet.min(keep));
             self.above = 0;
         }
         self.buffer[self.len] = sample;
         self.len += 1;
         if self.len <= quiet {
-            self.sum += sample.wy;
-            self.sum_sq += sample.wy * sample.wy;
+            if self.len == quiet {
+                self.approach(quiet);
+            }
             return None;
         }
         if self.front_at.is_none() {
-            // A cheap trigger only: the batch evaluation below re-detects everything on the buffer.
-            let q = quiet as f64;
-            let mean = self.sum / q;
-            let noise = crate::math::sqrt(((self.sum_sq - q * mean * mean) / (q - 1.0)).max(0.0));
-            let threshold = (5.0 * noise).max(0.015);
-            self.above = if (sample.wy - mean).abs() > threshold { self.above + 1 } else { 0 };
+            // A trigger only (the batch evaluation below re-detects everything on the buffer): the batch
+            // detection's smoothed pitch rate, two samples late, against 0.9 of its threshold, so that it
+            // fires no later than the batch detection finds the excursion.
+            let recent = &self.buffer[self.len - 5..self.len];
+            let smoothed = recent.iter().map(|s| s.wy).sum::<f64>() / 5.0 - self.bias;
+            self.above = if smoothed.abs() > 0.9 * self.threshold { self.above + 1 } else { 0 };
             if self.above >= 3 {
                 let front = self.len - 3;
                 self.front_at = Some(front);

@@ -289,6 +289,23 @@ fn end_evidence_shows_which_end_is_badly_damped() {
 }
 
 #[test]
+fn a_small_climb_at_a_noisy_box_is_found_and_not_taken_for_a_reversed_crossing() {
+    // Case 44 of the development set: a 1.3 t car at 81°, a 45 mm bump, gyro noise 0.009 rad/s. Its nose-up
+    // climb peaks at 0.045 rad/s, just under 5 raw standard deviations of the approach; the nose-down swing
+    // back passes them. Measured against the smoothed signal's own noise, the climb counts.
+    let case = vdamp_core::validation::random_case(77, 44);
+    assert_eq!(case.condition, vdamp_core::criterion::Condition::Intact);
+    let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).unwrap();
+    let (samples, truth) = (sim.run_to_vec().unwrap(), sim.truth());
+    let e = evaluator().evaluate(&samples, case.vehicle.wheelbase_m).expect("judged, not refused");
+    assert!((e.instants.front_axle_s - truth.front_axle_at_bump_s).abs() < 0.1, "{:?} vs {truth:?}", e.instants);
+    // The streaming trigger fires on the same excursion, and the stream gives the batch numbers.
+    let mut stream = StreamingEvaluator::new(CriterionConfig::default(), LIMITS, case.vehicle.wheelbase_m, 1500);
+    let streamed = samples.iter().find_map(|s| stream.push(*s)).expect("a verdict").unwrap();
+    assert_eq!(streamed, e);
+}
+
+#[test]
 fn the_worn_ends_swings_outlast_the_intact_ones_even_under_strong_friction() {
     // At 250 N per corner the friction holds an intact and an oil-empty suspension alike once the motion is
     // small (both ends then ring on their tires at 3–5 Hz), so the ratios over whole ranges move little;
