@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Optional
 
 import pytest
@@ -69,3 +70,26 @@ def test_streaming_refusal_returns_or_raises() -> None:
 def test_push_many_checks_lengths() -> None:
     with pytest.raises(vdamp.ParameterError):
         vdamp.Evaluator(2.791).push_many([0.0, 0.01], [0.0], [0.0], [0.0], [0.0], [0.0], [0.0])
+
+
+def test_finish_judges_a_stream_that_ends_inside_the_rear_range_as_check_does(tmp_path: Path) -> None:
+    log = vdamp.read_log("fixtures/logs/intact.csv")
+    whole = vdamp.check(log)
+    assert whole.instants is not None and log.wheelbase_m is not None
+    start, end = whole.instants.rear_oscillation
+    last_t = start + 0.9 * (end - start)
+    # The same log ending at 90 % of its rear range, as a file for check and as a stream.
+    lines = log.to_csv().splitlines()
+    body = [line for line in lines if line[:1].isdigit()]
+    head = [line for line in lines if not line[:1].isdigit()]
+    path = tmp_path / "cut.csv"
+    path.write_text("\n".join(head + [row for row in body if float(row.split(",")[0]) <= last_t]) + "\n")
+    cut = vdamp.read_log(str(path))
+    batch = vdamp.check(cut)
+    assert any("rear oscillation range" in w for w in batch.warnings)
+    evaluator = vdamp.Evaluator(log.wheelbase_m)
+    assert evaluator.push_many(*channels(cut)) is None and not evaluator.finished
+    finished = evaluator.finish()
+    assert finished is not None and evaluator.finished
+    assert without_file(finished) == without_file(batch)
+    assert evaluator.finish() is None

@@ -1445,6 +1445,17 @@ impl StreamingEvaluator {
         self.evaluator.heap_bytes() + self.buffer.capacity() * core::mem::size_of::<Sample>()
     }
 
+    /// The stream has ended: judges what it holds as the batch evaluator judges a log that ends there (a
+    /// rear oscillation range cut short by at most a fifth is judged, with a warning; shorter is refused
+    /// as truncated), unless the evaluation was emitted already (then `None`, as after it every push).
+    pub fn finish(&mut self) -> Option<Result<Evaluation, Refusal>> {
+        if self.finished {
+            return None;
+        }
+        self.finished = true;
+        Some(self.evaluator.evaluate(&self.buffer[..self.len], self.wheelbase_m))
+    }
+
     /// The bias and excursion threshold of the approach `buffer[..quiet]`, as the batch detection takes them.
     fn approach(&mut self, quiet: usize) {
         let approach = &self.buffer[..quiet];

@@ -133,6 +133,17 @@ impl PyEvaluator {
         result.map(|r| self.result(py, &r)).transpose()
     }
 
+    /// The stream has ended: the result for what the window holds, judged as `check` judges a log that ends
+    /// there; None if the result was returned already.
+    fn finish(&mut self, py: Python<'_>) -> PyResult<Option<PyCheckResult>> {
+        if self.finished {
+            return Ok(None);
+        }
+        let inner = &mut self.inner;
+        let result = py.detach(|| inner.finish());
+        result.map(|r| self.result(py, &r)).transpose()
+    }
+
     /// Forgets everything pushed so far, ready for the next crossing.
     fn reset(&mut self) {
         self.inner.reset();

@@ -238,7 +238,7 @@ fn a_speed_column_gives_the_speed_and_a_disagreement_is_flagged() {
 }
 
 #[test]
-fn a_log_ending_inside_the_last_fifth_of_the_rear_range_is_judged_with_a_warning() {
+fn a_log_ending_inside_the_last_fifth_of_the_rear_range_is_judged_with_a_warning_and_a_stream_finished_there() {
     let vehicle = Vehicle::passat_b8();
     let (samples, _) = crossing(&vehicle, &Scenario::default(), &SensorModel::envelope(4));
     let mut ev = evaluator();
@@ -259,6 +259,18 @@ fn a_log_ending_inside_the_last_fifth_of_the_rear_range_is_judged_with_a_warning
         }
         other => panic!("expected a truncation refusal, got {other:?}"),
     }
+    // A stream that ends there waits for the rest of the range; finishing it gives the batch answers.
+    for (share, want) in [(0.9, Ok(short)), (0.7, ev.evaluate(&cut(range.start_s + 0.7 * length), vehicle.wheelbase_m))]
+    {
+        let mut stream = StreamingEvaluator::new(CriterionConfig::default(), LIMITS, vehicle.wheelbase_m, 1500);
+        assert!(cut(range.start_s + share * length).iter().all(|s| stream.push(*s).is_none()), "{share}");
+        assert_eq!(stream.finish(), Some(want), "{share}");
+        assert_eq!(stream.finish(), None);
+    }
+    // After an emitted evaluation there is nothing left to finish.
+    let mut stream = StreamingEvaluator::new(CriterionConfig::default(), LIMITS, vehicle.wheelbase_m, 1500);
+    assert!(samples.iter().filter_map(|s| stream.push(*s)).count() == 1);
+    assert_eq!(stream.finish(), None);
 }
 
 #[test]
