@@ -78,8 +78,8 @@ pub struct SweepArgs {
     /// trained square on only, the combined method takes an intact car crossing at 85° for a worn one.
     #[arg(long, value_delimiter = ',', default_value = "80,85,90", allow_negative_numbers = true)]
     pub angles_deg: Vec<f64>,
-    /// Factors on the estimated suspension friction of every set (comma-separated; 1 = the estimate of
-    /// 120 N per front and 80 N per rear corner).
+    /// Factors on the suspension friction of every set (comma-separated; 1 = the estimate of 120 N per front
+    /// and 80 N per rear corner, or under the stations' conditions the friction drawn for the group).
     #[arg(long, value_delimiter = ',', default_value = "1", allow_negative_numbers = true)]
     pub friction_factors: Vec<f64>,
     /// Add partial oil loss on each axle: the damping left, e.g. `0.5,0.25` (reported; limits come from the

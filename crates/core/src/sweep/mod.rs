@@ -175,7 +175,8 @@ pub struct SweepSpec {
     pub speeds_kmh: Vec<f64>,
     /// Crossing angles, degrees.
     pub angles_deg: Vec<f64>,
-    /// Factors on the estimated suspension friction of all four corners (1 = the estimate).
+    /// Factors on the suspension friction of all four corners (1 = the estimate, or the friction drawn under
+    /// [`SweepSpec::envelope_seed`]).
     pub friction_factors: Vec<f64>,
     /// The bump.
     pub bump: Bump,
@@ -351,7 +352,7 @@ pub struct SweepOptions {
     pub speeds_kmh: Vec<f64>,
     /// Crossing angles, degrees.
     pub angles_deg: Vec<f64>,
-    /// Factors on the estimated suspension friction.
+    /// Factors on the suspension friction (see [`SweepSpec::friction_factors`]).
     pub friction_factors: Vec<f64>,
     /// Partial oil loss cases: the damping left, each on the front and on the rear axle.
     pub partial: Vec<f64>,
