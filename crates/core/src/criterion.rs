@@ -124,6 +124,13 @@ pub struct CriterionConfig {
 }
 
 impl CriterionConfig {
+    /// The body's front and rear end, ahead of and behind the box along the car, m (front negative): the
+    /// levers `x` of their vertical accelerations `az + x·dwy/dt` (nose-down pitch lowers the front).
+    pub fn end_levers_m(&self, wheelbase_m: f64) -> [f64; 2] {
+        let share = self.box_behind_front_axle_share;
+        [-share * wheelbase_m, (1.0 - share) * wheelbase_m]
+    }
+
     /// These settings with the box on the right of the centre line (`right`) or on its left, at the same
     /// distance from it.
     #[must_use]
@@ -723,8 +730,7 @@ impl Evaluator {
         // Two ranges per transform (excitation and oscillation of an axle), into their slots of `last`.
         let spectra = |this: &mut Self, a: Range, b: Range, slot: usize| -> [(f64, f64); 2] {
             let cut = |r: Range, out: &mut [f64], pitch: &[f64]| {
-                let i0 = (((r.start_s - t0) / DT) + 0.5).max(0.0) as usize;
-                let i1 = ((((r.end_s - t0) / DT) + 0.5).max(0.0) as usize).min(n);
+                let (i0, i1) = (sample_index(r.start_s, t0, n), sample_index(r.end_s, t0, n));
                 let len = i1.saturating_sub(i0).min(out.len());
                 for (k, v) in out.iter_mut().enumerate() {
                     *v = if k < len { pitch[i0 + k] } else { 0.0 };
@@ -761,7 +767,7 @@ impl Evaluator {
         };
         let mut front = axle(fe, fo, self.limits.front);
         let mut rear = axle(re, ro, self.limits.rear);
-        let index = |t: f64| ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n);
+        let index = |t: f64| sample_index(t, t0, n);
         // From the axle's arrival: its climb is the first half-cycle, left out of the ratios (it is forced,
         // not free); the oscillation follows until the next axle's arrival or the range's end.
         let front_span = Range { start_s: tf, end_s: tr };
@@ -824,7 +830,7 @@ impl Evaluator {
         rear: &mut AxleResult,
     ) {
         let (t0, n) = (samples[0].t, samples.len());
-        let index = |t: f64| ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n);
+        let index = |t: f64| sample_index(t, t0, n);
         let hi = index(r.rear_oscillation.end_s);
         let lo = index(r.front_axle_s - 1.0).max(hi.saturating_sub(BAND_SAMPLES));
         let m = hi - lo;
@@ -851,20 +857,9 @@ impl Evaluator {
         let decimated = m.div_ceil(NARROW_DECIMATION);
         // Now front_end holds the band-passed az and rear_end the band-passed pitch acceleration (and the
         // swing buffers the same in the narrow band).
-        let (front_lever, rear_lever) = (
-            self.cfg.box_behind_front_axle_share * wheelbase_m,
-            (1.0 - self.cfg.box_behind_front_axle_share) * wheelbase_m,
-        );
-        for (f, r) in self.front_end[..m].iter_mut().zip(&mut self.rear_end[..m]) {
-            let (az, pitch_accel) = (*f, *r);
-            *f = az - front_lever * pitch_accel;
-            *r = az + rear_lever * pitch_accel;
-        }
-        for (f, r) in self.front_swing[..decimated].iter_mut().zip(&mut self.rear_swing[..decimated]) {
-            let (az, pitch_accel) = (*f, *r);
-            *f = az - front_lever * pitch_accel;
-            *r = az + rear_lever * pitch_accel;
-        }
+        let levers = self.cfg.end_levers_m(wheelbase_m);
+        into_ends(&mut self.front_end[..m], &mut self.rear_end[..m], levers);
+        into_ends(&mut self.front_swing[..decimated], &mut self.rear_swing[..decimated], levers);
         let window = |range: Range| {
             let (a, b) = (index(range.start_s).clamp(lo, hi) - lo, index(range.end_s).clamp(lo, hi) - lo);
             a..b.max(a)
@@ -1020,8 +1015,7 @@ impl Evaluator {
                 let mean = |c: usize| (c - 3..=c + 3).map(|k| end_accel(k, lever)).sum::<f64>() / 7.0;
                 (mean(i + 3) - mean(i - 3)) / 6.0
             };
-            let rear_lever = (1.0 - cfg.box_behind_front_axle_share) * wheelbase_m;
-            let front_lever = -cfg.box_behind_front_axle_share * wheelbase_m;
+            let [front_lever, rear_lever] = cfg.end_levers_m(wheelbase_m);
             let rear_end_kick = |i: usize| {
                 if i < 10 || i + 10 >= n {
                     return true;
@@ -1139,6 +1133,21 @@ struct Detection {
     /// Whether the log has `az` (and the detection filled `az_smooth` and `pitch_accel`).
     has_az: bool,
     speed_column_disagrees: bool,
+}
+
+/// The sample nearest time `t` of a log starting at `t0` with `n` samples, clamped to `0..=n`.
+fn sample_index(t: f64, t0: f64, n: usize) -> usize {
+    ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n)
+}
+
+/// Turns the band-passed floor acceleration in `front` and pitch acceleration in `rear` into the vertical
+/// accelerations of the body's two ends, `az + x·dwy/dt` with the [`CriterionConfig::end_levers_m`].
+fn into_ends(front: &mut [f64], rear: &mut [f64], [front_lever, rear_lever]: [f64; 2]) {
+    for (f, r) in front.iter_mut().zip(rear.iter_mut()) {
+        let (az, pitch_accel) = (*f, *r);
+        *f = az + front_lever * pitch_accel;
+        *r = az + rear_lever * pitch_accel;
+    }
 }
 
 /// The level a pitch-rate excursion must pass for 3 samples to count as a crossing: 5 standard deviations

@@ -70,6 +70,12 @@ impl Fft {
         self.n
     }
 
+    /// Heap bytes held (twiddles and bit-reversal table).
+    pub fn heap_bytes(&self) -> usize {
+        self.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
+            + self.bit_reverse.capacity() * core::mem::size_of::<u32>()
+    }
+
     /// Whether the length is zero (never).
     pub fn is_empty(&self) -> bool {
         self.n == 0
@@ -143,9 +149,7 @@ impl EsdPlan {
 
     /// Heap bytes held by the plan (twiddles, bit-reversal table, scratch).
     pub fn heap_bytes(&self) -> usize {
-        self.fft.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
-            + self.fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
-            + self.scratch.capacity() * core::mem::size_of::<Complex>()
+        self.fft.heap_bytes() + self.scratch.capacity() * core::mem::size_of::<Complex>()
     }
 
     /// Transform length (the padded range length in samples).
@@ -269,10 +273,8 @@ impl BandPass {
 
     /// Heap bytes held (twiddles, bit-reversal table, scratch).
     pub fn heap_bytes(&self) -> usize {
-        self.fft.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
-            + self.fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
-            + self.narrow_fft.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
-            + self.narrow_fft.bit_reverse.capacity() * core::mem::size_of::<u32>()
+        self.fft.heap_bytes()
+            + self.narrow_fft.heap_bytes()
             + (self.scratch.capacity() + self.narrow.capacity()) * core::mem::size_of::<Complex>()
     }
 

@@ -99,13 +99,8 @@ pub fn criterion_config(py: Python<'_>, box_side: &str) -> PyResult<CriterionCon
     Ok(CriterionConfig::default().with_box_on_the_right(right))
 }
 
-/// A batch evaluator with the CLI's capacity, judging with `method` (default criterion settings).
-pub fn evaluator(limits: &LimitsFile, method: Method) -> Evaluator {
-    evaluator_with(limits, method, CriterionConfig::default())
-}
-
-/// As [`evaluator`] with criterion settings `cfg`.
-pub fn evaluator_with(limits: &LimitsFile, method: Method, cfg: CriterionConfig) -> Evaluator {
+/// A batch evaluator with the CLI's capacity, judging with `method` and the criterion settings `cfg`.
+pub fn evaluator(limits: &LimitsFile, method: Method, cfg: CriterionConfig) -> Evaluator {
     let mut evaluator = Evaluator::new(cfg, limits.limits(), EVALUATOR_CAPACITY);
     evaluator.set_method(method);
     evaluator
@@ -603,7 +598,7 @@ fn check(
             .collect::<PyResult<_>>()?
     };
     let outcomes: Vec<(Option<String>, Outcome)> = py.detach(|| {
-        let mut evaluator = evaluator_with(&limits, method, cfg);
+        let mut evaluator = evaluator(&limits, method, cfg);
         inputs
             .into_iter()
             .map(|input| match input {

@@ -159,9 +159,6 @@ impl DamperCase {
     }
 }
 
-/// What a [`Worker`] keys its vehicle on: set, angle, level and friction factor.
-type GroupKey = (usize, usize, usize, usize);
-
 /// The crossings of a sweep.
 #[derive(Clone, Debug)]
 pub struct SweepSpec {
@@ -537,9 +534,9 @@ pub struct Worker {
     evaluator: Evaluator,
     samples: Vec<Sample>,
     roads: RoadCache,
-    /// The vehicle and bump of the last job, reused while the set, angle, level and friction factor stay
-    /// the same.
-    vehicle: Option<(GroupKey, crate::vehicle::Vehicle, Bump)>,
+    /// The vehicle and bump of the last job with its group and friction factor, reused while they stay the
+    /// same.
+    vehicle: Option<((usize, usize), crate::vehicle::Vehicle, Bump)>,
 }
 
 impl Worker {
@@ -565,7 +562,7 @@ impl Worker {
     /// crossing longer than [`MAX_SAMPLES`]).
     pub fn run(&mut self, spec: &SweepSpec, index: usize) -> Result<Row> {
         let job = spec.job(index);
-        let key = (job.set, job.angle, job.level, job.friction);
+        let key = (spec.group(&job), job.friction);
         if self.vehicle.as_ref().is_none_or(|(k, _, _)| *k != key) {
             let (vehicle, bump) = spec.vehicle_and_bump(&job);
             self.vehicle = Some((key, vehicle, bump));
@@ -913,10 +910,12 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
         }
     }
     let mut settled = false;
+    // The Hessian's 3 × 3 blocks are weighted sums of x·xᵀ: accumulated once per case pair c ≤ k and per
+    // upper triangle, then mirrored into the whole (both too large for the stack, so set up once).
+    let mut blocks = alloc::vec![[[0.0; X]; X]; 6];
+    let mut h = alloc::vec![[0.0; P]; P];
     for _ in 0..60 {
-        // The Hessian's 3 × 3 blocks are weighted sums of x·xᵀ: accumulated once per case pair c ≤ k and
-        // per upper triangle, then mirrored.
-        let mut blocks = alloc::vec![[[0.0; X]; X]; 6];
+        blocks.fill([[0.0; X]; X]);
         let mut g = [0.0; P];
         for d in data {
             let mut x = [1.0; X];
@@ -945,7 +944,6 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
                 }
             }
         }
-        let mut h = alloc::vec![[0.0; P]; P];
         for c in 0..3 {
             for k in c..3 {
                 let block = &blocks[pair_index(c, k)];
