@@ -87,7 +87,7 @@ def test_pickles_threads_progress_and_pandas(whole: vdamp.SweepResult) -> None:
     np.testing.assert_array_equal(part["front_k"], whole["front_k"][:240])  # NaN for refused rows
     pandas = pytest.importorskip("pandas")
     frame = whole.to_pandas()
-    assert isinstance(frame, pandas.DataFrame) and frame.shape == (480, 49)
+    assert isinstance(frame, pandas.DataFrame) and frame.shape == (480, len(vdamp.SWEEP_CSV_HEADER.split(",")))
     assert set(frame["case"]) >= {"intact", "front_50pct", "rr_oil_empty"}
 
 

@@ -4,15 +4,18 @@
 //! `limits_source` and `results`, one entry per log in argument order:
 //! `file`, `verdict` (`intact` | `front_degraded` | `rear_degraded` | `both_degraded` | `refused`),
 //! `reason` (refused only), and for judged logs `speed_kmh`, `front` and `rear` (`k`, `limit`, `pass`,
-//! `excitation_esd_max`, `excitation_peak_hz`, `oscillation_esd_max`, `oscillation_peak_hz`), `instants`
-//! (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`), `gyro_bias_rad_s`,
-//! `noise_rad_s` and `warnings` (a list of strings).
+//! `excitation_esd_max`, `excitation_peak_hz`, `oscillation_esd_max`, `oscillation_peak_hz`, the decays and
+//! end evidence of `vdamp_core::criterion::AxleResult` and the combined method's `score`, `null` under the
+//! paper's), `instants` (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`),
+//! `gyro_bias_rad_s`, `noise_rad_s`, `floor_band_energies` (5 windows × 6 bands of
+//! `vdamp_core::criterion::Evaluation::floor_band_energies`, `null`s without `az`) and `warnings` (a list
+//! of strings).
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use vdamp_core::criterion::{CriterionConfig, Evaluation, Evaluator, Method};
+use vdamp_core::criterion::{CriterionConfig, Evaluation, Evaluator, Method, FLOOR_BANDS_HZ, FLOOR_WINDOWS};
 use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
 pub use vdamp_core::sweep::limits::LimitsInput as LimitsFile;
 
@@ -165,6 +168,8 @@ pub struct EvaluationJson {
     pub gyro_bias_rad_s: f64,
     /// Pitch-rate noise of the approach, rad/s.
     pub noise_rad_s: f64,
+    /// ln of the floor's band energies, per window and band.
+    pub floor_band_energies: [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS],
 }
 
 #[derive(Debug, Serialize)]
@@ -252,6 +257,7 @@ impl Checker {
                         instants: e.instants,
                         gyro_bias_rad_s: e.gyro_bias_rad_s,
                         noise_rad_s: e.noise_rad_s,
+                        floor_band_energies: e.floor_band_energies,
                     }),
                     warnings,
                 },

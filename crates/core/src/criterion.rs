@@ -161,15 +161,35 @@ impl Default for CriterionConfig {
 }
 
 /// Number of features of the combined method.
-pub const FEATURES: usize = 2 * AXLE_FEATURES + 4;
+pub const FEATURES: usize = 2 * AXLE_FEATURES + 4 + FLOOR_WINDOWS * FLOOR_BANDS_HZ.len();
+
+/// The windows of the floor's spectrum ([`Evaluation::floor_band_energies`]), around the detected ranges:
+/// the front excitation (from 0.1 s before it to 0.2 s after), the front's free motion until the rear
+/// wheels arrive, the rear excitation (likewise widened), then 0.2–1.2 s and 1.2–2.2 s after it.
+pub const FLOOR_WINDOW_NAMES: [&str; FLOOR_WINDOWS] =
+    ["front_excitation", "front_free", "rear_excitation", "rear_free", "rear_late"];
+
+/// Number of windows of the floor's spectrum.
+pub const FLOOR_WINDOWS: usize = 5;
+
+/// The octave bands of the floor's spectrum, Hz (`[lo, hi)`): the body modes in the first three, the
+/// wheels' climb and hop above. While its wheels climb, an intact damper passes more of their fast motion
+/// above 4 Hz to the body (its force grows with the speed of the stroke); afterwards an oil-empty one leaves
+/// its end swinging in the body modes and its wheels' hop (8–16 Hz) ringing, which the spring passes on.
+/// A suspension friction blurs each of these differently, which is why the model reads them all.
+pub const FLOOR_BANDS_HZ: [(f64, f64); 6] = [(0.3, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, 8.0), (8.0, 16.0), (16.0, 30.0)];
+
+/// A band energy below this, (m/s²)²·s, counts as this (the logarithm of an empty band stays finite).
+pub const FLOOR_ENERGY_FLOOR: f64 = 1e-12;
 
 /// Number of features of one axle.
 pub const AXLE_FEATURES: usize = 9;
 
 /// Names of the combined method's features of a crossing, in order: nine of the front axle, the same nine
-/// of the rear axle, then the four products of the front's and the rear's ln K and end free ratio. The
-/// products let the model read one axle's evidence in the light of the other's: behind a worn front axle
-/// the body still swings when the rear wheels climb, which makes the rear's ratios look damped.
+/// of the rear axle, the four products of the front's and the rear's ln K and end free ratio, then the
+/// floor's band energies ([`Evaluation::floor_band_energies`], window by window). The products let the
+/// model read one axle's evidence in the light of the other's: behind a worn front axle the body still
+/// swings when the rear wheels climb, which makes the rear's ratios look damped.
 pub const FEATURE_NAMES: [&str; FEATURES] = [
     "front_ln_k",
     "front_heave_decay",
@@ -193,6 +213,36 @@ pub const FEATURE_NAMES: [&str; FEATURES] = [
     "front_ln_k*rear_end_free_ratio",
     "front_end_free_ratio*rear_ln_k",
     "front_end_free_ratio*rear_end_free_ratio",
+    "ln_floor_front_excitation_0.3_1_hz",
+    "ln_floor_front_excitation_1_2_hz",
+    "ln_floor_front_excitation_2_4_hz",
+    "ln_floor_front_excitation_4_8_hz",
+    "ln_floor_front_excitation_8_16_hz",
+    "ln_floor_front_excitation_16_30_hz",
+    "ln_floor_front_free_0.3_1_hz",
+    "ln_floor_front_free_1_2_hz",
+    "ln_floor_front_free_2_4_hz",
+    "ln_floor_front_free_4_8_hz",
+    "ln_floor_front_free_8_16_hz",
+    "ln_floor_front_free_16_30_hz",
+    "ln_floor_rear_excitation_0.3_1_hz",
+    "ln_floor_rear_excitation_1_2_hz",
+    "ln_floor_rear_excitation_2_4_hz",
+    "ln_floor_rear_excitation_4_8_hz",
+    "ln_floor_rear_excitation_8_16_hz",
+    "ln_floor_rear_excitation_16_30_hz",
+    "ln_floor_rear_free_0.3_1_hz",
+    "ln_floor_rear_free_1_2_hz",
+    "ln_floor_rear_free_2_4_hz",
+    "ln_floor_rear_free_4_8_hz",
+    "ln_floor_rear_free_8_16_hz",
+    "ln_floor_rear_free_16_30_hz",
+    "ln_floor_rear_late_0.3_1_hz",
+    "ln_floor_rear_late_1_2_hz",
+    "ln_floor_rear_late_2_4_hz",
+    "ln_floor_rear_late_4_8_hz",
+    "ln_floor_rear_late_8_16_hz",
+    "ln_floor_rear_late_16_30_hz",
 ];
 
 /// The worn cases the combined method tells from an intact car, in order: front axle, rear axle, both.
@@ -207,15 +257,64 @@ pub const WORN_CASES: [&str; 3] = ["front_oil_empty", "rear_oil_empty", "both_oi
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct CombinedModel {
     /// Feature means of the fitting set.
+    #[cfg_attr(feature = "serde", serde(with = "feature_values"))]
     pub mean: [f64; FEATURES],
     /// Feature standard deviations of the fitting set.
+    #[cfg_attr(feature = "serde", serde(with = "feature_values"))]
     pub scale: [f64; FEATURES],
     /// Weights of the standardised features, per worn case.
+    #[cfg_attr(feature = "serde", serde(with = "feature_weights"))]
     pub weights: [[f64; FEATURES]; 3],
     /// Offsets, per worn case.
     pub biases: [f64; 3],
     /// `[front, rear]` log-odds above which the axle fails.
     pub thresholds: [f64; 2],
+}
+
+/// (De)serialises a model's per-feature values as a list (serde's own arrays stop at 32 elements).
+#[cfg(feature = "serde")]
+mod feature_values {
+    use super::FEATURES;
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(values: &[f64; FEATURES], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(values)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; FEATURES], D::Error> {
+        let values = alloc::vec::Vec::<f64>::deserialize(d)?;
+        let len = values.len();
+        values.try_into().map_err(|_| D::Error::invalid_length(len, &"one value per feature (FEATURE_NAMES)"))
+    }
+}
+
+/// (De)serialises a model's weights, one list per worn case.
+#[cfg(feature = "serde")]
+mod feature_weights {
+    use super::FEATURES;
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(weights: &[[f64; FEATURES]; 3], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(weights.iter().map(<[f64; FEATURES]>::as_slice))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[[f64; FEATURES]; 3], D::Error> {
+        let lists = alloc::vec::Vec::<alloc::vec::Vec<f64>>::deserialize(d)?;
+        let cases = lists.len();
+        let mut weights = [[0.0; FEATURES]; 3];
+        if cases != 3 {
+            return Err(D::Error::invalid_length(cases, &"one list per worn case (3)"));
+        }
+        for (out, list) in weights.iter_mut().zip(lists) {
+            let len = list.len();
+            *out = list
+                .try_into()
+                .map_err(|_| D::Error::invalid_length(len, &"one weight per feature (FEATURE_NAMES)"))?;
+        }
+        Ok(weights)
+    }
 }
 
 impl CombinedModel {
@@ -266,10 +365,15 @@ impl Method {
     }
 }
 
-/// The combined method's features of a crossing from its two axles' results, in [`FEATURE_NAMES`] order. Values are bounded (decays to 0–2, log ratios to ±10, damping ratios to −1…1,
-/// frequencies floored at 0.1 Hz) so that no single odd crossing dominates the model's scores. Needs the
+/// The combined method's features of a crossing from its two axles' results and the floor's band energies,
+/// in [`FEATURE_NAMES`] order. Values are bounded (decays to 0–2, log ratios to ±10, damping ratios to
+/// −1…1, frequencies floored at 0.1 Hz, energies at [`FLOOR_ENERGY_FLOOR`]) so that no single odd crossing dominates the model's scores. Needs the
 /// evidence of `az`: without it the values are NaN and the method is not used (see [`Warnings`]).
-pub fn features(front: &AxleResult, rear: &AxleResult) -> [f64; FEATURES] {
+pub fn features(
+    front: &AxleResult,
+    rear: &AxleResult,
+    floor: &[[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS],
+) -> [f64; FEATURES] {
     let of = |a: &AxleResult| {
         [
             crate::math::ln(a.k.clamp(1e-6, 1e12)),
@@ -288,7 +392,11 @@ pub fn features(front: &AxleResult, rear: &AxleResult) -> [f64; FEATURES] {
     core::array::from_fn(|i| match i {
         _ if i < AXLE_FEATURES => a[i],
         _ if i < 2 * AXLE_FEATURES => b[i - AXLE_FEATURES],
-        _ => products[i - 2 * AXLE_FEATURES],
+        _ if i < 2 * AXLE_FEATURES + 4 => products[i - 2 * AXLE_FEATURES],
+        _ => {
+            let j = i - 2 * AXLE_FEATURES - 4;
+            floor[j / FLOOR_BANDS_HZ.len()][j % FLOOR_BANDS_HZ.len()]
+        }
     })
 }
 
@@ -538,6 +646,10 @@ pub struct Evaluation {
     pub gyro_bias_rad_s: f64,
     /// Pitch-rate noise in the approach, rad/s.
     pub noise_rad_s: f64,
+    /// ln of the energy, (m/s²)²·s, of the floor's vertical acceleration (the box's `az`, its window's mean
+    /// removed, Hann-tapered) in each of the [`FLOOR_BANDS_HZ`], per window of [`FLOOR_WINDOW_NAMES`]:
+    /// how much of the crossing the suspension passes to the body, band by band. NaN without `az`.
+    pub floor_band_energies: [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS],
     /// Warnings.
     pub warnings: Warnings,
 }
@@ -574,6 +686,8 @@ pub struct Evaluator {
     /// ESDs of the last evaluation's four ranges (front excitation, front oscillation, rear excitation,
     /// rear oscillation), kept for plots.
     last: [Vec<f64>; 4],
+    /// ESDs of two windows of the floor's spectrum.
+    floor_spectra: [Vec<f64>; 2],
 }
 
 const DT: f64 = 1.0 / SAMPLE_RATE_HZ;
@@ -603,6 +717,7 @@ impl Evaluator {
             range: alloc::vec![0.0; n],
             range_pair: alloc::vec![0.0; n],
             last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
+            floor_spectra: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
         }
     }
 
@@ -662,7 +777,7 @@ impl Evaluator {
             + self.floor_centre.capacity()
             + self.range.capacity()
             + self.range_pair.capacity()
-            + self.last.iter().map(Vec::capacity).sum::<usize>())
+            + self.last.iter().chain(&self.floor_spectra).map(Vec::capacity).sum::<usize>())
             * core::mem::size_of::<f64>()
             + self.plan.heap_bytes()
             + self.band.heap_bytes()
@@ -782,11 +897,13 @@ impl Evaluator {
             };
         }
         let has_az = detection.has_az;
+        let mut floor_band_energies = [[f64::NAN; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         if has_az {
             self.end_evidence(samples, &instants, wheelbase_m, &mut front, &mut rear);
+            floor_band_energies = self.floor_band_energies(samples, &instants);
         }
         if let (Method::Combined(model), true) = (&self.method, has_az) {
-            let [sf, sr] = model.scores(&features(&front, &rear));
+            let [sf, sr] = model.scores(&features(&front, &rear, &floor_band_energies));
             front.score = Some(sf);
             rear.score = Some(sr);
             front.pass = !(sf > 0.0);
@@ -807,6 +924,7 @@ impl Evaluator {
             instants,
             gyro_bias_rad_s: detection.bias,
             noise_rad_s: detection.noise,
+            floor_band_energies,
             warnings: Warnings {
                 speed_outside_nominal: !(7.0..=9.0).contains(&kmh),
                 large_gyro_bias: detection.bias.abs() > 0.01,
@@ -898,6 +1016,39 @@ impl Evaluator {
             axle.end_damping = damping;
             axle.end_frequency_hz = frequency_hz;
         }
+    }
+
+    /// The floor's band energies ([`Evaluation::floor_band_energies`]), two windows per transform.
+    fn floor_band_energies(
+        &mut self,
+        samples: &[Sample],
+        r: &Instants,
+    ) -> [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS] {
+        let after = r.rear_oscillation.start_s;
+        let windows = [
+            Range { start_s: r.front_excitation.start_s - 0.1, end_s: r.front_excitation.end_s + 0.2 },
+            Range { start_s: r.front_excitation.end_s + 0.2, end_s: r.rear_excitation.start_s },
+            Range { start_s: r.rear_excitation.start_s - 0.1, end_s: after + 0.2 },
+            Range { start_s: after + 0.2, end_s: after + 1.2 },
+            Range { start_s: after + 1.2, end_s: after + 2.2 },
+        ];
+        let df = self.plan.df();
+        let mut energies = [[0.0; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
+        for first in (0..FLOOR_WINDOWS).step_by(2) {
+            tapered_floor(samples, windows[first], &mut self.range);
+            match windows.get(first + 1) {
+                Some(&second) => tapered_floor(samples, second, &mut self.range_pair),
+                None => self.range_pair.fill(0.0),
+            }
+            let [a, b] = &mut self.floor_spectra;
+            self.plan.esd_pair(&self.range, &self.range_pair, a, b);
+            for (w, spectrum) in [(first, &*a), (first + 1, &*b)] {
+                if let Some(out) = energies.get_mut(w) {
+                    *out = band_energies(spectrum, df);
+                }
+            }
+        }
+        energies
     }
 
     /// Finds bias, the two onsets and the speed. Fills `self.pitch` (bias-free) and `self.smooth`.
@@ -1138,6 +1289,37 @@ struct Detection {
 /// The sample nearest time `t` of a log starting at `t0` with `n` samples, clamped to `0..=n`.
 fn sample_index(t: f64, t0: f64, n: usize) -> usize {
     ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n)
+}
+
+/// Writes the box's `az` over `window` (clipped to the log and to `out`'s length), its mean removed and
+/// Hann-tapered, into `out`, zeros after it.
+fn tapered_floor(samples: &[Sample], window: Range, out: &mut [f64]) {
+    let (t0, n) = (samples[0].t, samples.len());
+    let i0 = sample_index(window.start_s, t0, n);
+    let len = sample_index(window.end_s, t0, n).saturating_sub(i0).min(out.len());
+    let segment = &samples[i0..i0 + len];
+    let mean = segment.iter().map(|s| s.az).sum::<f64>() / len.max(1) as f64;
+    let step = if len > 1 { 2.0 * core::f64::consts::PI / (len - 1) as f64 } else { 0.0 };
+    for (k, v) in out.iter_mut().enumerate() {
+        *v = match segment.get(k) {
+            Some(s) => (s.az - mean) * (0.5 - 0.5 * crate::math::cos(step * k as f64)),
+            None => 0.0,
+        };
+    }
+}
+
+/// ln of the energy in each of the [`FLOOR_BANDS_HZ`] of a one-sided ESD of bin spacing `df` (both signs of
+/// frequency: twice the sum of its bins times `df`), floored at [`FLOOR_ENERGY_FLOOR`].
+fn band_energies(esd: &[f64], df: f64) -> [f64; FLOOR_BANDS_HZ.len()] {
+    FLOOR_BANDS_HZ.map(|(lo, hi)| {
+        let energy: f64 = esd
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| (lo..hi).contains(&(k as f64 * df)))
+            .map(|(_, e)| 2.0 * e * df)
+            .sum();
+        crate::math::ln(energy.max(FLOOR_ENERGY_FLOOR))
+    })
 }
 
 /// Turns the band-passed floor acceleration in `front` and pitch acceleration in `rear` into the vertical
@@ -1553,6 +1735,100 @@ impl StreamingEvaluator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn floor_log(az: impl Fn(f64) -> f64, n: usize) -> Vec<Sample> {
+        (0..n)
+            .map(|i| {
+                let t = 0.5 + i as f64 * DT;
+                Sample { t, az: az(t), ..Sample::default() }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn floor_band_energies_match_a_naive_dft_and_a_sines_closed_form() {
+        let two_pi = 2.0 * core::f64::consts::PI;
+        // Three sines in different bands over a 1.3 s window (from 1.0 s) of a log starting at 0.5 s, plus
+        // an offset the window's mean takes out.
+        let az = |t: f64| {
+            9.81 + 0.8 * crate::math::sin(two_pi * 1.5 * t)
+                + 0.3 * crate::math::sin(two_pi * 5.9 * t + 0.4)
+                + 0.05 * crate::math::cos(two_pi * 11.0 * t)
+        };
+        let samples = floor_log(az, 400);
+        let window = Range { start_s: 1.0, end_s: 2.3 };
+        let mut tapered = alloc::vec![0.0; 512];
+        tapered_floor(&samples, window, &mut tapered);
+        let mut plan = EsdPlan::new(512, DT);
+        let mut esd = alloc::vec![0.0; 257];
+        plan.esd(&tapered, &mut esd);
+        let got = band_energies(&esd, plan.df());
+        // The naive DFT of the same segment, tapered by numpy's `hanning` (w_k = 0.5 − 0.5 cos(2πk/(L−1))).
+        let (i0, len) = (50, 130);
+        let segment: Vec<f64> = (0..len).map(|k| samples[i0 + k].az).collect();
+        let mean = segment.iter().sum::<f64>() / len as f64;
+        let x: Vec<f64> = segment
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (v - mean) * (0.5 - 0.5 * crate::math::cos(two_pi * k as f64 / (len - 1) as f64)))
+            .collect();
+        let df = 1.0 / (512.0 * DT);
+        for (b, &(lo, hi)) in FLOOR_BANDS_HZ.iter().enumerate() {
+            let mut energy = 0.0;
+            for bin in 0..=256 {
+                let f = bin as f64 * df;
+                if !(lo..hi).contains(&f) {
+                    continue;
+                }
+                let (mut re, mut im) = (0.0, 0.0);
+                for (k, v) in x.iter().enumerate() {
+                    let phase = two_pi * (bin * k) as f64 / 512.0;
+                    re += v * crate::math::cos(phase);
+                    im -= v * crate::math::sin(phase);
+                }
+                energy += 2.0 * DT * DT * (re * re + im * im) * df;
+            }
+            let want = crate::math::ln(energy.max(FLOOR_ENERGY_FLOOR));
+            assert!((got[b] - want).abs() < 1e-9, "band {b}: {} vs {want}", got[b]);
+        }
+        // Closed form: a sine of amplitude A carries A²/2 per second, the Hann taper keeps 3/8 of it. The
+        // taper spreads a sine over ±2/(1.3 s): the 1.5 Hz one over the three body-mode bands together.
+        let energy = |bands: core::ops::Range<usize>| got[bands].iter().map(|&e| crate::math::exp(e)).sum::<f64>();
+        for (bands, amplitude) in [(0..3, 0.8), (3..4, 0.3), (4..5, 0.05)] {
+            let want = amplitude * amplitude / 2.0 * 0.375 * (len - 1) as f64 * DT;
+            let ratio = energy(bands.clone()) / want;
+            assert!((0.95..1.05).contains(&ratio), "bands {bands:?}: {ratio}");
+        }
+        // The empty 16–30 Hz band sits far below the others (leakage only), the floor keeps it finite.
+        assert!(got[5] < got[4] - 8.0 && got[5] >= crate::math::ln(FLOOR_ENERGY_FLOOR));
+    }
+
+    #[test]
+    fn a_floor_window_past_the_log_is_cut_and_an_empty_one_gives_the_floor() {
+        let samples = floor_log(|t| 9.81 + crate::math::sin(7.0 * t), 300);
+        let mut out = alloc::vec![1.0; 512];
+        tapered_floor(&samples, Range { start_s: 3.0, end_s: 9.0 }, &mut out);
+        assert!(out[..50].iter().any(|&v| v != 0.0) && out[50..].iter().all(|&v| v == 0.0));
+        tapered_floor(&samples, Range { start_s: 9.0, end_s: 12.0 }, &mut out);
+        assert!(out.iter().all(|&v| v == 0.0));
+        let floor = band_energies(&[0.0; 257], 100.0 / 512.0);
+        assert!(floor.iter().all(|&v| v == crate::math::ln(FLOOR_ENERGY_FLOOR)));
+    }
+
+    #[test]
+    fn features_put_the_floor_energies_where_their_names_say() {
+        let axle = AxleResult::default();
+        let floor: [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS] =
+            core::array::from_fn(|w| core::array::from_fn(|b| (10 * w + b) as f64));
+        let f = features(&axle, &axle, &floor);
+        for (w, window) in FLOOR_WINDOW_NAMES.iter().enumerate() {
+            for (b, (lo, hi)) in FLOOR_BANDS_HZ.iter().enumerate() {
+                let name = alloc::format!("ln_floor_{window}_{lo}_{hi}_hz");
+                let i = FEATURE_NAMES.iter().position(|n| *n == name).unwrap_or_else(|| panic!("{name}"));
+                assert_eq!(f[i], (10 * w + b) as f64, "{name}");
+            }
+        }
+    }
 
     #[test]
     fn largest_of_a_decimated_swing_matches_the_full_rate_one() {

@@ -476,6 +476,19 @@ impl PyCheckResult {
         self.evaluation.map(|e| e.noise_rad_s)
     }
 
+    /// ln of the floor's band energies, (m/s²)²·s, shape `(5, 6)`: windows (front excitation, front free,
+    /// rear excitation, rear free, rear late) × octave bands 0.3–1, 1–2, 2–4, 4–8, 8–16, 16–30 Hz; NaN
+    /// without `az`.
+    #[getter]
+    fn floor_band_energies(&self, py: Python<'_>) -> PyResult<Option<Py<PyArray2<f64>>>> {
+        self.evaluation
+            .map(|e| {
+                let rows: Vec<Vec<f64>> = e.floor_band_energies.iter().map(|w| w.to_vec()).collect();
+                PyArray2::from_vec2(py, &rows).map(Bound::unbind).map_err(|e| parameter(e.to_string()))
+            })
+            .transpose()
+    }
+
     /// Time of each judged sample, s.
     #[getter]
     fn t(&self, py: Python<'_>) -> Option<Py<PyArray1<f64>>> {
@@ -515,6 +528,9 @@ impl PyCheckResult {
             d.set_item("instants", PyInstants::from(e.instants).dict(py)?)?;
             d.set_item("gyro_bias_rad_s", json(e.gyro_bias_rad_s))?;
             d.set_item("noise_rad_s", json(e.noise_rad_s))?;
+            let floor: Vec<Vec<Option<f64>>> =
+                e.floor_band_energies.iter().map(|w| w.iter().map(|&v| json(v)).collect()).collect();
+            d.set_item("floor_band_energies", floor)?;
         }
         d.set_item("warnings", PyList::new(py, &self.warnings)?)?;
         Ok(d)

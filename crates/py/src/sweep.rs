@@ -16,7 +16,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use vdamp_core::fleet::ParameterSpace;
-use vdamp_core::sweep::csv::{axle_results, Record, Status, HEADER, MEASURED, MEASURED_COLUMNS};
+use vdamp_core::sweep::csv::{axle_results, floor_band_energies, Record, Status, HEADER, MEASURED, MEASURED_COLUMNS};
 use vdamp_core::sweep::limits::LimitsFile;
 use vdamp_core::sweep::{shard_range, LevelKind, LimitDerivation, Row, SweepOptions, SweepSpec, Worker};
 
@@ -258,7 +258,12 @@ fn derive_limits(py: Python<'_>, options: Options, columns: Bound<'_, PyDict>) -
                     *v = m[i];
                 }
                 let [front, rear] = axle_results(&values);
-                derivation.add_judged(spec.cases[spec.job(i).case].truth(), &front, &rear);
+                derivation.add_judged(
+                    spec.cases[spec.job(i).case].truth(),
+                    &front,
+                    &rear,
+                    &floor_band_energies(&values),
+                );
             }
             Some(Status::Refused) => derivation.add_refused(),
             Some(Status::NotSimulated) => {}

@@ -6,7 +6,7 @@ use alloc::string::{String, ToString};
 use core::fmt::Write as _;
 
 use super::{AxleTruth, LevelKind, Outcome, Row, SweepSpec};
-use crate::criterion::AxleResult;
+use crate::criterion::{AxleResult, FLOOR_BANDS_HZ, FLOOR_WINDOWS};
 use crate::error::Error;
 use crate::fleet::Parameter;
 
@@ -18,10 +18,20 @@ front_oscillation_peak_hz,rear_excitation_esd_max,rear_excitation_peak_hz,rear_o
 rear_oscillation_peak_hz,front_pitch_decay,front_heave_decay,rear_pitch_decay,rear_heave_decay,\
 front_end_free_ratio,front_end_late_ratio,front_end_damping,front_end_frequency_hz,rear_end_free_ratio,\
 rear_end_late_ratio,rear_end_damping,rear_end_frequency_hz,front_end_swing_1,front_end_swing_2,front_end_swing_3,\
-rear_end_swing_1,rear_end_swing_2,rear_end_swing_3";
+rear_end_swing_1,rear_end_swing_2,rear_end_swing_3,ln_floor_front_excitation_0.3_1_hz,ln_floor_front_excitation_1_2_hz\
+,ln_floor_front_excitation_2_4_hz,ln_floor_front_excitation_4_8_hz,ln_floor_front_excitation_8_16_hz\
+,ln_floor_front_excitation_16_30_hz,ln_floor_front_free_0.3_1_hz,ln_floor_front_free_1_2_hz\
+,ln_floor_front_free_2_4_hz,ln_floor_front_free_4_8_hz,ln_floor_front_free_8_16_hz\
+,ln_floor_front_free_16_30_hz,ln_floor_rear_excitation_0.3_1_hz,ln_floor_rear_excitation_1_2_hz\
+,ln_floor_rear_excitation_2_4_hz,ln_floor_rear_excitation_4_8_hz,ln_floor_rear_excitation_8_16_hz\
+,ln_floor_rear_excitation_16_30_hz,ln_floor_rear_free_0.3_1_hz,ln_floor_rear_free_1_2_hz\
+,ln_floor_rear_free_2_4_hz,ln_floor_rear_free_4_8_hz,ln_floor_rear_free_8_16_hz\
+,ln_floor_rear_free_16_30_hz,ln_floor_rear_late_0.3_1_hz,ln_floor_rear_late_1_2_hz\
+,ln_floor_rear_late_2_4_hz,ln_floor_rear_late_4_8_hz,ln_floor_rear_late_8_16_hz\
+,ln_floor_rear_late_16_30_hz";
 
 /// Number of measured columns (empty unless the crossing was judged).
-pub const MEASURED: usize = 31;
+pub const MEASURED: usize = 31 + FLOOR_WINDOWS * FLOOR_BANDS_HZ.len();
 
 /// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
 pub const MEASURED_COLUMNS: [&str; MEASURED] = [
@@ -56,6 +66,36 @@ pub const MEASURED_COLUMNS: [&str; MEASURED] = [
     "rear_end_swing_1",
     "rear_end_swing_2",
     "rear_end_swing_3",
+    "ln_floor_front_excitation_0.3_1_hz",
+    "ln_floor_front_excitation_1_2_hz",
+    "ln_floor_front_excitation_2_4_hz",
+    "ln_floor_front_excitation_4_8_hz",
+    "ln_floor_front_excitation_8_16_hz",
+    "ln_floor_front_excitation_16_30_hz",
+    "ln_floor_front_free_0.3_1_hz",
+    "ln_floor_front_free_1_2_hz",
+    "ln_floor_front_free_2_4_hz",
+    "ln_floor_front_free_4_8_hz",
+    "ln_floor_front_free_8_16_hz",
+    "ln_floor_front_free_16_30_hz",
+    "ln_floor_rear_excitation_0.3_1_hz",
+    "ln_floor_rear_excitation_1_2_hz",
+    "ln_floor_rear_excitation_2_4_hz",
+    "ln_floor_rear_excitation_4_8_hz",
+    "ln_floor_rear_excitation_8_16_hz",
+    "ln_floor_rear_excitation_16_30_hz",
+    "ln_floor_rear_free_0.3_1_hz",
+    "ln_floor_rear_free_1_2_hz",
+    "ln_floor_rear_free_2_4_hz",
+    "ln_floor_rear_free_4_8_hz",
+    "ln_floor_rear_free_8_16_hz",
+    "ln_floor_rear_free_16_30_hz",
+    "ln_floor_rear_late_0.3_1_hz",
+    "ln_floor_rear_late_1_2_hz",
+    "ln_floor_rear_late_2_4_hz",
+    "ln_floor_rear_late_4_8_hz",
+    "ln_floor_rear_late_8_16_hz",
+    "ln_floor_rear_late_16_30_hz",
 ];
 
 /// What happened to a crossing.
@@ -132,7 +172,7 @@ impl<'a> Record<'a> {
             Ok(row) => match &row.outcome {
                 Outcome::Judged(e) => {
                     let (f, r) = (&e.front, &e.rear);
-                    let values = [
+                    let named = [
                         e.speed_mps * 3.6,
                         e.instants.front_axle_s,
                         e.instants.rear_axle_s,
@@ -165,6 +205,9 @@ impl<'a> Record<'a> {
                         r.end_swing_ratios[1],
                         r.end_swing_ratios[2],
                     ];
+                    let floor = e.floor_band_energies.as_flattened();
+                    let values =
+                        core::array::from_fn(|i| if i < named.len() { named[i] } else { floor[i - named.len()] });
                     (Status::Judged, String::new(), Some(values))
                 }
                 Outcome::Refused(r) => (Status::Refused, r.to_string(), None),
@@ -265,6 +308,11 @@ pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
         axle(m[3], &m[5..9], &m[13..15], &m[17..21], &m[25..28]),
         axle(m[4], &m[9..13], &m[15..17], &m[21..25], &m[28..31]),
     ]
+}
+
+/// The floor's band energies of a row's measured columns (as [`crate::criterion::Evaluation::floor_band_energies`]).
+pub fn floor_band_energies(measured: &[f64; MEASURED]) -> [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS] {
+    core::array::from_fn(|w| core::array::from_fn(|b| measured[31 + w * FLOOR_BANDS_HZ.len() + b]))
 }
 
 /// The truth of the front and rear axle of a row with these damper states (as [`super::DamperCase::truth`]).

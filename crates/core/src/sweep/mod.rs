@@ -25,6 +25,7 @@ use alloc::vec::Vec;
 
 use crate::criterion::{
     features, AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Refusal, FEATURES,
+    FLOOR_BANDS_HZ, FLOOR_WINDOWS,
 };
 use crate::error::{Error, Result};
 use crate::estimate::Level;
@@ -728,14 +729,22 @@ impl LimitDerivation {
     /// Adds one crossing.
     pub fn add(&mut self, spec: &SweepSpec, row: &Row) {
         match &row.outcome {
-            Outcome::Judged(e) => self.add_judged(spec.cases[row.job.case].truth(), &e.front, &e.rear),
+            Outcome::Judged(e) => {
+                self.add_judged(spec.cases[row.job.case].truth(), &e.front, &e.rear, &e.floor_band_energies);
+            }
             Outcome::Refused(_) => self.add_refused(),
         }
     }
 
-    /// Adds a judged crossing from its axles' truth and results (only `k`, the peak frequencies and the
-    /// decays are used: what [`csv::axle_results`] recovers from a row of `crossings.csv`).
-    pub fn add_judged(&mut self, truth: [AxleTruth; 2], front: &AxleResult, rear: &AxleResult) {
+    /// Adds a judged crossing from its axles' truth and results and its floor's band energies (of the
+    /// results only what [`csv::axle_results`] recovers from a row of `crossings.csv` is used).
+    pub fn add_judged(
+        &mut self,
+        truth: [AxleTruth; 2],
+        front: &AxleResult,
+        rear: &AxleResult,
+        floor_band_energies: &[[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS],
+    ) {
         self.judged += 1;
         let mut labels = [None, None];
         for (axle, k) in [front.k, rear.k].into_iter().enumerate() {
@@ -748,7 +757,10 @@ impl LimitDerivation {
             self.keep(axle, Labelled { k, degraded });
         }
         if let [Some(f), Some(r)] = labels {
-            let item = LabelledCrossing { features: features(front, rear), case: u8::from(f) + 2 * u8::from(r) };
+            let item = LabelledCrossing {
+                features: features(front, rear, floor_band_energies),
+                case: u8::from(f) + 2 * u8::from(r),
+            };
             reservoir_push(&mut self.crossings, &mut self.crossings_seen, item, &mut self.crossing_reservoir);
         }
     }
@@ -912,10 +924,11 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
     let mut settled = false;
     // The Hessian's 3 × 3 blocks are weighted sums of x·xᵀ: accumulated once per case pair c ≤ k and per
     // upper triangle, then mirrored into the whole (both too large for the stack, so set up once).
-    let mut blocks = alloc::vec![[[0.0; X]; X]; 6];
+    let mut blocks = alloc::vec![0.0; 6 * X * X];
+    let at = |pair: usize, i: usize, j: usize| (pair * X + i) * X + j;
     let mut h = alloc::vec![[0.0; P]; P];
     for _ in 0..60 {
-        blocks.fill([[0.0; X]; X]);
+        blocks.fill(0.0);
         let mut g = [0.0; P];
         for d in data {
             let mut x = [1.0; X];
@@ -934,11 +947,12 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
                 }
                 for k in c..3 {
                     let w = p[c] * (if c == k { 1.0 } else { 0.0 } - p[k]);
-                    let block = &mut blocks[pair_index(c, k)];
+                    let pair = pair_index(c, k);
                     for i in 0..X {
                         let wx = w * x[i];
-                        for j in i..X {
-                            block[i][j] += wx * x[j];
+                        let row = &mut blocks[at(pair, i, i)..=at(pair, i, X - 1)];
+                        for (b, xj) in row.iter_mut().zip(&x[i..]) {
+                            *b += wx * xj;
                         }
                     }
                 }
@@ -946,10 +960,10 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
         }
         for c in 0..3 {
             for k in c..3 {
-                let block = &blocks[pair_index(c, k)];
+                let pair = pair_index(c, k);
                 for i in 0..X {
                     for j in i..X {
-                        let v = block[i][j];
+                        let v = blocks[at(pair, i, j)];
                         for (r, q) in [
                             (c * X + i, k * X + j),
                             (c * X + j, k * X + i),

@@ -368,3 +368,36 @@ fn without_az_the_combined_method_gives_way_to_the_papers_with_a_warning() {
     ev.set_method(Method::PaperEsd);
     assert!(!ev.evaluate(&samples, vehicle.wheelbase_m).unwrap().warnings.paper_method_without_az);
 }
+
+#[test]
+fn an_oil_empty_end_passes_less_of_its_climb_and_rings_on_in_the_floor_spectrum() {
+    // Windows: 0 front excitation, 1 front free, 2 rear excitation, 3 rear free; bands 1–2 Hz (1), 4–8 Hz
+    // (3), 8–16 Hz (4). Whatever the friction, an intact damper passes more of its wheel's climb above
+    // 4 Hz, and an oil-empty one leaves its end swinging in the body band and its wheel's hop ringing.
+    let mut ev = evaluator();
+    for (friction_n, height_m) in [(80.0, 0.05), (250.0, 0.04)] {
+        let mut vehicle = Vehicle::passat_b8();
+        vehicle.front.friction_n = friction_n;
+        vehicle.rear.friction_n = friction_n;
+        let mut run = |dampers: [f64; 4]| {
+            let scenario =
+                Scenario { damper_state: dampers, bump: Bump { height_m, ..Bump::default() }, ..Scenario::default() };
+            let (s, _) = crossing(&vehicle, &scenario, &SensorModel::ideal());
+            ev.evaluate(&s, vehicle.wheelbase_m).unwrap().floor_band_energies
+        };
+        let intact = run([1.0; 4]);
+        for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
+            let e = run(dampers);
+            let (climb, free) = (2 * worn, 2 * worn + 1);
+            let rise = |w: usize, b: usize| e[w][b] - intact[w][b];
+            assert!(rise(climb, 3) < -0.6, "{friction_n} N, axle {worn}: {e:?} vs {intact:?}");
+            assert!(rise(free, 1) > 1.5 && rise(free, 4) > 3.0, "{friction_n} N, axle {worn}: {e:?} vs {intact:?}");
+            if worn == 1 {
+                // The front's windows end before the rear wheels climb: an oil-empty rear barely moves them.
+                for w in 0..2 {
+                    assert!(e[w].iter().zip(intact[w]).all(|(a, b)| (a - b).abs() < 0.75), "{e:?} vs {intact:?}");
+                }
+            }
+        }
+    }
+}
