@@ -1300,24 +1300,23 @@ fn tapered_floor(samples: &[Sample], window: Range, out: &mut [f64]) {
     let segment = &samples[i0..i0 + len];
     let mean = segment.iter().map(|s| s.az).sum::<f64>() / len.max(1) as f64;
     let step = if len > 1 { 2.0 * core::f64::consts::PI / (len - 1) as f64 } else { 0.0 };
-    for (k, v) in out.iter_mut().enumerate() {
-        *v = match segment.get(k) {
-            Some(s) => (s.az - mean) * (0.5 - 0.5 * crate::math::cos(step * k as f64)),
-            None => 0.0,
-        };
+    // cos(step·k) by rotation: one sine and cosine per window instead of one per sample.
+    let (turn_sin, turn_cos) = (crate::math::sin(step), crate::math::cos(step));
+    let (mut sin_k, mut cos_k) = (0.0, 1.0);
+    for (v, s) in out.iter_mut().zip(segment) {
+        *v = (s.az - mean) * (0.5 - 0.5 * cos_k);
+        (sin_k, cos_k) = (sin_k * turn_cos + cos_k * turn_sin, cos_k * turn_cos - sin_k * turn_sin);
     }
+    out[len..].fill(0.0);
 }
 
 /// ln of the energy in each of the [`FLOOR_BANDS_HZ`] of a one-sided ESD of bin spacing `df` (both signs of
 /// frequency: twice the sum of its bins times `df`), floored at [`FLOOR_ENERGY_FLOOR`].
 fn band_energies(esd: &[f64], df: f64) -> [f64; FLOOR_BANDS_HZ.len()] {
+    // The first bin at or above a frequency.
+    let bin = |f: f64| ((crate::math::ceil(f / df - 1e-9)).max(0.0) as usize).min(esd.len());
     FLOOR_BANDS_HZ.map(|(lo, hi)| {
-        let energy: f64 = esd
-            .iter()
-            .enumerate()
-            .filter(|&(k, _)| (lo..hi).contains(&(k as f64 * df)))
-            .map(|(_, e)| 2.0 * e * df)
-            .sum();
+        let energy = 2.0 * df * esd[bin(lo)..bin(hi)].iter().sum::<f64>();
         crate::math::ln(energy.max(FLOOR_ENERGY_FLOOR))
     })
 }
