@@ -179,6 +179,10 @@ pub const FLOOR_WINDOWS: usize = 5;
 /// A suspension friction blurs each of these differently, which is why the model reads them all.
 pub const FLOOR_BANDS_HZ: [(f64, f64); 6] = [(0.3, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, 8.0), (8.0, 16.0), (16.0, 30.0)];
 
+/// Transform length of the floor's spectrum, samples: 2.56 s at 100 Hz, longer than any window of a crossing
+/// in the operating envelope (the longest, the front's free motion, takes 2 s at 5.5 km/h and 3.1 m).
+pub const FLOOR_SAMPLES: usize = 256;
+
 /// A band energy below this, (m/s²)²·s, counts as this (the logarithm of an empty band stays finite).
 pub const FLOOR_ENERGY_FLOOR: f64 = 1e-12;
 
@@ -661,6 +665,8 @@ pub struct Evaluator {
     limits: Limits,
     method: Method,
     plan: EsdPlan,
+    /// The floor spectrum's transforms ([`FLOOR_SAMPLES`]).
+    floor_plan: EsdPlan,
     capacity: usize,
     pitch: Vec<f64>,
     smooth: Vec<f64>,
@@ -701,6 +707,7 @@ impl Evaluator {
             limits,
             method: Method::PaperEsd,
             plan: EsdPlan::new(n, DT),
+            floor_plan: EsdPlan::new(FLOOR_SAMPLES, DT),
             capacity,
             pitch: alloc::vec![0.0; capacity],
             smooth: alloc::vec![0.0; capacity],
@@ -714,10 +721,10 @@ impl Evaluator {
             front_swing: alloc::vec![0.0; BAND_SAMPLES / NARROW_DECIMATION],
             rear_swing: alloc::vec![0.0; BAND_SAMPLES / NARROW_DECIMATION],
             floor_centre: alloc::vec![0.0; BAND_SAMPLES],
-            range: alloc::vec![0.0; n],
-            range_pair: alloc::vec![0.0; n],
+            range: alloc::vec![0.0; n.max(FLOOR_SAMPLES)],
+            range_pair: alloc::vec![0.0; n.max(FLOOR_SAMPLES)],
             last: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
-            floor_spectra: core::array::from_fn(|_| alloc::vec![0.0; n / 2 + 1]),
+            floor_spectra: core::array::from_fn(|_| alloc::vec![0.0; FLOOR_SAMPLES / 2 + 1]),
         }
     }
 
@@ -780,6 +787,7 @@ impl Evaluator {
             + self.last.iter().chain(&self.floor_spectra).map(Vec::capacity).sum::<usize>())
             * core::mem::size_of::<f64>()
             + self.plan.heap_bytes()
+            + self.floor_plan.heap_bytes()
             + self.band.heap_bytes()
     }
 
@@ -1032,16 +1040,16 @@ impl Evaluator {
             Range { start_s: after + 0.2, end_s: after + 1.2 },
             Range { start_s: after + 1.2, end_s: after + 2.2 },
         ];
-        let df = self.plan.df();
+        let df = self.floor_plan.df();
         let mut energies = [[0.0; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         for first in (0..FLOOR_WINDOWS).step_by(2) {
-            tapered_floor(samples, windows[first], &mut self.range);
+            tapered_floor(samples, windows[first], &mut self.range[..FLOOR_SAMPLES]);
             match windows.get(first + 1) {
-                Some(&second) => tapered_floor(samples, second, &mut self.range_pair),
-                None => self.range_pair.fill(0.0),
+                Some(&second) => tapered_floor(samples, second, &mut self.range_pair[..FLOOR_SAMPLES]),
+                None => self.range_pair[..FLOOR_SAMPLES].fill(0.0),
             }
             let [a, b] = &mut self.floor_spectra;
-            self.plan.esd_pair(&self.range, &self.range_pair, a, b);
+            self.floor_plan.esd_pair(&self.range[..FLOOR_SAMPLES], &self.range_pair[..FLOOR_SAMPLES], a, b);
             for (w, spectrum) in [(first, &*a), (first + 1, &*b)] {
                 if let Some(out) = energies.get_mut(w) {
                     *out = band_energies(spectrum, df);
@@ -1756,10 +1764,10 @@ mod tests {
         };
         let samples = floor_log(az, 400);
         let window = Range { start_s: 1.0, end_s: 2.3 };
-        let mut tapered = alloc::vec![0.0; 512];
+        let mut tapered = alloc::vec![0.0; FLOOR_SAMPLES];
         tapered_floor(&samples, window, &mut tapered);
-        let mut plan = EsdPlan::new(512, DT);
-        let mut esd = alloc::vec![0.0; 257];
+        let mut plan = EsdPlan::new(FLOOR_SAMPLES, DT);
+        let mut esd = alloc::vec![0.0; FLOOR_SAMPLES / 2 + 1];
         plan.esd(&tapered, &mut esd);
         let got = band_energies(&esd, plan.df());
         // The naive DFT of the same segment, tapered by numpy's `hanning` (w_k = 0.5 − 0.5 cos(2πk/(L−1))).
@@ -1771,17 +1779,17 @@ mod tests {
             .enumerate()
             .map(|(k, v)| (v - mean) * (0.5 - 0.5 * crate::math::cos(two_pi * k as f64 / (len - 1) as f64)))
             .collect();
-        let df = 1.0 / (512.0 * DT);
+        let df = 1.0 / (FLOOR_SAMPLES as f64 * DT);
         for (b, &(lo, hi)) in FLOOR_BANDS_HZ.iter().enumerate() {
             let mut energy = 0.0;
-            for bin in 0..=256 {
+            for bin in 0..=FLOOR_SAMPLES / 2 {
                 let f = bin as f64 * df;
                 if !(lo..hi).contains(&f) {
                     continue;
                 }
                 let (mut re, mut im) = (0.0, 0.0);
                 for (k, v) in x.iter().enumerate() {
-                    let phase = two_pi * (bin * k) as f64 / 512.0;
+                    let phase = two_pi * (bin * k) as f64 / FLOOR_SAMPLES as f64;
                     re += v * crate::math::cos(phase);
                     im -= v * crate::math::sin(phase);
                 }
@@ -1805,12 +1813,12 @@ mod tests {
     #[test]
     fn a_floor_window_past_the_log_is_cut_and_an_empty_one_gives_the_floor() {
         let samples = floor_log(|t| 9.81 + crate::math::sin(7.0 * t), 300);
-        let mut out = alloc::vec![1.0; 512];
+        let mut out = alloc::vec![1.0; FLOOR_SAMPLES];
         tapered_floor(&samples, Range { start_s: 3.0, end_s: 9.0 }, &mut out);
         assert!(out[..50].iter().any(|&v| v != 0.0) && out[50..].iter().all(|&v| v == 0.0));
         tapered_floor(&samples, Range { start_s: 9.0, end_s: 12.0 }, &mut out);
         assert!(out.iter().all(|&v| v == 0.0));
-        let floor = band_energies(&[0.0; 257], 100.0 / 512.0);
+        let floor = band_energies(&[0.0; FLOOR_SAMPLES / 2 + 1], 100.0 / FLOOR_SAMPLES as f64);
         assert!(floor.iter().all(|&v| v == crate::math::ln(FLOOR_ENERGY_FLOOR)));
     }
 
