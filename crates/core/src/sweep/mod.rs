@@ -682,6 +682,11 @@ struct LabelledCrossing {
 /// (reservoir sampling with `rng`).
 fn reservoir_push<T>(items: &mut Vec<T>, seen: &mut usize, item: T, rng: &mut crate::rng::Rng) {
     *seen += 1;
+    if items.capacity() == 0 {
+        // Room for the whole sample at once: a growing vector would copy itself, holding its old and new
+        // buffers together (the peak of a large sweep), while pages not yet written take no memory.
+        items.reserve_exact(MAX_LABELLED);
+    }
     if items.len() < MAX_LABELLED {
         items.push(item);
     } else {
@@ -693,7 +698,7 @@ fn reservoir_push<T>(items: &mut Vec<T>, seen: &mut usize, item: T, rng: &mut cr
 }
 
 /// Collects the criterion values of labelled axles and the features of crossings with both axles labelled
-/// (rows themselves are not kept; at most [`MAX_LABELLED`] of each, 16 and 104 bytes apiece) and derives the
+/// (rows themselves are not kept; at most [`MAX_LABELLED`] of each, 16 and 424 bytes apiece) and derives the
 /// limits.
 #[derive(Clone, Debug)]
 pub struct LimitDerivation {
