@@ -96,8 +96,10 @@ pub struct SweepArgs {
     /// Keep every set's estimate as it is and cross the one bump of `--bump` (the paper's sweep). By
     /// default each set × angle × level draws the stations' conditions from the operating envelope (friction
     /// 40–250 N per corner, spring and damper shapes, the box's position, a bump of 40–80 mm of the three
-    /// shapes; intact absorbers at 85–100 %), seeded by --seed: trained on the estimates alone, the combined
-    /// method takes high-friction or low-bump crossings for damped ones.
+    /// shapes; the level's stiffness within its third of 0.8–1.8 Hz, its damping ratio anywhere in 0.2–0.42,
+    /// the rear axle's apart from the front's, tires and mass properties within their ranges; intact
+    /// absorbers at 85–100 %), seeded by --seed: trained on the estimates alone, the combined method takes
+    /// high-friction or low-bump crossings for damped ones.
     #[arg(long)]
     pub nominal_conditions: bool,
     /// Bump cross-section (with --nominal-conditions).

@@ -183,7 +183,11 @@ pub struct SweepSpec {
     /// Stations' conditions from the operating envelope: with a seed, each group of crossings of one set,
     /// angle and level (its cases, friction factors and speeds) gets its own variation of the vehicle
     /// ([`crate::validation::vary_within_envelope`]: friction, spring and damper shapes, the box's
-    /// position, ...) and its own bump ([`crate::validation::envelope_bump`], instead of
+    /// position, ...; and its level untied as [`crate::validation::random_case`] draws its vehicles: the
+    /// body frequency within the level's third of the estimation's range, the damping ratio anywhere in
+    /// its range, the rear axle at 0.95–1.2 times the front's frequency and 0.85–1.15 times its damping
+    /// ratio, tire stiffness and mass properties anywhere in theirs) and its own bump
+    /// ([`crate::validation::envelope_bump`], instead of
     /// [`SweepSpec::bump`]), and each crossing's intact absorbers 85–100 % of the estimate; the draws come
     /// from the seed and the group (or crossing) index alone. `None`: the estimate as it is, on `bump`.
     pub envelope_seed: Option<u64>,
@@ -327,10 +331,35 @@ impl SweepSpec {
     /// [`SweepSpec::bump`]; under [`SweepSpec::envelope_seed`] varied and on a bump drawn for its
     /// [`SweepSpec::group`].
     pub fn vehicle_and_bump(&self, job: &Job) -> (crate::vehicle::Vehicle, Bump) {
-        let mut vehicle = self.sets[job.set].vehicle(&self.levels[job.level].level());
+        let set = &self.sets[job.set];
+        let level = self.levels[job.level].level();
+        let mut vehicle = set.vehicle(&level);
         let mut bump = self.bump.clone();
         if let Some(seed) = self.envelope_seed {
-            let mut r = crate::rng::Rng::new(crate::validation::case_seed(seed, self.group(job) as u64));
+            let group_seed = crate::validation::case_seed(seed, self.group(job) as u64);
+            // The estimate ties a level's damping, tires and mass properties to its stiffness and gives
+            // both axles one frequency and damping ratio; cars do not (drawn from a stream of its own, so
+            // that the other draws stay those of the envelope).
+            let mut a = crate::rng::Rng::fork(group_seed, 0xDA4D);
+            let (lo, hi) = (Level::MINIMUM, Level::MAXIMUM);
+            let z_front = a.range(lo.damping_ratio, hi.damping_ratio);
+            let third = (hi.body_frequency_hz - lo.body_frequency_hz) / 3.0;
+            let k = match self.levels[job.level] {
+                LevelKind::Minimum => 0.0,
+                LevelKind::Average => 1.0,
+                LevelKind::Maximum => 2.0,
+            };
+            let f_front = lo.body_frequency_hz + third * (k + a.uniform());
+            let f_rear = (f_front * a.range(0.95, 1.20)).clamp(lo.body_frequency_hz, hi.body_frequency_hz);
+            let z_rear = (z_front * a.range(0.85, 1.15)).clamp(lo.damping_ratio, hi.damping_ratio);
+            let level = Level {
+                tire_stiffness_factor: a.range(lo.tire_stiffness_factor, hi.tire_stiffness_factor),
+                mass_property_scatter: a.range(lo.mass_property_scatter, hi.mass_property_scatter),
+                ..level
+            };
+            vehicle = set.vehicle(&Level { body_frequency_hz: f_front, damping_ratio: z_front, ..level });
+            vehicle.rear = set.vehicle(&Level { body_frequency_hz: f_rear, damping_ratio: z_rear, ..level }).rear;
+            let mut r = crate::rng::Rng::new(group_seed);
             crate::validation::vary_within_envelope(&mut vehicle, &mut r);
             bump = crate::validation::envelope_bump(&mut r).0;
         }

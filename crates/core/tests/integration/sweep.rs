@@ -1,5 +1,6 @@
 //! The sweep's crossings: what each one simulates.
 
+use vdamp_core::estimate::Level;
 use vdamp_core::fleet::{ParameterSpace, Registry};
 use vdamp_core::sweep::SweepOptions;
 use vdamp_core::{Bump, Error};
@@ -30,6 +31,26 @@ fn stations_conditions_vary_per_group_and_are_shared_within_it() {
     }
     assert!((0.04..=0.08).contains(&bump.height_m));
     assert_eq!(conditions(per_group), (other, other_bump));
+    // The estimate ties each level's damping to its stiffness, the same on both axles; the envelope draws
+    // them apart (a soft car may be well damped, its rear stiffer than its front), inside the levels' span.
+    let (soft, stiff) = (sets[0].vehicle(&Level::MINIMUM), sets[0].vehicle(&Level::MAXIMUM));
+    let groups = spec.angles_deg.len() * spec.levels.len();
+    let mut ratios = Vec::new();
+    for g in 0..groups {
+        let (v, _) = conditions(g * per_group);
+        let estimate = sets[0].vehicle(&spec.levels[spec.job(g * per_group).level].level());
+        assert_ne!(v.front.damping_ns_per_m, estimate.front.damping_ns_per_m, "group {g}");
+        for (a, lo, hi) in [(&v.front, &soft.front, &stiff.front), (&v.rear, &soft.rear, &stiff.rear)] {
+            assert!((lo.spring_rate_n_per_m..=hi.spring_rate_n_per_m).contains(&a.spring_rate_n_per_m), "group {g}");
+            assert!(
+                (lo.damping_ns_per_m * 0.99..=hi.damping_ns_per_m * 1.01).contains(&a.damping_ns_per_m),
+                "group {g}"
+            );
+        }
+        ratios.push(v.rear.spring_rate_n_per_m / v.front.spring_rate_n_per_m);
+    }
+    let estimated = soft.rear.spring_rate_n_per_m / soft.front.spring_rate_n_per_m;
+    assert!(ratios.iter().any(|r| (r - estimated).abs() > 0.05 * estimated), "{ratios:?} vs {estimated}");
     // Intact absorbers scatter per crossing, oil-empty ones stay empty.
     let states = |i: usize| spec.scenario(&spec.job(i)).damper_state;
     let (a, b) = (states(0), states(1));
