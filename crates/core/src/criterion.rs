@@ -161,7 +161,7 @@ impl Default for CriterionConfig {
 }
 
 /// Number of features of the combined method.
-pub const FEATURES: usize = 2 * AXLE_FEATURES + 4 + FLOOR_WINDOWS * FLOOR_BANDS_HZ.len();
+pub const FEATURES: usize = 2 * AXLE_FEATURES + 4 + FLOOR_FEATURES;
 
 /// The windows of the floor's spectrum ([`Evaluation::floor_band_energies`]), around the detected ranges:
 /// the front excitation (from 0.1 s before it to 0.2 s after), the front's free motion until the rear
@@ -194,7 +194,10 @@ pub const AXLE_FEATURES: usize = 9;
 /// floor's band energies ([`Evaluation::floor_band_energies`], window by window). The products let the
 /// model read one axle's evidence in the light of the other's: behind a worn front axle the body still
 /// swings when the rear wheels climb, which makes the rear's ratios look damped.
-pub const FEATURE_NAMES: [&str; FEATURES] = [
+pub const FEATURE_NAMES: [&str; FEATURES] = concat_names(BASE_FEATURE_NAMES, FLOOR_FEATURE_NAMES);
+
+/// The first [`FEATURE_NAMES`]: the axles' evidence and the products.
+const BASE_FEATURE_NAMES: [&str; FEATURES - FLOOR_FEATURES] = [
     "front_ln_k",
     "front_heave_decay",
     "front_end_free_ratio",
@@ -217,6 +220,14 @@ pub const FEATURE_NAMES: [&str; FEATURES] = [
     "front_ln_k*rear_end_free_ratio",
     "front_end_free_ratio*rear_ln_k",
     "front_end_free_ratio*rear_end_free_ratio",
+];
+
+/// Number of the floor's band energies ([`Evaluation::floor_band_energies`]).
+pub const FLOOR_FEATURES: usize = FLOOR_WINDOWS * FLOOR_BANDS_HZ.len();
+
+/// Names of the floor's band energies, window by window: `ln_floor_<window>_<lo>_<hi>_hz` (the last
+/// [`FEATURE_NAMES`], and the last columns of the sweep's `crossings.csv`).
+pub const FLOOR_FEATURE_NAMES: [&str; FLOOR_FEATURES] = [
     "ln_floor_front_excitation_0.3_1_hz",
     "ln_floor_front_excitation_1_2_hz",
     "ln_floor_front_excitation_2_4_hz",
@@ -248,6 +259,25 @@ pub const FEATURE_NAMES: [&str; FEATURES] = [
     "ln_floor_rear_late_8_16_hz",
     "ln_floor_rear_late_16_30_hz",
 ];
+
+/// `a` followed by `b` (for constant tables of names).
+pub(crate) const fn concat_names<const A: usize, const B: usize, const N: usize>(
+    a: [&'static str; A],
+    b: [&'static str; B],
+) -> [&'static str; N] {
+    assert!(A + B == N, "the lengths must add up");
+    let mut out = [""; N];
+    let mut i = 0;
+    while i < A {
+        out[i] = a[i];
+        i += 1;
+    }
+    while i < N {
+        out[i] = b[i - A];
+        i += 1;
+    }
+    out
+}
 
 /// The worn cases the combined method tells from an intact car, in order: front axle, rear axle, both.
 pub const WORN_CASES: [&str; 3] = ["front_oil_empty", "rear_oil_empty", "both_oil_empty"];

@@ -6,7 +6,7 @@ use alloc::string::{String, ToString};
 use core::fmt::Write as _;
 
 use super::{AxleTruth, LevelKind, Outcome, Row, SweepSpec};
-use crate::criterion::{AxleResult, FLOOR_BANDS_HZ, FLOOR_WINDOWS};
+use crate::criterion::{concat_names, AxleResult, FLOOR_BANDS_HZ, FLOOR_FEATURES, FLOOR_FEATURE_NAMES, FLOOR_WINDOWS};
 use crate::error::Error;
 use crate::fleet::Parameter;
 
@@ -31,10 +31,13 @@ rear_end_swing_1,rear_end_swing_2,rear_end_swing_3,ln_floor_front_excitation_0.3
 ,ln_floor_rear_late_16_30_hz";
 
 /// Number of measured columns (empty unless the crossing was judged).
-pub const MEASURED: usize = 31 + FLOOR_WINDOWS * FLOOR_BANDS_HZ.len();
+pub const MEASURED: usize = 31 + FLOOR_FEATURES;
 
 /// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
-pub const MEASURED_COLUMNS: [&str; MEASURED] = [
+pub const MEASURED_COLUMNS: [&str; MEASURED] = concat_names(AXLE_COLUMNS, FLOOR_FEATURE_NAMES);
+
+/// The measured columns before the floor's band energies.
+const AXLE_COLUMNS: [&str; MEASURED - FLOOR_FEATURES] = [
     "detected_speed_kmh",
     "front_axle_s",
     "rear_axle_s",
@@ -66,36 +69,6 @@ pub const MEASURED_COLUMNS: [&str; MEASURED] = [
     "rear_end_swing_1",
     "rear_end_swing_2",
     "rear_end_swing_3",
-    "ln_floor_front_excitation_0.3_1_hz",
-    "ln_floor_front_excitation_1_2_hz",
-    "ln_floor_front_excitation_2_4_hz",
-    "ln_floor_front_excitation_4_8_hz",
-    "ln_floor_front_excitation_8_16_hz",
-    "ln_floor_front_excitation_16_30_hz",
-    "ln_floor_front_free_0.3_1_hz",
-    "ln_floor_front_free_1_2_hz",
-    "ln_floor_front_free_2_4_hz",
-    "ln_floor_front_free_4_8_hz",
-    "ln_floor_front_free_8_16_hz",
-    "ln_floor_front_free_16_30_hz",
-    "ln_floor_rear_excitation_0.3_1_hz",
-    "ln_floor_rear_excitation_1_2_hz",
-    "ln_floor_rear_excitation_2_4_hz",
-    "ln_floor_rear_excitation_4_8_hz",
-    "ln_floor_rear_excitation_8_16_hz",
-    "ln_floor_rear_excitation_16_30_hz",
-    "ln_floor_rear_free_0.3_1_hz",
-    "ln_floor_rear_free_1_2_hz",
-    "ln_floor_rear_free_2_4_hz",
-    "ln_floor_rear_free_4_8_hz",
-    "ln_floor_rear_free_8_16_hz",
-    "ln_floor_rear_free_16_30_hz",
-    "ln_floor_rear_late_0.3_1_hz",
-    "ln_floor_rear_late_1_2_hz",
-    "ln_floor_rear_late_2_4_hz",
-    "ln_floor_rear_late_4_8_hz",
-    "ln_floor_rear_late_8_16_hz",
-    "ln_floor_rear_late_16_30_hz",
 ];
 
 /// What happened to a crossing.

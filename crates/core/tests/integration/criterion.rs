@@ -317,6 +317,21 @@ fn a_small_climb_at_a_noisy_box_is_found_and_not_taken_for_a_reversed_crossing()
     assert_eq!(streamed, e);
 }
 
+/// Suspension friction per corner, N, and bump height, m: a light friction, and the envelope's strongest on
+/// a low bump, where it holds the suspension for most of the crossing.
+const FRICTION_AND_BUMP: [(f64, f64); 2] = [(80.0, 0.05), (250.0, 0.04)];
+
+/// The example car with this friction at every corner over the standard bump of this height, judged.
+fn judged_with_friction(ev: &mut Evaluator, friction_n: f64, height_m: f64, dampers: [f64; 4]) -> Evaluation {
+    let mut vehicle = Vehicle::passat_b8();
+    vehicle.front.friction_n = friction_n;
+    vehicle.rear.friction_n = friction_n;
+    let scenario =
+        Scenario { damper_state: dampers, bump: Bump { height_m, ..Bump::default() }, ..Scenario::default() };
+    let (s, _) = crossing(&vehicle, &scenario, &SensorModel::ideal());
+    ev.evaluate(&s, vehicle.wheelbase_m).unwrap()
+}
+
 #[test]
 fn the_worn_ends_swings_outlast_the_intact_ones_even_under_strong_friction() {
     // At 250 N per corner the friction holds an intact and an oil-empty suspension alike once the motion is
@@ -324,16 +339,8 @@ fn the_worn_ends_swings_outlast_the_intact_ones_even_under_strong_friction() {
     // the first swings after the climb still tell: a damper takes most of each out, the friction a fixed
     // amount.
     let mut ev = evaluator();
-    for (friction_n, height_m) in [(80.0, 0.05), (250.0, 0.04)] {
-        let mut vehicle = Vehicle::passat_b8();
-        vehicle.front.friction_n = friction_n;
-        vehicle.rear.friction_n = friction_n;
-        let mut run = |dampers: [f64; 4]| {
-            let scenario =
-                Scenario { damper_state: dampers, bump: Bump { height_m, ..Bump::default() }, ..Scenario::default() };
-            let (s, _) = crossing(&vehicle, &scenario, &SensorModel::ideal());
-            ev.evaluate(&s, vehicle.wheelbase_m).unwrap()
-        };
+    for (friction_n, height_m) in FRICTION_AND_BUMP {
+        let mut run = |dampers: [f64; 4]| judged_with_friction(&mut ev, friction_n, height_m, dampers);
         let intact = run([1.0; 4]);
         for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
             let e = run(dampers);
@@ -375,16 +382,9 @@ fn an_oil_empty_end_passes_less_of_its_climb_and_rings_on_in_the_floor_spectrum(
     // (3), 8–16 Hz (4). Whatever the friction, an intact damper passes more of its wheel's climb above
     // 4 Hz, and an oil-empty one leaves its end swinging in the body band and its wheel's hop ringing.
     let mut ev = evaluator();
-    for (friction_n, height_m) in [(80.0, 0.05), (250.0, 0.04)] {
-        let mut vehicle = Vehicle::passat_b8();
-        vehicle.front.friction_n = friction_n;
-        vehicle.rear.friction_n = friction_n;
-        let mut run = |dampers: [f64; 4]| {
-            let scenario =
-                Scenario { damper_state: dampers, bump: Bump { height_m, ..Bump::default() }, ..Scenario::default() };
-            let (s, _) = crossing(&vehicle, &scenario, &SensorModel::ideal());
-            ev.evaluate(&s, vehicle.wheelbase_m).unwrap().floor_band_energies
-        };
+    for (friction_n, height_m) in FRICTION_AND_BUMP {
+        let mut run =
+            |dampers: [f64; 4]| judged_with_friction(&mut ev, friction_n, height_m, dampers).floor_band_energies;
         let intact = run([1.0; 4]);
         for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
             let e = run(dampers);
