@@ -427,10 +427,7 @@ pub fn features(
         _ if i < AXLE_FEATURES => a[i],
         _ if i < 2 * AXLE_FEATURES => b[i - AXLE_FEATURES],
         _ if i < 2 * AXLE_FEATURES + 4 => products[i - 2 * AXLE_FEATURES],
-        _ => {
-            let j = i - 2 * AXLE_FEATURES - 4;
-            floor[j / FLOOR_BANDS_HZ.len()][j % FLOOR_BANDS_HZ.len()]
-        }
+        _ => floor.as_flattened()[i - 2 * AXLE_FEATURES - 4],
     })
 }
 
@@ -695,8 +692,9 @@ pub struct Evaluator {
     limits: Limits,
     method: Method,
     plan: EsdPlan,
-    /// The floor spectrum's transforms ([`FLOOR_SAMPLES`]).
+    /// The floor spectrum's transforms ([`FLOOR_SAMPLES`]) and the bins of each of its bands.
     floor_plan: EsdPlan,
+    floor_bins: [core::ops::Range<usize>; FLOOR_BANDS_HZ.len()],
     capacity: usize,
     pitch: Vec<f64>,
     smooth: Vec<f64>,
@@ -738,6 +736,7 @@ impl Evaluator {
             method: Method::PaperEsd,
             plan: EsdPlan::new(n, DT),
             floor_plan: EsdPlan::new(FLOOR_SAMPLES, DT),
+            floor_bins: band_bins(1.0 / (FLOOR_SAMPLES as f64 * DT), FLOOR_SAMPLES / 2 + 1),
             capacity,
             pitch: alloc::vec![0.0; capacity],
             smooth: alloc::vec![0.0; capacity],
@@ -1071,6 +1070,7 @@ impl Evaluator {
             Range { start_s: after + 1.2, end_s: after + 2.2 },
         ];
         let df = self.floor_plan.df();
+        let bins = &self.floor_bins;
         let mut energies = [[0.0; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         for first in (0..FLOOR_WINDOWS).step_by(2) {
             tapered_floor(samples, windows[first], &mut self.range[..FLOOR_SAMPLES]);
@@ -1082,7 +1082,7 @@ impl Evaluator {
             self.floor_plan.esd_pair(&self.range[..FLOOR_SAMPLES], &self.range_pair[..FLOOR_SAMPLES], a, b);
             for (w, spectrum) in [(first, &*a), (first + 1, &*b)] {
                 if let Some(out) = energies.get_mut(w) {
-                    *out = band_energies(spectrum, df);
+                    *out = band_energies(spectrum, bins, df);
                 }
             }
         }
@@ -1348,13 +1348,22 @@ fn tapered_floor(samples: &[Sample], window: Range, out: &mut [f64]) {
     out[len..].fill(0.0);
 }
 
-/// ln of the energy in each of the [`FLOOR_BANDS_HZ`] of a one-sided ESD of bin spacing `df` (both signs of
-/// frequency: twice the sum of its bins times `df`), floored at [`FLOOR_ENERGY_FLOOR`].
-fn band_energies(esd: &[f64], df: f64) -> [f64; FLOOR_BANDS_HZ.len()] {
+/// The bins of each of the [`FLOOR_BANDS_HZ`] in a one-sided spectrum of `bins` bins `df` apart.
+fn band_bins(df: f64, bins: usize) -> [core::ops::Range<usize>; FLOOR_BANDS_HZ.len()] {
     // The first bin at or above a frequency.
-    let bin = |f: f64| ((crate::math::ceil(f / df - 1e-9)).max(0.0) as usize).min(esd.len());
-    FLOOR_BANDS_HZ.map(|(lo, hi)| {
-        let energy = 2.0 * df * esd[bin(lo)..bin(hi)].iter().sum::<f64>();
+    let bin = |f: f64| ((crate::math::ceil(f / df - 1e-9)).max(0.0) as usize).min(bins);
+    FLOOR_BANDS_HZ.map(|(lo, hi)| bin(lo)..bin(hi))
+}
+
+/// ln of the energy in each band `bins` (of [`band_bins`]) of a one-sided ESD of bin spacing `df` (both
+/// signs of frequency: twice the sum of its bins times `df`), floored at [`FLOOR_ENERGY_FLOOR`].
+fn band_energies(
+    esd: &[f64],
+    bins: &[core::ops::Range<usize>; FLOOR_BANDS_HZ.len()],
+    df: f64,
+) -> [f64; FLOOR_BANDS_HZ.len()] {
+    core::array::from_fn(|b| {
+        let energy = 2.0 * df * esd[bins[b].clone()].iter().sum::<f64>();
         crate::math::ln(energy.max(FLOOR_ENERGY_FLOOR))
     })
 }
@@ -1799,7 +1808,7 @@ mod tests {
         let mut plan = EsdPlan::new(FLOOR_SAMPLES, DT);
         let mut esd = alloc::vec![0.0; FLOOR_SAMPLES / 2 + 1];
         plan.esd(&tapered, &mut esd);
-        let got = band_energies(&esd, plan.df());
+        let got = band_energies(&esd, &band_bins(plan.df(), esd.len()), plan.df());
         // The naive DFT of the same segment, tapered by numpy's `hanning` (w_k = 0.5 − 0.5 cos(2πk/(L−1))).
         let (i0, len) = (50, 130);
         let segment: Vec<f64> = (0..len).map(|k| samples[i0 + k].az).collect();
@@ -1848,7 +1857,8 @@ mod tests {
         assert!(out[..50].iter().any(|&v| v != 0.0) && out[50..].iter().all(|&v| v == 0.0));
         tapered_floor(&samples, Range { start_s: 9.0, end_s: 12.0 }, &mut out);
         assert!(out.iter().all(|&v| v == 0.0));
-        let floor = band_energies(&[0.0; FLOOR_SAMPLES / 2 + 1], 100.0 / FLOOR_SAMPLES as f64);
+        let df = 100.0 / FLOOR_SAMPLES as f64;
+        let floor = band_energies(&[0.0; FLOOR_SAMPLES / 2 + 1], &band_bins(df, FLOOR_SAMPLES / 2 + 1), df);
         assert!(floor.iter().all(|&v| v == crate::math::ln(FLOOR_ENERGY_FLOOR)));
     }
 

@@ -31,13 +31,16 @@ rear_end_swing_1,rear_end_swing_2,rear_end_swing_3,ln_floor_front_excitation_0.3
 ,ln_floor_rear_late_16_30_hz";
 
 /// Number of measured columns (empty unless the crossing was judged).
-pub const MEASURED: usize = 31 + FLOOR_FEATURES;
+pub const MEASURED: usize = AXLE_MEASURED + FLOOR_FEATURES;
+
+/// Number of measured columns before the floor's band energies.
+const AXLE_MEASURED: usize = 31;
 
 /// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
 pub const MEASURED_COLUMNS: [&str; MEASURED] = concat_names(AXLE_COLUMNS, FLOOR_FEATURE_NAMES);
 
 /// The measured columns before the floor's band energies.
-const AXLE_COLUMNS: [&str; MEASURED - FLOOR_FEATURES] = [
+const AXLE_COLUMNS: [&str; AXLE_MEASURED] = [
     "detected_speed_kmh",
     "front_axle_s",
     "rear_axle_s",
@@ -285,7 +288,7 @@ pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
 
 /// The floor's band energies of a row's measured columns (as [`crate::criterion::Evaluation::floor_band_energies`]).
 pub fn floor_band_energies(measured: &[f64; MEASURED]) -> [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS] {
-    core::array::from_fn(|w| core::array::from_fn(|b| measured[31 + w * FLOOR_BANDS_HZ.len() + b]))
+    core::array::from_fn(|w| core::array::from_fn(|b| measured[AXLE_MEASURED + w * FLOOR_BANDS_HZ.len() + b]))
 }
 
 /// The truth of the front and rear axle of a row with these damper states (as [`super::DamperCase::truth`]).

@@ -333,9 +333,7 @@ impl SweepSpec {
     pub fn vehicle_and_bump(&self, job: &Job) -> (crate::vehicle::Vehicle, Bump) {
         let set = &self.sets[job.set];
         let level = self.levels[job.level].level();
-        let mut vehicle = set.vehicle(&level);
-        let mut bump = self.bump.clone();
-        if let Some(seed) = self.envelope_seed {
+        let (mut vehicle, bump) = if let Some(seed) = self.envelope_seed {
             let group_seed = crate::validation::case_seed(seed, self.group(job) as u64);
             // The estimate ties a level's damping, tires and mass properties to its stiffness and gives
             // both axles one frequency and damping ratio; cars do not (drawn from a stream of its own, so
@@ -357,12 +355,14 @@ impl SweepSpec {
                 mass_property_scatter: a.range(lo.mass_property_scatter, hi.mass_property_scatter),
                 ..level
             };
-            vehicle = set.vehicle(&Level { body_frequency_hz: f_front, damping_ratio: z_front, ..level });
+            let mut vehicle = set.vehicle(&Level { body_frequency_hz: f_front, damping_ratio: z_front, ..level });
             vehicle.rear = set.vehicle(&Level { body_frequency_hz: f_rear, damping_ratio: z_rear, ..level }).rear;
             let mut r = crate::rng::Rng::new(group_seed);
             crate::validation::vary_within_envelope(&mut vehicle, &mut r);
-            bump = crate::validation::envelope_bump(&mut r).0;
-        }
+            (vehicle, crate::validation::envelope_bump(&mut r).0)
+        } else {
+            (set.vehicle(&level), self.bump.clone())
+        };
         let factor = self.friction_factors[job.friction];
         vehicle.front.friction_n *= factor;
         vehicle.rear.friction_n *= factor;
