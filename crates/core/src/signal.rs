@@ -227,6 +227,55 @@ impl EsdPlan {
     }
 }
 
+/// A second-order Butterworth high-pass (bilinear transform, pre-warped to its cutoff) run forward and then
+/// backward over a signal: zero phase, so it moves no kick in time, with the magnitude response squared,
+/// `1 / (1 + (tan(π f_c Δt) / tan(π f Δt))⁴)`. Each pass starts in the steady state of its first sample, as
+/// if the signal had held that value before it, so a log's level at either end starts no transient.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HighPass {
+    b: [f64; 3],
+    a: [f64; 2],
+}
+
+impl HighPass {
+    /// The filter with its −3 dB point (of one pass) at `cutoff_hz`, for samples `dt` apart.
+    #[must_use]
+    pub fn new(cutoff_hz: f64, dt: f64) -> Self {
+        let angle = core::f64::consts::PI * cutoff_hz * dt;
+        let k = crate::math::sin(angle) / crate::math::cos(angle);
+        let root2 = core::f64::consts::SQRT_2;
+        let norm = 1.0 / (1.0 + root2 * k + k * k);
+        Self { b: [norm, -2.0 * norm, norm], a: [2.0 * (k * k - 1.0) * norm, (1.0 - root2 * k + k * k) * norm] }
+    }
+
+    /// Filters `x` in place, forward and backward.
+    pub fn apply_zero_phase(&self, x: &mut [f64]) {
+        self.pass(x.iter_mut());
+        self.pass(x.iter_mut().rev());
+    }
+
+    /// One pass (transposed direct form II). A high-pass's steady output for a constant input is zero, so the
+    /// starting state is that of the first sample held.
+    fn pass<'a>(&self, mut x: impl Iterator<Item = &'a mut f64>) {
+        let Some(first) = x.next() else { return };
+        let [b0, b1, b2] = self.b;
+        let [a1, a2] = self.a;
+        let x0 = *first;
+        let (mut z1, mut z2) = (-b0 * x0, b2 * x0);
+        let mut step = |v: &mut f64| {
+            let input = *v;
+            let out = b0 * input + z1;
+            z1 = b1 * input - a1 * out + z2;
+            z2 = b2 * input - a2 * out;
+            *v = out;
+        };
+        step(first);
+        for v in x {
+            step(v);
+        }
+    }
+}
+
 /// An ideal band-pass of two real signals at once: each has its mean removed, is zero-padded to the plan's
 /// length, and keeps only the DFT bins of `lo_hz ≤ |f| ≤ hi_hz` (the pair runs as one complex signal
 /// `a + i·b`, which a real, even filter keeps apart). Zero-phase, so it moves no peak in time; the padding
@@ -545,6 +594,42 @@ mod tests {
         for k in 0..257 {
             assert!((px[k] - ex[k]).abs() < 1e-12 * ex[k].max(1e-3), "x bin {k}");
             assert!((py[k] - ey[k]).abs() < 1e-12 * ey[k].max(1e-3), "y bin {k}");
+        }
+    }
+
+    #[test]
+    fn high_pass_gain_follows_the_butterworth_closed_form() {
+        let (dt, cutoff) = (0.01, 4.0);
+        let filter = HighPass::new(cutoff, dt);
+        for f in [0.8, 2.0, 4.0, 6.0, 12.0, 30.0] {
+            let n = 2000;
+            let mut x: Vec<f64> = (0..n).map(|i| sin(2.0 * core::f64::consts::PI * f * i as f64 * dt)).collect();
+            filter.apply_zero_phase(&mut x);
+            // Amplitude over whole periods in the middle, away from the ends' start-up.
+            let mid = &x[600..1400];
+            let amplitude = crate::math::sqrt(2.0 * mid.iter().map(|v| v * v).sum::<f64>() / mid.len() as f64);
+            let tan = |h: f64| sin(core::f64::consts::PI * h * dt) / cos(core::f64::consts::PI * h * dt);
+            let expected = 1.0 / (1.0 + (tan(cutoff) / tan(f)).powi(4));
+            assert!((amplitude - expected).abs() < 0.01 * expected.max(0.01), "{f} Hz: {amplitude} vs {expected}");
+        }
+    }
+
+    #[test]
+    fn high_pass_starts_in_steady_state_and_moves_no_kick() {
+        let filter = HighPass::new(4.0, 0.01);
+        let mut level = [9.81; 300];
+        filter.apply_zero_phase(&mut level);
+        assert!(level.iter().all(|v| v.abs() < 1e-9), "a constant log is removed whole, ends included");
+        // A symmetric pulse on a ramp: the output stays symmetric about the pulse.
+        let mut x: Vec<f64> = (0..400).map(|i| 0.01 * i as f64).collect();
+        for k in 0..9 {
+            x[196 + k] += [1.0, 2.0, 3.0, 4.0, 5.0, 4.0, 3.0, 2.0, 1.0][k];
+        }
+        filter.apply_zero_phase(&mut x);
+        let peak = (0..400).max_by(|&i, &j| x[i].total_cmp(&x[j])).unwrap_or(0);
+        assert_eq!(peak, 200);
+        for k in 1..20 {
+            assert!((x[200 - k] - x[200 + k]).abs() < 1e-3, "asymmetric at ±{k}");
         }
     }
 }
