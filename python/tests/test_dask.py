@@ -7,7 +7,7 @@ from distributed import Client, LocalCluster
 
 import vdamp
 
-# 4 sets x 3 levels x 4 cases x 2 speeds, square on = 96 crossings.
+# 4 sets x 3 draws x 3 levels x 4 cases x 2 speeds, square on = 288 crossings.
 OPTIONS = {"top": 4, "speeds_kmh": (7.0, 9.5), "angles_deg": (90.0,)}
 
 
@@ -23,7 +23,7 @@ def test_shards_on_a_local_cluster_equal_the_whole_sweep() -> None:
     ) as cluster, Client(cluster) as client:
         futures = client.map(run_shard, range(3), n=3)
         parts = client.gather(futures)
-    assert [p.start for p in parts] == [0, 32, 64] and all(p.limits is None for p in parts)
+    assert [p.start for p in parts] == [0, 96, 192] and all(p.limits is None for p in parts)
     joined = vdamp.concat(parts)
     whole = vdamp.sweep(**OPTIONS)
     assert list(joined.columns) == list(whole.columns)

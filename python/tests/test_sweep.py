@@ -17,11 +17,13 @@ import pytest
 import vdamp
 from conftest import ROOT
 
-# 4 sets x 2 angles x 3 levels x (3 + 2 partial + both + 4 single cases) x 2 speeds = 480 crossings.
+# 4 sets x 2 angles x 2 draws x 3 levels x (3 + 2 partial + both + 4 single cases) x 2 speeds = 960 crossings.
 OPTIONS: dict[str, Any] = {
-    "top": 4, "speeds_kmh": (7.0, 9.5), "angles_deg": (85.0, 90.0), "partial": (0.5,), "single": True
+    "top": 4, "speeds_kmh": (7.0, 9.5), "angles_deg": (85.0, 90.0), "partial": (0.5,), "single": True, "draws": 2
 }
-CLI_ARGS = ["--top", "4", "--speeds-kmh", "7,9.5", "--angles-deg", "85,90", "--partial", "0.5", "--single"]
+CLI_ARGS = [
+    "--top", "4", "--speeds-kmh", "7,9.5", "--angles-deg", "85,90", "--partial", "0.5", "--single", "--draws", "2"
+]
 
 
 def cli_sweep(cli: Path, out: Path, *args: str) -> Path:
@@ -51,7 +53,7 @@ def test_rows_and_limits_equal_the_cli(cli: Path, whole: vdamp.SweepResult, tmp_
     assert whole.limits == json.loads((out / "limits.json").read_text())
     with open(out / "crossings.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) == len(whole) == whole.total == 480
+    assert len(rows) == len(whole) == whole.total == 960
     assert list(rows[0]) == vdamp.SWEEP_CSV_HEADER.split(",") == list(whole.columns)
     for name, column in whole.columns.items():
         for cell, value in zip((r[name] for r in rows), column.tolist()):
@@ -66,7 +68,7 @@ def test_rows_and_limits_equal_the_cli(cli: Path, whole: vdamp.SweepResult, tmp_
 def test_shards_join_to_the_whole_and_its_limits(cli: Path, whole: vdamp.SweepResult, tmp_path: Path) -> None:
     shards = [vdamp.sweep(**OPTIONS, shard=(i, 3), threads=1) for i in range(3)]
     assert [s.limits for s in shards] == [None, None, None]
-    assert [len(s) for s in shards] == [160, 160, 160] and shards[1].start == 160
+    assert [len(s) for s in shards] == [320, 320, 320] and shards[1].start == 320
     joined = vdamp.concat(shards)
     assert_same_rows(joined, whole)
     assert joined.limits == whole.limits == joined.derive_limits() == vdamp.derive_limits(joined)
@@ -83,11 +85,11 @@ def test_pickles_threads_progress_and_pandas(whole: vdamp.SweepResult) -> None:
     assert_same_rows(pickle.loads(pickle.dumps(whole)), whole)
     calls: list[tuple[int, int]] = []
     part = vdamp.sweep(**OPTIONS, shard=(0, 2), threads=2, progress=lambda done, total: calls.append((done, total)))
-    assert calls and calls[-1] == (240, 240) and all(a[0] < b[0] for a, b in zip(calls, calls[1:]))
-    np.testing.assert_array_equal(part["front_k"], whole["front_k"][:240])  # NaN for refused rows
+    assert calls and calls[-1] == (480, 480) and all(a[0] < b[0] for a, b in zip(calls, calls[1:]))
+    np.testing.assert_array_equal(part["front_k"], whole["front_k"][:480])  # NaN for refused rows
     pandas = pytest.importorskip("pandas")
     frame = whole.to_pandas()
-    assert isinstance(frame, pandas.DataFrame) and frame.shape == (480, len(vdamp.SWEEP_CSV_HEADER.split(",")))
+    assert isinstance(frame, pandas.DataFrame) and frame.shape == (960, len(vdamp.SWEEP_CSV_HEADER.split(",")))
     assert set(frame["case"]) >= {"intact", "front_50pct", "rr_oil_empty"}
 
 

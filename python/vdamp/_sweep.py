@@ -21,7 +21,7 @@ from vdamp import _vdamp
 class SweepResult:
     """The crossings of a sweep, or of one shard of it (``start``..``stop`` of ``total``).
 
-    ``columns`` maps every column of ``crossings.csv`` to a numpy array (int64 ``index`` and ``set_rank``,
+    ``columns`` maps every column of ``crossings.csv`` to a numpy array (int64 ``index``, ``set_rank`` and ``draw``,
     str for the text columns, float64 otherwise with NaN for an empty cell); ``result["front_k"]`` is
     ``result.columns["front_k"]``. ``limits`` is the dict of ``limits.json`` for a whole sweep, ``None`` for
     a shard. ``options`` are the sweep's options (without shard, threads and progress).
@@ -115,11 +115,12 @@ def sweep(
     bump_height_mm: float = 50.0,
     bump_length_mm: float = 500.0,
     bump_ramp_mm: float = 150.0,
+    draws: Optional[int] = None,
 ) -> SweepResult:
     """Simulates the ``top`` most common parameter sets of a registry (default: the shipped one) intact and with
     worn dampers and judges every crossing: the rows and limits of ``vdamp sweep`` with the same options
     (``noise_seed`` and ``conditions_seed`` as ``--seed``, ``noise_seed=None`` as ``--ideal-box``,
-    ``conditions_seed=None`` as ``--nominal-conditions``, which the ``bump*`` arguments need; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``). Runs on ``threads`` threads
+    ``conditions_seed=None`` as ``--nominal-conditions``, which the ``bump*`` arguments need; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``; ``draws`` as ``--draws``, by default 3 under the stations' conditions and 1 with ``conditions_seed=None``). Runs on ``threads`` threads
     (default: all cores) without the GIL; ``progress(done, total)`` is called now and then."""
     options: dict[str, Any] = {
         "registry": None if registry is None else os.fspath(registry),
@@ -137,6 +138,7 @@ def sweep(
         "bump_ramp_mm": float(bump_ramp_mm),
         "noise_seed": noise_seed,
         "envelope_seed": conditions_seed,
+        "draws": int(draws) if draws is not None else (1 if conditions_seed is None else 3),
     }
     raw = _vdamp.sweep(options, shard, threads, progress)
     limits = None if raw["limits"] is None else json.loads(raw["limits"])

@@ -446,20 +446,32 @@ fn default_sweep_reproduces_the_compiled_in_limits() {
         "regenerate with `vdamp sweep --out DIR` and copy DIR/limits.json"
     );
     let csv = read(&dir, "crossings.csv");
-    // 178 parameter sets x 3 angles x 3 levels x 4 cases x 3 speeds, plus the header.
-    assert_eq!(csv.lines().count(), 178 * 3 * 3 * 4 * 3 + 1);
+    // 178 parameter sets x 3 angles x 3 draws x 3 levels x 4 cases x 3 speeds, plus the header.
+    assert_eq!(csv.lines().count(), 178 * 3 * 3 * 3 * 4 * 3 + 1);
     assert!(read(&dir, "summary.txt").contains("front limit"));
 }
 
 #[test]
 fn sweep_output_does_not_depend_on_threads_or_shards() {
-    let args = ["--top", "4", "--speeds-kmh", "7,9.5", "--angles-deg", "85,90", "--partial", "0.5", "--single"];
+    let args = [
+        "--top",
+        "4",
+        "--speeds-kmh",
+        "7,9.5",
+        "--angles-deg",
+        "85,90",
+        "--partial",
+        "0.5",
+        "--single",
+        "--draws",
+        "2",
+    ];
     let one = sweep("sweep-1-thread", &[&args[..], &["--threads", "1"]].concat());
     let two = sweep("sweep-2-threads", &[&args[..], &["--threads", "2"]].concat());
     assert_eq!(read(&one, "crossings.csv"), read(&two, "crossings.csv"));
     assert_eq!(read(&one, "limits.json"), read(&two, "limits.json"));
-    // 4 sets x 2 angles x 3 levels x (3 + 2 partial + both + 4 single cases) x 2 speeds.
-    assert_eq!(read(&one, "crossings.csv").lines().count(), 4 * 2 * 3 * 10 * 2 + 1);
+    // 4 sets x 2 angles x 2 draws x 3 levels x (3 + 2 partial + both + 4 single cases) x 2 speeds.
+    assert_eq!(read(&one, "crossings.csv").lines().count(), 4 * 2 * 2 * 3 * 10 * 2 + 1);
     let mut union = String::new();
     for shard in ["0/3", "1/3", "2/3"] {
         let part = read(

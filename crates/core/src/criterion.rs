@@ -8,8 +8,9 @@
 //!    locates it; the instant is the kick of the floor's vertical jerk (smoothed `az`) at that excursion.
 //! 3. Rear axle: in the window the wheelbase allows (from the front wheels' swing off the bump, and no
 //!    sooner than 1.25 × the fastest accepted speed allows, to the slowest accepted speed), the first kick
-//!    of the floor that comes with a rise of the body's rear, jerks the rear end at least half as hard as
-//!    the front end, and reaches 15 % of the window's strongest. Logs without `az` fall back to tangent onsets of the
+//!    of the floor (its jerk above the body modes, [`HighPass`] at 4 Hz) that comes with a rise of the body's
+//!    rear, jerks the rear end at least half as hard as the front end, and reaches 15 % of the window's
+//!    strongest. Logs without `az` fall back to tangent onsets of the
 //!    pitch rate (less precise).
 //! 4. Speed = wheelbase / time between the onsets; both instants are moved by
 //!    `onset_lead_m / speed − onset_delay_s` to the moment the wheel centres are above the bump's leading
@@ -26,7 +27,7 @@
 use alloc::vec::Vec;
 
 use crate::sample::{Sample, SAMPLE_RATE_HZ};
-use crate::signal::{BandPass, EsdPlan, NARROW_DECIMATION};
+use crate::signal::{BandPass, EsdPlan, HighPass, NARROW_DECIMATION};
 
 /// Why a log cannot be judged. Refusing is always better than guessing.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
@@ -570,6 +571,13 @@ pub struct Warnings {
 /// Share of the window's strongest floor kick that the front wheels' first kick must reach.
 const FIRST_KICK_SHARE: f64 = 0.3;
 
+/// The rear wheels' kick is the floor's jerk above this frequency, Hz: the upper edge of the body modes
+/// ([`BODY_BAND_HZ`]). Chosen on the development set (`vdamp simulate --random 800 --seed 77`): the raw
+/// jerk misplaced 76 of its 800 rear arrivals by more than 0.1 s, a high-pass at 2.5 / 3 / 4 / 5 Hz
+/// 56 / 53 / 51 / –; on 3000 more crossings (seed 555) the raw jerk misplaced 297, 3 / 3.5 / 4 / 5 Hz
+/// 225 / 218 / 217 / 225.
+const KICK_HIGH_PASS_HZ: f64 = BODY_BAND_HZ.1;
+
 /// Share of the window's strongest climb score that the rear wheels' climb must reach.
 const REAR_KICK_SHARE: f64 = 0.15;
 
@@ -700,6 +708,10 @@ pub struct Evaluator {
     smooth: Vec<f64>,
     az_smooth: Vec<f64>,
     jerk: Vec<f64>,
+    /// The smoothed `az` above the body modes ([`KICK_HIGH_PASS_HZ`]), and its jerk: the rear wheels' kick.
+    kick_high_pass: HighPass,
+    az_high: Vec<f64>,
+    kick: Vec<f64>,
     /// Rear-axle detection score per sample.
     score: Vec<f64>,
     /// Pitch acceleration (derivative of the smoothed pitch rate), rad/s².
@@ -742,6 +754,9 @@ impl Evaluator {
             smooth: alloc::vec![0.0; capacity],
             az_smooth: alloc::vec![0.0; capacity],
             jerk: alloc::vec![0.0; capacity],
+            kick_high_pass: HighPass::new(KICK_HIGH_PASS_HZ, DT),
+            az_high: alloc::vec![0.0; capacity],
+            kick: alloc::vec![0.0; capacity],
             score: alloc::vec![0.0; capacity],
             pitch_accel: alloc::vec![0.0; capacity],
             band: BandPass::new(BAND_SAMPLES, DT, BODY_BAND_HZ.0, BODY_BAND_HZ.1),
@@ -804,6 +819,8 @@ impl Evaluator {
             + self.smooth.capacity()
             + self.az_smooth.capacity()
             + self.jerk.capacity()
+            + self.az_high.capacity()
+            + self.kick.capacity()
             + self.score.capacity()
             + self.pitch_accel.capacity()
             + self.front_end.capacity()
@@ -1177,6 +1194,22 @@ impl Evaluator {
             // landing behind the bump (stronger with a worn rear) and the kicks of a badly damped front's
             // wheels and free oscillation (they jerk the front end, and its pitching does not lift the rear).
             let rest = az[..quiet].iter().sum::<f64>() / quiet as f64;
+            // The rear wheels' kick is looked for in the jerk above the body modes: behind a badly damped
+            // front, or on a heavy car over a high bump, the body's own swing can jerk the floor down harder
+            // than the climb jerks it up, and the climb's kick is then a dent in a falling jerk.
+            let az_high = &mut self.az_high[..n];
+            az_high.copy_from_slice(az);
+            self.kick_high_pass.apply_zero_phase(az_high);
+            let kick = &mut self.kick[..n];
+            for i in 0..n {
+                kick[i] = if i >= 1 && i + 2 < n { (az_high[i + 2] - az_high[i - 1]) / 3.0 } else { 0.0 };
+            }
+            let kick = &self.kick[..n];
+            let mut quiet_kick = 0.0;
+            for k in &kick[2..quiet] {
+                quiet_kick += k * k;
+            }
+            let kick_noise = crate::math::sqrt(quiet_kick / (quiet as f64 - 2.0));
             let pitch_accel = &mut self.pitch_accel[..n];
             for i in 0..n {
                 pitch_accel[i] = if i >= 1 && i + 1 < n { (smooth[i + 1] - smooth[i - 1]) / (2.0 * DT) } else { 0.0 };
@@ -1191,7 +1224,7 @@ impl Evaluator {
                 window += end_accel(i, rise_lever);
             }
             for i in 0..n {
-                score[i] = jerk[i].max(0.0) * window.max(0.0);
+                score[i] = kick[i].max(0.0) * window.max(0.0);
                 window += if i + 10 < n {
                     end_accel(i + 10, rise_lever) - end_accel(i, rise_lever)
                 } else {
@@ -1224,7 +1257,7 @@ impl Evaluator {
             }
             let strongest = argmax(score, lo, hi);
             let at = strongest.0 as usize;
-            if !(jerk[at] > 6.0 * jerk_noise) || !(strongest.1 > 0.0) {
+            if !(kick[at] > 6.0 * kick_noise) || !(strongest.1 > 0.0) {
                 return Err(Refusal::OnlyOneAxle);
             }
             let mut first = at;
@@ -1239,7 +1272,7 @@ impl Evaluator {
                 }
             }
             // The kick itself: the jerk maximum near the score peak.
-            let rear = argmax(jerk, first.saturating_sub(3), (first + 4).min(n));
+            let rear = argmax(kick, first.saturating_sub(3), (first + 4).min(n));
             (front.0, rear.0, rest)
         } else {
             // Pitch rate only: tangent onsets; the rear is the steepest nose-down rise in its window.

@@ -4,7 +4,7 @@
 //!
 //! The options travel as one dict (the keyword arguments of the pure-Python `vdamp.sweep`, which keeps it
 //! with its `SweepResult` so that `derive_limits` and `concat` can rebuild the spec). `sweep` returns a dict:
-//! `columns` (name → numpy array in `crossings.csv` order: int64 for `index` and `set_rank`, lists of str for
+//! `columns` (name → numpy array in `crossings.csv` order: int64 for `index`, `set_rank` and `draw`, lists of str for
 //! the text columns, float64 with NaN for an empty cell otherwise), `csv` (the rows of `crossings.csv`
 //! without its header), `limits` (the text of `limits.json`, `None` for a shard), `total`, `start`, `stop`
 //! (the crossings of the whole sweep and of this part) and `registry` (the registry's name).
@@ -41,6 +41,7 @@ struct Options {
     bump_ramp_mm: f64,
     noise_seed: Option<u64>,
     envelope_seed: Option<u64>,
+    draws: usize,
 }
 
 /// The spec of the options, with the registry's name.
@@ -80,6 +81,7 @@ fn spec(py: Python<'_>, o: &Options) -> PyResult<(SweepSpec, String)> {
         bump,
         noise_seed: o.noise_seed,
         envelope_seed: o.envelope_seed,
+        draws: o.draws,
     };
     let (name, registry) = crate::fleet::load_registry(py, o.registry.as_deref())?;
     let spec = py
@@ -118,6 +120,7 @@ fn columns<'py>(py: Python<'py>, records: &[Record<'_>]) -> PyResult<Bound<'py, 
             "front_axle" => texts(|r| r.front_axle)?.into_any(),
             "rear_axle" => texts(|r| r.rear_axle)?.into_any(),
             "level" => texts(|r| r.level.name())?.into_any(),
+            "draw" => PyArray1::from_vec(py, ints(|r| r.draw)).into_any(),
             "case" => texts(|r| r.case)?.into_any(),
             "damper_fl" => PyArray1::from_vec(py, floats(&|r| r.dampers[0])).into_any(),
             "damper_fr" => PyArray1::from_vec(py, floats(&|r| r.dampers[1])).into_any(),

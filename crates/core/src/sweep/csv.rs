@@ -11,7 +11,7 @@ use crate::error::Error;
 use crate::fleet::Parameter;
 
 /// The header line of `crossings.csv` (without its newline).
-pub const HEADER: &str = "index,set_rank,set_share,mass_kg,wheelbase_m,front_axle,rear_axle,level,case,\
+pub const HEADER: &str = "index,set_rank,set_share,mass_kg,wheelbase_m,front_axle,rear_axle,level,draw,case,\
 damper_fl,damper_fr,damper_rl,damper_rr,speed_kmh,angle_deg,friction_factor,status,reason,detected_speed_kmh,front_axle_s,\
 rear_axle_s,front_k,rear_k,front_excitation_esd_max,front_excitation_peak_hz,front_oscillation_esd_max,\
 front_oscillation_peak_hz,rear_excitation_esd_max,rear_excitation_peak_hz,rear_oscillation_esd_max,\
@@ -120,6 +120,8 @@ pub struct Record<'a> {
     pub rear_axle: &'static str,
     /// Estimation level.
     pub level: LevelKind,
+    /// Which draw of the stations' conditions of its set, angle and level ([`SweepSpec::draws`]).
+    pub draw: usize,
     /// Damper case name.
     pub case: &'a str,
     /// Damper states `[FL, FR, RL, RR]`.
@@ -199,6 +201,7 @@ impl<'a> Record<'a> {
             front_axle: set.front_axle.name(),
             rear_axle: set.rear_axle.name(),
             level: spec.levels[job.level],
+            draw: job.draw,
             case: &case.name,
             dampers: case.states,
             speed_kmh: spec.speeds_kmh[job.speed],
@@ -214,7 +217,7 @@ impl<'a> Record<'a> {
     pub fn write(&self, out: &mut String) {
         let _ = write!(
             out,
-            "{},{},{},{},{},{},{},{},",
+            "{},{},{},{},{},{},{},{},{},",
             self.index,
             self.set_rank,
             self.set_share,
@@ -222,7 +225,8 @@ impl<'a> Record<'a> {
             self.wheelbase_m,
             self.front_axle,
             self.rear_axle,
-            self.level.name()
+            self.level.name(),
+            self.draw
         );
         field(out, self.case);
         let d = self.dampers;
@@ -303,8 +307,8 @@ mod tests {
     #[test]
     fn header_ends_with_the_measured_columns_and_fields_are_quoted() {
         let columns: alloc::vec::Vec<&str> = HEADER.split(',').collect();
-        assert_eq!(columns.len(), 18 + MEASURED);
-        assert_eq!(&columns[18..], &MEASURED_COLUMNS[..]);
+        assert_eq!(columns.len(), 19 + MEASURED);
+        assert_eq!(&columns[19..], &MEASURED_COLUMNS[..]);
         let mut out = String::new();
         field(&mut out, "a, \"b\"");
         assert_eq!(out, "\"a, \"\"b\"\"\"");

@@ -152,7 +152,10 @@ impl LimitsFile {
             spec.friction_factors,
             if spec.sensor == SensorModel::ideal() { "ideal" } else { "noisy" },
             match spec.envelope_seed {
-                Some(seed) => alloc::format!("stations' conditions from the envelope (seed {seed})"),
+                Some(seed) => alloc::format!(
+                    "stations' conditions from the envelope (seed {seed}, {} draws per set, angle and level)",
+                    spec.draws
+                ),
                 None => "nominal conditions".into(),
             },
             derivation.judged(),

@@ -317,6 +317,23 @@ fn a_small_climb_at_a_noisy_box_is_found_and_not_taken_for_a_reversed_crossing()
     assert_eq!(streamed, e);
 }
 
+#[test]
+fn the_rear_climb_is_found_under_the_bodys_own_swing() {
+    // Heavy cars of the development set over high bumps, whose body swings so hard that the raw floor jerk
+    // fell at the rear wheels' climb: intact (case 180, 2.0 t: the raw jerk took the body's pitching 0.36 s
+    // early), front-worn (97, 2.4 t: its end's swing 0.38 s late) and rear-worn (758, 2.3 t: the worn
+    // end's bounce 0.57 s late). Above the body modes the climb's kick stands out.
+    for index in [180, 97, 758] {
+        let case = vdamp_core::validation::random_case(77, index);
+        let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).unwrap();
+        let (samples, truth) = (sim.run_to_vec().unwrap(), sim.truth());
+        let e = evaluator().evaluate(&samples, case.vehicle.wheelbase_m).expect("judged");
+        let lag = e.instants.rear_axle_s - e.instants.front_axle_s;
+        let true_lag = truth.rear_axle_at_bump_s - truth.front_axle_at_bump_s;
+        assert!((lag - true_lag).abs() < 0.05, "case {index}: {lag} s between the axles, truly {true_lag} s");
+    }
+}
+
 /// Suspension friction per corner, N, and bump height, m: a light friction, and the envelope's strongest on
 /// a low bump, where it holds the suspension for most of the crossing.
 const FRICTION_AND_BUMP: [(f64, f64); 2] = [(80.0, 0.05), (250.0, 0.04)];

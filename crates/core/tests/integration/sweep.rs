@@ -31,6 +31,13 @@ fn stations_conditions_vary_per_group_and_are_shared_within_it() {
     }
     assert!((0.04..=0.08).contains(&bump.height_m));
     assert_eq!(conditions(per_group), (other, other_bump));
+    // Each draw of a set, angle and level is a group of its own: another car and bump at the same level.
+    let per_draw = per_group * spec.levels.len();
+    assert_eq!((spec.job(per_draw).level, spec.job(per_draw).draw, spec.job(per_draw).angle), (0, 1, 0));
+    let (drawn, drawn_bump) = conditions(per_draw);
+    assert_ne!(drawn.front.friction_n, first.front.friction_n);
+    assert_ne!(drawn_bump, bump);
+    assert_eq!(spec.len(), 2 * spec.angles_deg.len() * spec.draws * per_draw);
     // The estimate ties each level's damping to its stiffness, the same on both axles; the envelope draws
     // them apart (a soft car may be well damped, its rear stiffer than its front), inside the levels' span.
     let (soft, stiff) = (sets[0].vehicle(&Level::MINIMUM), sets[0].vehicle(&Level::MAXIMUM));
@@ -65,6 +72,10 @@ fn stations_conditions_vary_per_group_and_are_shared_within_it() {
     assert_eq!(v, sets[0].vehicle(&nominal.levels[1].level()));
     assert_eq!(b, Bump::default());
     assert_eq!(nominal.scenario(&nominal.job(0)).damper_state, [1.0; 4]);
+    // At least one draw.
+    options.draws = 0;
+    assert!(matches!(options.spec(sets.clone()), Err(Error::InvalidParameter { name, .. }) if name == "draws"));
+    options.draws = 3;
     // A bump of one's own needs nominal conditions.
     options.envelope_seed = Some(1);
     options.bump.height_m = 0.07;
