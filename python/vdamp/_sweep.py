@@ -138,7 +138,7 @@ def sweep(
         "bump_ramp_mm": float(bump_ramp_mm),
         "noise_seed": noise_seed,
         "envelope_seed": conditions_seed,
-        "draws": int(draws) if draws is not None else (1 if conditions_seed is None else 3),
+        "draws": None if draws is None else int(draws),
     }
     raw = _vdamp.sweep(options, shard, threads, progress)
     limits = None if raw["limits"] is None else json.loads(raw["limits"])

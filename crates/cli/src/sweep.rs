@@ -119,10 +119,11 @@ pub struct SweepArgs {
     #[arg(long)]
     pub ideal_box: bool,
     /// Draws of the stations' conditions per set, angle and level (default: 3, or 1 with
-    /// --nominal-conditions). One draw places the combined method's thresholds by chance: on the development
-    /// set, single-draw sweeps of five seeds misjudged several times more than three-draw ones.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100))]
-    pub draws: Option<u64>,
+    /// --nominal-conditions). One draw places the combined method's thresholds by chance: on 3000 random
+    /// crossings, single-draw sweeps of three seeds cost 355–869 (10 × false fails + false passes),
+    /// three-draw ones 288–549.
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+    pub draws: Option<usize>,
     /// Seed of the sensor effects and of the stations' conditions.
     #[arg(long, default_value_t = vdamp_core::sweep::DEFAULT_NOISE_SEED)]
     pub seed: u64,
@@ -172,9 +173,7 @@ fn spec(args: &SweepArgs) -> CliResult<(SweepSpec, String)> {
             .ok_or_else(|| CliError::input(format!("--bump {bump_name}: unknown")))?,
         noise_seed: (!args.ideal_box).then_some(args.seed),
         envelope_seed: (!args.nominal_conditions).then_some(args.seed),
-        draws: args.draws.map_or(if args.nominal_conditions { 1 } else { vdamp_core::sweep::DEFAULT_DRAWS }, |d| {
-            usize::try_from(d).unwrap_or(1)
-        }),
+        draws: args.draws,
     };
     let spec = options.spec(space.top(args.top).to_vec()).map_err(|e| match e {
         vdamp_core::Error::InvalidParameter { name, value, reason } if name == "partial" => {

@@ -1164,14 +1164,7 @@ impl Evaluator {
             }
             moving_average(jerk, &mut self.az_smooth[..n]);
             let az = &self.az_smooth[..n];
-            for i in 0..n {
-                jerk[i] = if i >= 1 && i + 2 < n { (az[i + 2] - az[i - 1]) / 3.0 } else { 0.0 };
-            }
-            let mut quiet_jerk = 0.0;
-            for j in &jerk[2..quiet] {
-                quiet_jerk += j * j;
-            }
-            let jerk_noise = crate::math::sqrt(quiet_jerk / (quiet as f64 - 2.0));
+            let jerk_noise = jerk_of(az, jerk, quiet);
             // The front wheels' climb: the first jerk peak of at least FIRST_KICK_SHARE of the window's
             // strongest. At an oblique crossing the two wheels climb one after the other and the strongest
             // kick can be the first wheel's landing, which follows its climb before the pitch has built up.
@@ -1200,16 +1193,8 @@ impl Evaluator {
             let az_high = &mut self.az_high[..n];
             az_high.copy_from_slice(az);
             self.kick_high_pass.apply_zero_phase(az_high);
-            let kick = &mut self.kick[..n];
-            for i in 0..n {
-                kick[i] = if i >= 1 && i + 2 < n { (az_high[i + 2] - az_high[i - 1]) / 3.0 } else { 0.0 };
-            }
+            let kick_noise = jerk_of(az_high, &mut self.kick[..n], quiet);
             let kick = &self.kick[..n];
-            let mut quiet_kick = 0.0;
-            for k in &kick[2..quiet] {
-                quiet_kick += k * k;
-            }
-            let kick_noise = crate::math::sqrt(quiet_kick / (quiet as f64 - 2.0));
             let pitch_accel = &mut self.pitch_accel[..n];
             for i in 0..n {
                 pitch_accel[i] = if i >= 1 && i + 1 < n { (smooth[i + 1] - smooth[i - 1]) / (2.0 * DT) } else { 0.0 };
@@ -1423,6 +1408,20 @@ fn excursion_threshold(smooth: impl Fn(usize) -> f64, quiet: usize) -> f64 {
     let mean = (lo..hi).map(&smooth).sum::<f64>() / count;
     let var = (lo..hi).map(|i| (smooth(i) - mean) * (smooth(i) - mean)).sum::<f64>() / (count - 1.0);
     (5.0 * crate::math::sqrt(var)).max(0.015)
+}
+
+/// The jerk of `az` (per sample, over three samples, 0 at the ends) into `out`; returns its RMS over the
+/// quiet approach's interior `2..quiet`, the noise a kick is measured against.
+fn jerk_of(az: &[f64], out: &mut [f64], quiet: usize) -> f64 {
+    let n = out.len().min(az.len());
+    for i in 0..n {
+        out[i] = if i >= 1 && i + 2 < n { (az[i + 2] - az[i - 1]) / 3.0 } else { 0.0 };
+    }
+    let mut sum = 0.0;
+    for j in &out[2..quiet] {
+        sum += j * j;
+    }
+    crate::math::sqrt(sum / (quiet as f64 - 2.0))
 }
 
 /// Centred 5-sample moving average of `x` into `out` (shorter windows at the ends).

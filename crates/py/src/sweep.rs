@@ -41,7 +41,7 @@ struct Options {
     bump_ramp_mm: f64,
     noise_seed: Option<u64>,
     envelope_seed: Option<u64>,
-    draws: usize,
+    draws: Option<usize>,
 }
 
 /// The spec of the options, with the registry's name.

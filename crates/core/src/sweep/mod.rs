@@ -412,8 +412,10 @@ pub struct SweepOptions {
     /// Stations' conditions drawn from the envelope with this seed ([`SweepSpec::envelope_seed`]); `None`:
     /// the estimate on [`SweepOptions::bump`].
     pub envelope_seed: Option<u64>,
-    /// Draws of the stations' conditions per set, angle and level ([`SweepSpec::draws`]).
-    pub draws: usize,
+    /// Draws of the stations' conditions per set, angle and level ([`SweepSpec::draws`]); `None`:
+    /// [`DEFAULT_DRAWS`] under the stations' conditions, 1 under nominal ones (each draw would be the same
+    /// crossings but for the box's noise).
+    pub draws: Option<usize>,
 }
 
 impl Default for SweepOptions {
@@ -432,7 +434,7 @@ impl Default for SweepOptions {
             bump: Bump::default(),
             noise_seed: Some(DEFAULT_NOISE_SEED),
             envelope_seed: Some(DEFAULT_NOISE_SEED),
-            draws: DEFAULT_DRAWS,
+            draws: None,
         }
     }
 }
@@ -492,7 +494,7 @@ impl SweepOptions {
             spec.sensor = SensorModel::envelope(seed);
         }
         spec.envelope_seed = self.envelope_seed;
-        spec.draws = self.draws;
+        spec.draws = self.draws.unwrap_or(if self.envelope_seed.is_some() { DEFAULT_DRAWS } else { 1 });
         if spec.envelope_seed.is_some() && self.bump != Bump::default() {
             return Err(Error::InvalidParameter {
                 name: "bump".into(),

@@ -73,9 +73,9 @@ fn stations_conditions_vary_per_group_and_are_shared_within_it() {
     assert_eq!(b, Bump::default());
     assert_eq!(nominal.scenario(&nominal.job(0)).damper_state, [1.0; 4]);
     // At least one draw.
-    options.draws = 0;
+    options.draws = Some(0);
     assert!(matches!(options.spec(sets.clone()), Err(Error::InvalidParameter { name, .. }) if name == "draws"));
-    options.draws = 3;
+    options.draws = None;
     // A bump of one's own needs nominal conditions.
     options.envelope_seed = Some(1);
     options.bump.height_m = 0.07;
