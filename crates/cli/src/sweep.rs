@@ -193,8 +193,9 @@ impl Progress for Bar {
     }
 }
 
-/// Blocks of crossings simulated in parallel before their rows are written (bounds the rows held).
-const GROUP_BLOCKS: usize = 256;
+/// Blocks of crossings simulated in parallel before their rows are written: with blocks of at most
+/// [`vdamp_core::sweep::MAX_BLOCK`] crossings, at most 4096 rows are held, whatever the sweep's size.
+const GROUP_BLOCKS: usize = 64;
 
 /// Values kept per case and axle for the summary's median (beyond, the median is of a sample).
 const SUMMARY_VALUES: usize = 50_000;

@@ -520,14 +520,19 @@ pub fn shard_range(len: usize, (i, n): (usize, usize)) -> Result<core::ops::Rang
 }
 
 impl SweepSpec {
-    /// `range` split into blocks of consecutive crossings that share a vehicle and its road (one parameter
-    /// set and angle): the units of work a parallel sweep hands to its threads, generated as they are taken
-    /// (a sweep of any size takes them a bounded group at a time).
+    /// `range` split into blocks of consecutive crossings: the units of work a parallel sweep hands to its
+    /// threads, generated as they are taken. A block holds at most [`MAX_BLOCK`] crossings, whatever the
+    /// number of levels, cases, draws and speeds, so that a bounded group of blocks is a bounded number of
+    /// rows in flight (the memory of a sweep of any size stays flat). A worker keeps its vehicle while
+    /// consecutive crossings share it, so cutting there costs nothing.
     pub fn blocks(&self, range: core::ops::Range<usize>) -> impl Iterator<Item = core::ops::Range<usize>> {
-        let block = (self.len() / self.sets.len().max(1) / self.angles_deg.len().max(1)).max(1);
-        split_blocks(block, range)
+        let per_set_and_angle = (self.len() / self.sets.len().max(1) / self.angles_deg.len().max(1)).max(1);
+        split_blocks(per_set_and_angle.min(MAX_BLOCK), range)
     }
 }
+
+/// Largest block of [`SweepSpec::blocks`].
+pub const MAX_BLOCK: usize = 64;
 
 /// `range` cut at the multiples of `block`.
 fn split_blocks(block: usize, range: core::ops::Range<usize>) -> impl Iterator<Item = core::ops::Range<usize>> {

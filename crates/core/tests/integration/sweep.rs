@@ -2,7 +2,7 @@
 
 use vdamp_core::estimate::Level;
 use vdamp_core::fleet::{ParameterSpace, Registry};
-use vdamp_core::sweep::SweepOptions;
+use vdamp_core::sweep::{SweepOptions, MAX_BLOCK};
 use vdamp_core::{Bump, Error};
 
 const REGISTRY: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/fleet/registry.csv"));
@@ -80,4 +80,21 @@ fn stations_conditions_vary_per_group_and_are_shared_within_it() {
     options.envelope_seed = Some(1);
     options.bump.height_m = 0.07;
     assert!(matches!(options.spec(sets), Err(Error::InvalidParameter { name, .. }) if name == "bump"));
+}
+
+#[test]
+fn blocks_are_bounded_whatever_the_sweep_size() {
+    // A parallel sweep holds a bounded group of blocks in flight: the block must not grow with the draws.
+    let sets = ParameterSpace::new(&Registry::parse(REGISTRY).unwrap()).top(2).to_vec();
+    let options = SweepOptions { draws: Some(100), ..SweepOptions::default() };
+    let spec = options.spec(sets).unwrap();
+    let per_set_and_angle = spec.len() / spec.sets.len() / spec.angles_deg.len();
+    assert!(per_set_and_angle > 10 * MAX_BLOCK, "{per_set_and_angle}");
+    let range = 7..spec.len() - 3;
+    let blocks: Vec<_> = spec.blocks(range.clone()).collect();
+    assert_eq!(blocks.first().map(|b| b.start), Some(range.start));
+    assert_eq!(blocks.last().map(|b| b.end), Some(range.end));
+    assert!(blocks.windows(2).all(|w| w[0].end == w[1].start));
+    assert!(blocks.iter().all(|b| !b.is_empty() && b.len() <= MAX_BLOCK));
+    assert!(blocks.len() <= range.len() / MAX_BLOCK + 2);
 }
