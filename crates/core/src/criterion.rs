@@ -188,7 +188,7 @@ pub const FLOOR_SAMPLES: usize = 256;
 pub const FLOOR_ENERGY_FLOOR: f64 = 1e-12;
 
 /// Number of features of one axle.
-pub const AXLE_FEATURES: usize = 9;
+pub const AXLE_FEATURES: usize = 12;
 
 /// Names of the combined method's features of a crossing, in order: nine of the front axle, the same nine
 /// of the rear axle, the four products of the front's and the rear's ln K and end free ratio, then the
@@ -208,6 +208,9 @@ const BASE_FEATURE_NAMES: [&str; FEATURES - FLOOR_FEATURES] = [
     "front_end_swing_1",
     "front_end_swing_2",
     "front_end_swing_3",
+    "front_end_drop_ratio",
+    "front_end_rebound_ratio",
+    "front_end_rebound_s",
     "rear_ln_k",
     "rear_heave_decay",
     "rear_end_free_ratio",
@@ -217,6 +220,9 @@ const BASE_FEATURE_NAMES: [&str; FEATURES - FLOOR_FEATURES] = [
     "rear_end_swing_1",
     "rear_end_swing_2",
     "rear_end_swing_3",
+    "rear_end_drop_ratio",
+    "rear_end_rebound_ratio",
+    "rear_end_rebound_s",
     "front_ln_k*rear_ln_k",
     "front_ln_k*rear_end_free_ratio",
     "front_end_free_ratio*rear_ln_k",
@@ -420,6 +426,9 @@ pub fn features(
             bounded(a.end_swing_ratios[0], -10.0, 10.0),
             bounded(a.end_swing_ratios[1], -10.0, 10.0),
             bounded(a.end_swing_ratios[2], -10.0, 10.0),
+            bounded(a.end_drop_ratio, -10.0, 10.0),
+            bounded(a.end_rebound_ratio, -10.0, 10.0),
+            bounded(a.end_rebound_s, 0.0, 2.0),
         ]
     };
     let (a, b) = (of(front), of(rear));
@@ -518,6 +527,17 @@ pub struct AxleResult {
     /// [`SWING_EXCITATION_TAIL_S`] past it), in the band up to [`SWING_BAND_HI_HZ`]. A damper takes most
     /// of the first swing out; a friction alone, only a fixed amount per swing. NaN without `az`.
     pub end_swing_ratios: [f64; 3],
+    /// The end's climb and what follows it, in the band up to [`CLIMB_BAND_HI_HZ`] (see
+    /// [`CLIMB_SEARCH_S`]): ln of the deepest drop after the climb's peak over that peak. An intact damper
+    /// pulls the body down hard while its wheel drops off the bump (rebound, the stiff direction); a friction
+    /// pulls with the same force both ways. NaN without `az`.
+    pub end_drop_ratio: f64,
+    /// ln of the rebound after that drop (the end's highest acceleration) over the drop's depth. NaN without
+    /// `az`.
+    pub end_rebound_ratio: f64,
+    /// Time from the axle's arrival to that rebound's peak, s: a damper's force leads the spring's, so an
+    /// intact end rebounds earlier. NaN without `az`.
+    pub end_rebound_s: f64,
     /// The combined method's score (the axle fails above 0); `None` under the paper's method.
     pub score: Option<f64>,
 }
@@ -629,6 +649,17 @@ pub const SWING_WINDOWS_S: [(f64, f64); 3] = [(0.0, 0.35), (0.35, 0.7), (0.7, 1.
 /// climb peaks a little after the wheels' climb ends).
 pub const SWING_EXCITATION_TAIL_S: f64 = 0.15;
 
+/// Upper edge of the band of an end's climb, drop and rebound ([`AxleResult::end_drop_ratio`]): the
+/// wheel crosses the bump in about 0.2 s, which the body modes' band would smear.
+pub const CLIMB_BAND_HI_HZ: f64 = 8.0;
+
+/// How long after an axle's arrival its end's climb peaks (searched within the first), then how long after
+/// that peak the drop is searched, then how long after the drop the rebound, s.
+pub const CLIMB_SEARCH_S: [f64; 3] = [0.2, 0.4, 0.9];
+
+/// Smallest excursion in the climb's ratios, m/s² (far below a bump's, keeps a flat end finite).
+const CLIMB_FLOOR_M_S2: f64 = 1e-3;
+
 /// The band-pass length: the stretch of a log the end evidence is filtered over (from 1 s before the front
 /// axle's arrival to the end of the rear oscillation range, at most 7.3 s for a 4.5 m wheelbase at 5 km/h)
 /// zero-padded to 10.24 s at 100 Hz, a power of two.
@@ -724,6 +755,9 @@ pub struct Evaluator {
     /// The same two ends in the swings' narrower band, at every [`NARROW_DECIMATION`]-th sample.
     front_swing: Vec<f64>,
     rear_swing: Vec<f64>,
+    /// The same two ends in the climb's wider band.
+    front_climb: Vec<f64>,
+    rear_climb: Vec<f64>,
     /// The floor's vertical acceleration on the body's centre line over the band-passed stretch.
     floor_centre: Vec<f64>,
     /// The two ranges transformed together, zero-padded.
@@ -764,6 +798,8 @@ impl Evaluator {
             rear_end: alloc::vec![0.0; BAND_SAMPLES],
             front_swing: alloc::vec![0.0; BAND_SAMPLES / NARROW_DECIMATION],
             rear_swing: alloc::vec![0.0; BAND_SAMPLES / NARROW_DECIMATION],
+            front_climb: alloc::vec![0.0; BAND_SAMPLES],
+            rear_climb: alloc::vec![0.0; BAND_SAMPLES],
             floor_centre: alloc::vec![0.0; BAND_SAMPLES],
             range: alloc::vec![0.0; n.max(FLOOR_SAMPLES)],
             range_pair: alloc::vec![0.0; n.max(FLOOR_SAMPLES)],
@@ -931,6 +967,9 @@ impl Evaluator {
                 end_damping: f64::NAN,
                 end_frequency_hz: f64::NAN,
                 end_swing_ratios: [f64::NAN; 3],
+                end_drop_ratio: f64::NAN,
+                end_rebound_ratio: f64::NAN,
+                end_rebound_s: f64::NAN,
                 score: None,
             }
         };
@@ -1026,12 +1065,14 @@ impl Evaluator {
             &mut self.front_swing,
             &mut self.rear_swing,
         );
+        self.band.band_again(CLIMB_BAND_HI_HZ, &mut self.front_climb[..m], &mut self.rear_climb[..m]);
         let decimated = m.div_ceil(NARROW_DECIMATION);
         // Now front_end holds the band-passed az and rear_end the band-passed pitch acceleration (and the
         // swing buffers the same in the narrow band).
         let levers = self.cfg.end_levers_m(wheelbase_m);
         into_ends(&mut self.front_end[..m], &mut self.rear_end[..m], levers);
         into_ends(&mut self.front_swing[..decimated], &mut self.rear_swing[..decimated], levers);
+        into_ends(&mut self.front_climb[..m], &mut self.rear_climb[..m], levers);
         let window = |range: Range| {
             let (a, b) = (index(range.start_s).clamp(lo, hi) - lo, index(range.end_s).clamp(lo, hi) - lo);
             a..b.max(a)
@@ -1042,11 +1083,12 @@ impl Evaluator {
             crate::math::ln((rms(&x[num]) + 1e-9) / (rms(&x[den]) + 1e-9))
         };
         let samples_of = |s: f64| (s * SAMPLE_RATE_HZ + 0.5) as usize;
-        for (axle, end, swing, excitation, oscillation) in [
+        for (axle, end, swing, climb_band, excitation, oscillation) in [
             (
                 front,
                 &self.front_end[..m],
                 &self.front_swing[..decimated],
+                &self.front_climb[..m],
                 window(r.front_excitation),
                 window(r.front_oscillation),
             ),
@@ -1054,10 +1096,13 @@ impl Evaluator {
                 rear,
                 &self.rear_end[..m],
                 &self.rear_swing[..decimated],
+                &self.rear_climb[..m],
                 window(r.rear_excitation),
                 window(r.rear_oscillation),
             ),
         ] {
+            [axle.end_drop_ratio, axle.end_rebound_ratio, axle.end_rebound_s] =
+                climb_drop_rebound(climb_band, excitation.start);
             let climb =
                 largest_decimated(swing, excitation.start, excitation.end + samples_of(SWING_EXCITATION_TAIL_S));
             for (ratio, (from_s, to_s)) in axle.end_swing_ratios.iter_mut().zip(SWING_WINDOWS_S) {
@@ -1492,6 +1537,28 @@ fn half_cycle_decay(x: &[f64], lo: usize, hi: usize, base: f64, floor: f64) -> f
 }
 
 /// Root mean square (0 for an empty slice).
+/// `[ln(drop / climb), ln(rebound / drop), rebound time]` of an end's acceleration `x` from its axle's
+/// arrival at sample `arrival`: the climb is the highest value within the first [`CLIMB_SEARCH_S`], the
+/// drop the lowest after it, the rebound the highest after the drop, each in its window (cut at the end
+/// of `x`; an arrival past it gives the last sample).
+fn climb_drop_rebound(x: &[f64], arrival: usize) -> [f64; 3] {
+    let Some(last) = x.len().checked_sub(1) else { return [0.0; 3] };
+    let extreme = |from: usize, len_s: f64, highest: bool| {
+        let from = from.min(last);
+        let to = (from + (len_s * SAMPLE_RATE_HZ + 0.5) as usize).min(x.len());
+        (from..to).fold(from, |best, i| if (x[i] > x[best]) == highest && x[i] != x[best] { i } else { best })
+    };
+    let climb = extreme(arrival, CLIMB_SEARCH_S[0], true);
+    let drop = extreme(climb, CLIMB_SEARCH_S[1], false);
+    let rebound = extreme(drop, CLIMB_SEARCH_S[2], true);
+    let depth = (-x[drop]).max(CLIMB_FLOOR_M_S2);
+    [
+        crate::math::ln(depth / x[climb].max(CLIMB_FLOOR_M_S2)),
+        crate::math::ln(x[rebound].max(CLIMB_FLOOR_M_S2) / depth),
+        rebound.saturating_sub(arrival) as f64 * DT,
+    ]
+}
+
 fn rms(x: &[f64]) -> f64 {
     if x.is_empty() {
         return 0.0;
@@ -1821,6 +1888,27 @@ mod tests {
                 Sample { t, az: az(t), ..Sample::default() }
             })
             .collect()
+    }
+
+    #[test]
+    fn climb_drop_and_rebound_are_the_extremes_in_their_windows() {
+        // Climb peak 2 at 0.1 s, drop -3 at 0.3 s, rebound 1.5 at 0.8 s after an arrival at sample 5; a
+        // higher value before the arrival and a deeper one after the drop's window are not theirs.
+        let mut x = alloc::vec![0.0; 200];
+        x[2] = 9.0;
+        x[15] = 2.0;
+        x[35] = -3.0;
+        x[85] = 1.5;
+        x[70] = -1.0;
+        x[190] = 5.0;
+        let [drop, rebound, rebound_s] = climb_drop_rebound(&x, 5);
+        assert!((drop - 1.5f64.ln()).abs() < 1e-12, "{drop}");
+        assert!((rebound - 0.5f64.ln()).abs() < 1e-12, "{rebound}");
+        assert!((rebound_s - 0.8).abs() < 1e-12, "{rebound_s}");
+        // A flat end and an arrival past the signal stay finite.
+        assert_eq!(climb_drop_rebound(&[0.0; 50], 10), [0.0, 0.0, 0.0]);
+        assert!(climb_drop_rebound(&x, 500).iter().all(|v| v.is_finite()));
+        assert_eq!(climb_drop_rebound(&[], 0), [0.0; 3]);
     }
 
     #[test]

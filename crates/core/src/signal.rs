@@ -279,13 +279,17 @@ impl HighPass {
 /// An ideal band-pass of two real signals at once: each has its mean removed, is zero-padded to the plan's
 /// length, and keeps only the DFT bins of `lo_hz ≤ |f| ≤ hi_hz` (the pair runs as one complex signal
 /// `a + i·b`, which a real, even filter keeps apart). Zero-phase, so it moves no peak in time; the padding
-/// keeps the circular wrap-around of the two ends apart.
+/// keeps the circular wrap-around of the two ends apart. The forward transform is kept, so that further
+/// bands of the same pair ([`BandPass::band_again`]) cost only their inverse transform.
 #[derive(Clone, Debug)]
 pub struct BandPass {
     fft: Fft,
     dt: f64,
     lo_hz: f64,
     hi_hz: f64,
+    /// The forward transform of the last pair, and the length of that pair.
+    spectrum: Vec<Complex>,
+    used: usize,
     scratch: Vec<Complex>,
     /// The narrow band's plan and buffer, [`NARROW_DECIMATION`] times shorter.
     narrow_fft: Fft,
@@ -304,6 +308,8 @@ impl BandPass {
             dt,
             lo_hz,
             hi_hz,
+            spectrum: alloc::vec![Complex::default(); n],
+            used: 0,
             scratch: alloc::vec![Complex::default(); n],
             narrow_fft: Fft::new((n / NARROW_DECIMATION).max(2)),
             narrow: alloc::vec![Complex::default(); (n / NARROW_DECIMATION).max(2)],
@@ -320,27 +326,29 @@ impl BandPass {
         self.fft.is_empty()
     }
 
-    /// Heap bytes held (twiddles, bit-reversal table, scratch).
+    /// Heap bytes held (twiddles, bit-reversal table, spectrum and scratch).
     pub fn heap_bytes(&self) -> usize {
         self.fft.heap_bytes()
             + self.narrow_fft.heap_bytes()
-            + (self.scratch.capacity() + self.narrow.capacity()) * core::mem::size_of::<Complex>()
+            + (self.spectrum.capacity() + self.scratch.capacity() + self.narrow.capacity())
+                * core::mem::size_of::<Complex>()
     }
 
     /// Filters `a` into `out_a` and `b` into `out_b` (all of one length, at most [`BandPass::len`]; longer
     /// inputs are cut to it).
     pub fn apply(&mut self, a: &[f64], b: &[f64], out_a: &mut [f64], out_b: &mut [f64]) {
-        let m = self.forward(a, b, out_a.len().min(out_b.len()));
+        self.forward(a, b, out_a.len().min(out_b.len()));
+        self.band_again(self.hi_hz, out_a, out_b);
+    }
+
+    /// The band from the plan's lower edge up to `hi_hz` (which may lie above the plan's upper edge) of the
+    /// pair last filtered, into `out_a` and `out_b` (the pair's length of them). The forward transform is
+    /// the last call's; an inverse transform is all it costs.
+    pub fn band_again(&mut self, hi_hz: f64, out_a: &mut [f64], out_b: &mut [f64]) {
+        let m = self.used.min(out_a.len()).min(out_b.len());
         if m > 0 {
-            Self::inverse(
-                &self.fft,
-                &mut self.scratch,
-                self.lo_hz,
-                self.hi_hz,
-                self.dt,
-                &mut out_a[..m],
-                &mut out_b[..m],
-            );
+            self.scratch.copy_from_slice(&self.spectrum);
+            Self::inverse(&self.fft, &mut self.scratch, self.lo_hz, hi_hz, self.dt, &mut out_a[..m], &mut out_b[..m]);
         }
     }
 
@@ -374,7 +382,7 @@ impl BandPass {
                 Complex::default()
             } else {
                 // Conjugated, so that the forward transform below runs as the inverse.
-                Complex { re: self.scratch[k].re, im: -self.scratch[k].im }
+                Complex { re: self.spectrum[k].re, im: -self.spectrum[k].im }
             };
         }
         self.narrow_fft.process(&mut self.narrow);
@@ -384,24 +392,24 @@ impl BandPass {
             *na = self.narrow[j].re * scale;
             *nb = -self.narrow[j].im * scale;
         }
-        let (lo, hi, dt) = (self.lo_hz, self.hi_hz, self.dt);
-        Self::inverse(&self.fft, &mut self.scratch, lo, hi, dt, &mut out_a[..m], &mut out_b[..m]);
+        self.band_again(self.hi_hz, out_a, out_b);
     }
 
-    /// The pair `a + i·b` (means removed, zero-padded) transformed into `self.scratch`; returns the length
-    /// used (the shortest of the inputs, `out_len` and the plan).
+    /// The pair `a + i·b` (means removed, zero-padded) transformed into `self.spectrum`; returns the length
+    /// used (the shortest of the inputs, `out_len` and the plan), also kept for [`BandPass::band_again`].
     fn forward(&mut self, a: &[f64], b: &[f64], out_len: usize) -> usize {
         let n = self.fft.len();
         let m = a.len().min(b.len()).min(out_len).min(n);
+        self.used = m;
         if m == 0 {
             return 0;
         }
         let mean = |x: &[f64]| x.iter().sum::<f64>() / m as f64;
         let (ma, mb) = (mean(&a[..m]), mean(&b[..m]));
-        for (i, c) in self.scratch.iter_mut().enumerate() {
+        for (i, c) in self.spectrum.iter_mut().enumerate() {
             *c = if i < m { Complex { re: a[i] - ma, im: b[i] - mb } } else { Complex::default() };
         }
-        self.fft.process(&mut self.scratch);
+        self.fft.process(&mut self.spectrum);
         m
     }
 
@@ -578,6 +586,32 @@ mod tests {
         let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         let kept = m.div_ceil(NARROW_DECIMATION);
         assert!(rms(wa) > 0.6 && rms(&na[..kept]) < 0.1, "{} {}", rms(wa), rms(&na[..kept]));
+    }
+
+    #[test]
+    fn a_band_again_equals_its_own_band_pass_of_the_same_pair() {
+        let mut rng = Rng::new(6);
+        let m = 600;
+        let a: Vec<f64> = (0..m).map(|_| rng.normal() + 0.5).collect();
+        let b: Vec<f64> = (0..m).map(|_| rng.normal() * 3.0).collect();
+        let mut shared = BandPass::new(1024, 0.01, 0.4, 4.0);
+        let mut own = BandPass::new(1024, 0.01, 0.4, 8.0);
+        let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| alloc::vec![0.0; m]);
+        let [fa, fb, ga, gb, wa, wb] = &mut out;
+        shared.apply(&a, &b, fa, fb);
+        shared.band_again(8.0, ga, gb);
+        own.apply(&a, &b, wa, wb);
+        for (got, want) in [(&*ga, &*wa), (&*gb, &*wb)] {
+            for (g, w) in got.iter().zip(want.iter()) {
+                assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+            }
+        }
+        // The wider band keeps what the plan's own band took out: a 6 Hz sine.
+        let sine: Vec<f64> = (0..m).map(|i| sin(2.0 * core::f64::consts::PI * 6.0 * i as f64 * 0.01)).collect();
+        shared.apply(&sine, &sine, fa, fb);
+        shared.band_again(8.0, ga, gb);
+        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+        assert!(rms(fa) < 0.05 && rms(ga) > 0.65, "{} {}", rms(fa), rms(ga));
     }
 
     #[test]

@@ -144,6 +144,12 @@ pub struct PyAxleResult {
     /// ln of that end's largest swing in each of the three windows after the excitation over its largest in
     /// the excitation (band up to 2.5 Hz).
     pub end_swing_ratios: [f64; 3],
+    /// ln of that end's deepest drop after its climb's peak over that peak (band up to 8 Hz).
+    pub end_drop_ratio: f64,
+    /// ln of the end's rebound after that drop over the drop's depth.
+    pub end_rebound_ratio: f64,
+    /// Time from the axle's arrival to that rebound's peak, s.
+    pub end_rebound_s: f64,
     /// The combined method's score (the axle fails above 0); None under the paper's method.
     pub score: Option<f64>,
 }
@@ -165,6 +171,9 @@ impl From<AxleResult> for PyAxleResult {
             end_damping: a.end_damping,
             end_frequency_hz: a.end_frequency_hz,
             end_swing_ratios: a.end_swing_ratios,
+            end_drop_ratio: a.end_drop_ratio,
+            end_rebound_ratio: a.end_rebound_ratio,
+            end_rebound_s: a.end_rebound_s,
             score: a.score,
         }
     }
@@ -190,6 +199,9 @@ impl PyAxleResult {
         d.set_item("end_damping", json(self.end_damping))?;
         d.set_item("end_frequency_hz", json(self.end_frequency_hz))?;
         d.set_item("end_swing_ratios", self.end_swing_ratios.map(json).to_vec())?;
+        d.set_item("end_drop_ratio", json(self.end_drop_ratio))?;
+        d.set_item("end_rebound_ratio", json(self.end_rebound_ratio))?;
+        d.set_item("end_rebound_s", json(self.end_rebound_s))?;
         d.set_item("score", self.score.and_then(json))?;
         Ok(d)
     }

@@ -18,7 +18,8 @@ front_oscillation_peak_hz,rear_excitation_esd_max,rear_excitation_peak_hz,rear_o
 rear_oscillation_peak_hz,front_pitch_decay,front_heave_decay,rear_pitch_decay,rear_heave_decay,\
 front_end_free_ratio,front_end_late_ratio,front_end_damping,front_end_frequency_hz,rear_end_free_ratio,\
 rear_end_late_ratio,rear_end_damping,rear_end_frequency_hz,front_end_swing_1,front_end_swing_2,front_end_swing_3,\
-rear_end_swing_1,rear_end_swing_2,rear_end_swing_3,ln_floor_front_excitation_0.3_1_hz,ln_floor_front_excitation_1_2_hz\
+rear_end_swing_1,rear_end_swing_2,rear_end_swing_3,front_end_drop_ratio,front_end_rebound_ratio,front_end_rebound_s,\
+rear_end_drop_ratio,rear_end_rebound_ratio,rear_end_rebound_s,ln_floor_front_excitation_0.3_1_hz,ln_floor_front_excitation_1_2_hz\
 ,ln_floor_front_excitation_2_4_hz,ln_floor_front_excitation_4_8_hz,ln_floor_front_excitation_8_16_hz\
 ,ln_floor_front_excitation_16_30_hz,ln_floor_front_free_0.3_1_hz,ln_floor_front_free_1_2_hz\
 ,ln_floor_front_free_2_4_hz,ln_floor_front_free_4_8_hz,ln_floor_front_free_8_16_hz\
@@ -34,7 +35,7 @@ rear_end_swing_1,rear_end_swing_2,rear_end_swing_3,ln_floor_front_excitation_0.3
 pub const MEASURED: usize = AXLE_MEASURED + FLOOR_FEATURES;
 
 /// Number of measured columns before the floor's band energies.
-const AXLE_MEASURED: usize = 31;
+const AXLE_MEASURED: usize = 37;
 
 /// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
 pub const MEASURED_COLUMNS: [&str; MEASURED] = concat_names(AXLE_COLUMNS, FLOOR_FEATURE_NAMES);
@@ -72,6 +73,12 @@ const AXLE_COLUMNS: [&str; AXLE_MEASURED] = [
     "rear_end_swing_1",
     "rear_end_swing_2",
     "rear_end_swing_3",
+    "front_end_drop_ratio",
+    "front_end_rebound_ratio",
+    "front_end_rebound_s",
+    "rear_end_drop_ratio",
+    "rear_end_rebound_ratio",
+    "rear_end_rebound_s",
 ];
 
 /// What happened to a crossing.
@@ -182,6 +189,12 @@ impl<'a> Record<'a> {
                         r.end_swing_ratios[0],
                         r.end_swing_ratios[1],
                         r.end_swing_ratios[2],
+                        f.end_drop_ratio,
+                        f.end_rebound_ratio,
+                        f.end_rebound_s,
+                        r.end_drop_ratio,
+                        r.end_rebound_ratio,
+                        r.end_rebound_s,
                     ];
                     let floor = e.floor_band_energies.as_flattened();
                     let values =
@@ -269,7 +282,7 @@ fn field(out: &mut String, text: &str) {
 /// exactly the values of the judged crossing.
 pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
     let m = measured;
-    let axle = |k: f64, esd: &[f64], decay: &[f64], end: &[f64], swing: &[f64]| AxleResult {
+    let axle = |k: f64, esd: &[f64], decay: &[f64], end: &[f64], swing: &[f64], climb: &[f64]| AxleResult {
         k,
         excitation_esd_max: esd[0],
         excitation_peak_hz: esd[1],
@@ -282,11 +295,14 @@ pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
         end_damping: end[2],
         end_frequency_hz: end[3],
         end_swing_ratios: [swing[0], swing[1], swing[2]],
+        end_drop_ratio: climb[0],
+        end_rebound_ratio: climb[1],
+        end_rebound_s: climb[2],
         ..AxleResult::default()
     };
     [
-        axle(m[3], &m[5..9], &m[13..15], &m[17..21], &m[25..28]),
-        axle(m[4], &m[9..13], &m[15..17], &m[21..25], &m[28..31]),
+        axle(m[3], &m[5..9], &m[13..15], &m[17..21], &m[25..28], &m[31..34]),
+        axle(m[4], &m[9..13], &m[15..17], &m[21..25], &m[28..31], &m[34..37]),
     ]
 }
 

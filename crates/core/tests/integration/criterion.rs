@@ -4,7 +4,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use vdamp_core::criterion::{
-    CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method, Refusal, StreamingEvaluator, FEATURES,
+    AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method, Refusal, StreamingEvaluator,
+    FEATURES,
 };
 use vdamp_core::{Bump, Sample, Scenario, SensorModel, Simulation, Vehicle};
 
@@ -367,6 +368,28 @@ fn the_worn_ends_swings_outlast_the_intact_ones_even_under_strong_friction() {
             assert!(w[0] > o[0] + 0.15 && w[1] > o[1] + 0.5, "{friction_n} N, axle {worn}: {w:?} vs {o:?}");
             let (w, o) = (got[1 - worn].end_swing_ratios, base[1 - worn].end_swing_ratios);
             assert!((w[0] - o[0]).abs() < 0.1 && (w[1] - o[1]).abs() < 0.25, "other axle: {w:?} vs {o:?}");
+        }
+    }
+}
+
+#[test]
+fn the_worn_end_rebounds_higher_and_later_after_its_climb_even_under_strong_friction() {
+    // While the wheel drops off the bump an intact damper pulls the body's end down in rebound, its stiff
+    // direction, and its force leads the spring's; a friction pulls as hard both ways. So behind an oil-empty
+    // damper the end springs back higher after the drop, and later.
+    let mut ev = evaluator();
+    for (friction_n, height_m) in FRICTION_AND_BUMP {
+        let mut run = |dampers: [f64; 4]| judged_with_friction(&mut ev, friction_n, height_m, dampers);
+        let intact = run([1.0; 4]);
+        for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
+            let e = run(dampers);
+            let climb = |a: &AxleResult| (a.end_rebound_ratio, a.end_rebound_s, a.end_drop_ratio);
+            let axles = |e: &Evaluation| [climb(&e.front), climb(&e.rear)];
+            let (got, base) = (axles(&e), axles(&intact));
+            let (w, o) = (got[worn], base[worn]);
+            assert!(w.0 > o.0 + 0.3 && w.1 > o.1 + 0.03, "{friction_n} N, axle {worn}: {w:?} vs {o:?}");
+            let (w, o) = (got[1 - worn], base[1 - worn]);
+            assert!((w.0 - o.0).abs() < 0.2 && (w.1 - o.1).abs() < 0.05, "other axle: {w:?} vs {o:?}");
         }
     }
 }
