@@ -650,8 +650,11 @@ pub const SWING_WINDOWS_S: [(f64, f64); 3] = [(0.0, 0.35), (0.35, 0.7), (0.7, 1.
 pub const SWING_EXCITATION_TAIL_S: f64 = 0.15;
 
 /// Upper edge of the band of an end's climb, drop and rebound ([`AxleResult::end_drop_ratio`]): the
-/// wheel crosses the bump in about 0.2 s, which the body modes' band would smear.
-pub const CLIMB_BAND_HI_HZ: f64 = 8.0;
+/// wheel crosses the bump in about 0.2 s, which the body modes' band would smear, and an oil-empty damper's
+/// wheel hop rings at 8–16 Hz, which would bury the rebound. Chosen by the goal's cost on the development
+/// set and the 3000 together: at 4 / 5 / 6 / 8 / 12 Hz, 307 / 269 / 269 / 280 / 303 with the default sweep,
+/// and 356 / 334 / 378 at 5 / 6 / 8 Hz with `--seed 2`.
+pub const CLIMB_BAND_HI_HZ: f64 = 6.0;
 
 /// How long after an axle's arrival its end's climb peaks (searched within the first), then how long after
 /// that peak the drop is searched, then how long after the drop the rebound, s.

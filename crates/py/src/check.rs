@@ -144,7 +144,7 @@ pub struct PyAxleResult {
     /// ln of that end's largest swing in each of the three windows after the excitation over its largest in
     /// the excitation (band up to 2.5 Hz).
     pub end_swing_ratios: [f64; 3],
-    /// ln of that end's deepest drop after its climb's peak over that peak (band up to 8 Hz).
+    /// ln of that end's deepest drop after its climb's peak over that peak (band up to 6 Hz).
     pub end_drop_ratio: f64,
     /// ln of the end's rebound after that drop over the drop's depth.
     pub end_rebound_ratio: f64,
