@@ -190,7 +190,7 @@ pub const FLOOR_ENERGY_FLOOR: f64 = 1e-12;
 /// Number of features of one axle.
 pub const AXLE_FEATURES: usize = 12;
 
-/// Names of the combined method's features of a crossing, in order: nine of the front axle, the same nine
+/// Names of the combined method's features of a crossing, in order: twelve of the front axle, the same twelve
 /// of the rear axle, the four products of the front's and the rear's ln K and end free ratio, then the
 /// floor's band energies ([`Evaluation::floor_band_energies`], window by window). The products let the
 /// model read one axle's evidence in the light of the other's: behind a worn front axle the body still
@@ -866,6 +866,8 @@ impl Evaluator {
             + self.rear_end.capacity()
             + self.front_swing.capacity()
             + self.rear_swing.capacity()
+            + self.front_climb.capacity()
+            + self.rear_climb.capacity()
             + self.floor_centre.capacity()
             + self.range.capacity()
             + self.range_pair.capacity()
@@ -1539,7 +1541,6 @@ fn half_cycle_decay(x: &[f64], lo: usize, hi: usize, base: f64, floor: f64) -> f
     sum / (count - 2) as f64
 }
 
-/// Root mean square (0 for an empty slice).
 /// `[ln(drop / climb), ln(rebound / drop), rebound time]` of an end's acceleration `x` from its axle's
 /// arrival at sample `arrival`: the climb is the highest value within the first [`CLIMB_SEARCH_S`], the
 /// drop the lowest after it, the rebound the highest after the drop, each in its window (cut at the end
@@ -1562,6 +1563,7 @@ fn climb_drop_rebound(x: &[f64], arrival: usize) -> [f64; 3] {
     ]
 }
 
+/// Root mean square (0 for an empty slice).
 fn rms(x: &[f64]) -> f64 {
     if x.is_empty() {
         return 0.0;
@@ -1896,13 +1898,14 @@ mod tests {
     #[test]
     fn climb_drop_and_rebound_are_the_extremes_in_their_windows() {
         // Climb peak 2 at 0.1 s, drop -3 at 0.3 s, rebound 1.5 at 0.8 s after an arrival at sample 5; a
-        // higher value before the arrival and a deeper one after the drop's window are not theirs.
+        // higher value before the arrival, a deeper one after the drop's window and a higher one after the
+        // rebound's are not theirs.
         let mut x = alloc::vec![0.0; 200];
         x[2] = 9.0;
         x[15] = 2.0;
         x[35] = -3.0;
         x[85] = 1.5;
-        x[70] = -1.0;
+        x[60] = -5.0;
         x[190] = 5.0;
         let [drop, rebound, rebound_s] = climb_drop_rebound(&x, 5);
         assert!((drop - 1.5f64.ln()).abs() < 1e-12, "{drop}");

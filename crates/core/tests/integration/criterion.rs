@@ -14,21 +14,35 @@ struct CountingAllocator;
 
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    /// Bytes allocated and not yet freed.
+    static LIVE_BYTES: Cell<isize> = const { Cell::new(0) };
+}
+
+/// A size as a signed count (a `Layout`'s size never exceeds `isize::MAX`).
+fn signed(bytes: usize) -> isize {
+    isize::try_from(bytes).unwrap_or(isize::MAX)
+}
+
+fn add_live(bytes: isize) {
+    let _ = LIVE_BYTES.try_with(|c| c.set(c.get() + bytes));
 }
 
 #[allow(unsafe_code)]
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        add_live(signed(layout.size()));
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        add_live(-signed(layout.size()));
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        add_live(signed(new_size) - signed(layout.size()));
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -196,6 +210,22 @@ fn evaluation_allocates_nothing_after_set_up() {
     assert_eq!(control, 1, "the counting allocator must count");
     assert_eq!(batch, 0, "batch evaluation allocated");
     assert_eq!(streaming, 0, "streaming evaluation allocated");
+}
+
+#[test]
+fn heap_bytes_are_what_set_up_holds() {
+    // The footprint the README quotes: every buffer an evaluator holds is counted, none twice.
+    let live = |f: &mut dyn FnMut()| {
+        let before = LIVE_BYTES.with(Cell::get);
+        f();
+        LIVE_BYTES.with(Cell::get) - before
+    };
+    let mut batch = None;
+    let held = live(&mut || batch = Some(Evaluator::new(CriterionConfig::default(), LIMITS, 2000)));
+    assert_eq!(held, signed(batch.as_ref().map_or(0, Evaluator::heap_bytes)));
+    let mut stream = None;
+    let held = live(&mut || stream = Some(StreamingEvaluator::new(CriterionConfig::default(), LIMITS, 2.8, 1500)));
+    assert_eq!(held, signed(stream.as_ref().map_or(0, StreamingEvaluator::heap_bytes)));
 }
 
 #[test]
