@@ -904,8 +904,9 @@ impl LimitDerivation {
     /// Returns the model and the fit's figures on the sweep (scores in place of criterion values).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] unless every one of the four cases was judged at least once, or when the
-    /// fit does not converge to a finite model.
+    /// [`Error::InvalidParameter`] unless intact crossings and a worn case of each axle were judged (or an
+    /// axle has no threshold to place); [`Error::FitFailed`] when the fit does not converge to a finite
+    /// model.
     pub fn fit_combined(&self) -> Result<(CombinedModel, [AxleLimit; 2])> {
         let missing = |name: &str| {
             Error::InvalidParameter {
@@ -914,7 +915,12 @@ impl LimitDerivation {
             reason: "the combined method needs judged crossings of all four cases: intact, front, rear and both axles oil-empty",
         }
         };
-        let mut model = fit_multinomial(&self.crossings, 1.0).ok_or_else(|| missing("cases"))?;
+        let mut model = fit_multinomial(&self.crossings, 1.0, NEWTON_STEPS).map_err(|e| match e {
+            FitFailure::MissingCases => missing("cases"),
+            FitFailure::Singular => Error::FitFailed("a singular Newton system"),
+            FitFailure::NotFinite => Error::FitFailed("a Newton step that is not finite"),
+            FitFailure::NotSettled => Error::FitFailed("no convergence within 60 Newton steps"),
+        })?;
         let mut limits = [None, None];
         for axle in 0..2 {
             let (mut intact, mut degraded) = (Vec::new(), Vec::new());
@@ -956,18 +962,33 @@ fn pair_index(c: usize, k: usize) -> usize {
 /// A worn case the sweep did not simulate gets this offset (and no weights): it never wins.
 const ABSENT_CASE_BIAS: f64 = -50.0;
 
+/// Newton steps the combined method's fit may take (it settles in about ten).
+const NEWTON_STEPS: usize = 60;
+
+/// Why [`fit_multinomial`] found no model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FitFailure {
+    /// No intact crossings, or no worn case of an axle.
+    MissingCases,
+    /// The Newton system could not be solved.
+    Singular,
+    /// A step came out infinite or NaN.
+    NotFinite,
+    /// The steps had not become negligible after the allowed number.
+    NotSettled,
+}
+
 /// L2-regularised multinomial logistic regression of the four cases (Newton's method on the standardised
-/// features, intact the reference case, intercepts not penalised). A worn case the data lacks (a sweep
-/// without the both-axles case) is left out of the fit with [`ABSENT_CASE_BIAS`]. `None` without intact
-/// crossings, without a worn case of each axle, or when the Newton system is singular or the fit does not
-/// settle.
-fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedModel> {
+/// features, intact the reference case, intercepts not penalised), at most `steps` Newton steps. A worn
+/// case the data lacks (a sweep without the both-axles case) is left out of the fit with
+/// [`ABSENT_CASE_BIAS`].
+fn fit_multinomial(data: &[LabelledCrossing], lambda: f64, steps: usize) -> Result<CombinedModel, FitFailure> {
     const X: usize = FEATURES + 1;
     const P: usize = 3 * X;
     let n = data.len();
     let present: [bool; 4] = core::array::from_fn(|c| data.iter().any(|d| usize::from(d.case) == c));
     if !present[0] || !(present[1] || present[3]) || !(present[2] || present[3]) {
-        return None;
+        return Err(FitFailure::MissingCases);
     }
     let mut mean = [0.0; FEATURES];
     let mut scale = [0.0; FEATURES];
@@ -997,7 +1018,7 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
     let mut blocks = alloc::vec![0.0; 6 * X * X];
     let at = |pair: usize, i: usize, j: usize| (pair * X + i) * X + j;
     let mut h = alloc::vec![[0.0; P]; P];
-    for _ in 0..60 {
+    for _ in 0..steps {
         blocks.fill(0.0);
         let mut g = [0.0; P];
         for d in data {
@@ -1063,14 +1084,14 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
                 }
             }
         }
-        let step = crate::model::solve_rows(&mut h, g)?;
+        let step = crate::model::solve_rows(&mut h, g).ok_or(FitFailure::Singular)?;
         let mut largest = 0.0_f64;
         for (t, s) in theta.iter_mut().zip(step) {
             *t -= s;
             largest = largest.max(s.abs());
         }
         if !largest.is_finite() {
-            return None;
+            return Err(FitFailure::NotFinite);
         }
         if largest < 1e-9 {
             settled = true;
@@ -1078,9 +1099,9 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64) -> Option<CombinedMod
         }
     }
     if !settled {
-        return None;
+        return Err(FitFailure::NotSettled);
     }
-    Some(CombinedModel {
+    Ok(CombinedModel {
         mean,
         scale,
         weights: core::array::from_fn(|c| core::array::from_fn(|i| theta[c * X + i + 1])),
@@ -1205,7 +1226,9 @@ mod tests {
                 LabelledCrossing { features, case }
             })
             .collect();
-        let model = fit_multinomial(&data, 1.0).expect("all four cases");
+        let model = fit_multinomial(&data, 1.0, NEWTON_STEPS).expect("all four cases");
+        // Cut short, the fit says it did not settle rather than that cases are missing.
+        assert_eq!(fit_multinomial(&data, 1.0, 2).err(), Some(FitFailure::NotSettled));
         // Front worn (case 0) and both worn (case 2) lean on feature 2 most, rear worn (case 1) on feature 9.
         for (case, feature) in [(0, 2), (1, 9), (2, 2)] {
             let w = model.weights[case].map(f64::abs);
@@ -1225,15 +1248,15 @@ mod tests {
         assert!(misjudged(&model, &data) <= 16, "{}", misjudged(&model, &data));
         // Without the both case its class is held out of the fit and never wins.
         let three: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case != 3).collect();
-        let model = fit_multinomial(&three, 1.0).expect("intact, front and rear");
+        let model = fit_multinomial(&three, 1.0, NEWTON_STEPS).expect("intact, front and rear");
         assert_eq!(model.biases[2], ABSENT_CASE_BIAS);
         assert!(model.weights[2].iter().all(|&w| w == 0.0));
         assert!(misjudged(&model, &three) <= 16, "{}", misjudged(&model, &three));
         // Without intact crossings, or without a worn rear, there is nothing to fit.
         let no_intact: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case != 0).collect();
-        assert!(fit_multinomial(&no_intact, 1.0).is_none());
+        assert_eq!(fit_multinomial(&no_intact, 1.0, NEWTON_STEPS).err(), Some(FitFailure::MissingCases));
         let front_only: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case <= 1).collect();
-        assert!(fit_multinomial(&front_only, 1.0).is_none());
+        assert_eq!(fit_multinomial(&front_only, 1.0, NEWTON_STEPS).err(), Some(FitFailure::MissingCases));
     }
 
     #[test]
