@@ -380,26 +380,32 @@ fn judged_with_friction(ev: &mut Evaluator, friction_n: f64, height_m: f64, damp
     ev.evaluate(&s, vehicle.wheelbase_m).unwrap()
 }
 
+/// Hands `check` the friction, the worn axle, its crossing and the intact one, for each of
+/// [`FRICTION_AND_BUMP`] and each axle oil-empty in turn.
+fn each_worn_axle_against_intact(mut check: impl FnMut(f64, usize, &Evaluation, &Evaluation)) {
+    let mut ev = evaluator();
+    for (friction_n, height_m) in FRICTION_AND_BUMP {
+        let intact = judged_with_friction(&mut ev, friction_n, height_m, [1.0; 4]);
+        for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
+            check(friction_n, worn, &judged_with_friction(&mut ev, friction_n, height_m, dampers), &intact);
+        }
+    }
+}
+
 #[test]
 fn the_worn_ends_swings_outlast_the_intact_ones_even_under_strong_friction() {
     // At 250 N per corner the friction holds an intact and an oil-empty suspension alike once the motion is
     // small (both ends then ring on their tires at 3–5 Hz), so the ratios over whole ranges move little;
     // the first swings after the climb still tell: a damper takes most of each out, the friction a fixed
     // amount.
-    let mut ev = evaluator();
-    for (friction_n, height_m) in FRICTION_AND_BUMP {
-        let mut run = |dampers: [f64; 4]| judged_with_friction(&mut ev, friction_n, height_m, dampers);
-        let intact = run([1.0; 4]);
-        for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
-            let e = run(dampers);
-            let axles = |e: &Evaluation| [e.front, e.rear];
-            let (got, base) = (axles(&e), axles(&intact));
-            let (w, o) = (got[worn].end_swing_ratios, base[worn].end_swing_ratios);
-            assert!(w[0] > o[0] + 0.15 && w[1] > o[1] + 0.5, "{friction_n} N, axle {worn}: {w:?} vs {o:?}");
-            let (w, o) = (got[1 - worn].end_swing_ratios, base[1 - worn].end_swing_ratios);
-            assert!((w[0] - o[0]).abs() < 0.1 && (w[1] - o[1]).abs() < 0.25, "other axle: {w:?} vs {o:?}");
-        }
-    }
+    each_worn_axle_against_intact(|friction_n, worn, e, intact| {
+        let axles = |e: &Evaluation| [e.front, e.rear];
+        let (got, base) = (axles(e), axles(intact));
+        let (w, o) = (got[worn].end_swing_ratios, base[worn].end_swing_ratios);
+        assert!(w[0] > o[0] + 0.15 && w[1] > o[1] + 0.5, "{friction_n} N, axle {worn}: {w:?} vs {o:?}");
+        let (w, o) = (got[1 - worn].end_swing_ratios, base[1 - worn].end_swing_ratios);
+        assert!((w[0] - o[0]).abs() < 0.1 && (w[1] - o[1]).abs() < 0.25, "other axle: {w:?} vs {o:?}");
+    });
 }
 
 #[test]
@@ -407,21 +413,15 @@ fn the_worn_end_rebounds_higher_and_later_after_its_climb_even_under_strong_fric
     // While the wheel drops off the bump an intact damper pulls the body's end down in rebound, its stiff
     // direction, and its force leads the spring's; a friction pulls as hard both ways. So behind an oil-empty
     // damper the end springs back higher after the drop, and later.
-    let mut ev = evaluator();
-    for (friction_n, height_m) in FRICTION_AND_BUMP {
-        let mut run = |dampers: [f64; 4]| judged_with_friction(&mut ev, friction_n, height_m, dampers);
-        let intact = run([1.0; 4]);
-        for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
-            let e = run(dampers);
-            let climb = |a: &AxleResult| (a.end_rebound_ratio, a.end_rebound_s, a.end_drop_ratio);
-            let axles = |e: &Evaluation| [climb(&e.front), climb(&e.rear)];
-            let (got, base) = (axles(&e), axles(&intact));
-            let (w, o) = (got[worn], base[worn]);
-            assert!(w.0 > o.0 + 0.3 && w.1 > o.1 + 0.03, "{friction_n} N, axle {worn}: {w:?} vs {o:?}");
-            let (w, o) = (got[1 - worn], base[1 - worn]);
-            assert!((w.0 - o.0).abs() < 0.2 && (w.1 - o.1).abs() < 0.05, "other axle: {w:?} vs {o:?}");
-        }
-    }
+    each_worn_axle_against_intact(|friction_n, worn, e, intact| {
+        let climb = |a: &AxleResult| (a.end_rebound_ratio, a.end_rebound_s, a.end_drop_ratio);
+        let axles = |e: &Evaluation| [climb(&e.front), climb(&e.rear)];
+        let (got, base) = (axles(e), axles(intact));
+        let (w, o) = (got[worn], base[worn]);
+        assert!(w.0 > o.0 + 0.3 && w.1 > o.1 + 0.03, "{friction_n} N, axle {worn}: {w:?} vs {o:?}");
+        let (w, o) = (got[1 - worn], base[1 - worn]);
+        assert!((w.0 - o.0).abs() < 0.2 && (w.1 - o.1).abs() < 0.05, "other axle: {w:?} vs {o:?}");
+    });
 }
 
 #[test]
@@ -451,23 +451,17 @@ fn an_oil_empty_end_passes_less_of_its_climb_and_rings_on_in_the_floor_spectrum(
     // Windows: 0 front excitation, 1 front free, 2 rear excitation, 3 rear free; bands 1–2 Hz (1), 4–8 Hz
     // (3), 8–16 Hz (4). Whatever the friction, an intact damper passes more of its wheel's climb above
     // 4 Hz, and an oil-empty one leaves its end swinging in the body band and its wheel's hop ringing.
-    let mut ev = evaluator();
-    for (friction_n, height_m) in FRICTION_AND_BUMP {
-        let mut run =
-            |dampers: [f64; 4]| judged_with_friction(&mut ev, friction_n, height_m, dampers).floor_band_energies;
-        let intact = run([1.0; 4]);
-        for (worn, dampers) in [(0, [0.0, 0.0, 1.0, 1.0]), (1, [1.0, 1.0, 0.0, 0.0])] {
-            let e = run(dampers);
-            let (climb, free) = (2 * worn, 2 * worn + 1);
-            let rise = |w: usize, b: usize| e[w][b] - intact[w][b];
-            assert!(rise(climb, 3) < -0.6, "{friction_n} N, axle {worn}: {e:?} vs {intact:?}");
-            assert!(rise(free, 1) > 1.5 && rise(free, 4) > 3.0, "{friction_n} N, axle {worn}: {e:?} vs {intact:?}");
-            if worn == 1 {
-                // The front's windows end before the rear wheels climb: an oil-empty rear barely moves them.
-                for w in 0..2 {
-                    assert!(e[w].iter().zip(intact[w]).all(|(a, b)| (a - b).abs() < 0.75), "{e:?} vs {intact:?}");
-                }
+    each_worn_axle_against_intact(|friction_n, worn, e, intact| {
+        let (e, intact) = (e.floor_band_energies, intact.floor_band_energies);
+        let (climb, free) = (2 * worn, 2 * worn + 1);
+        let rise = |w: usize, b: usize| e[w][b] - intact[w][b];
+        assert!(rise(climb, 3) < -0.6, "{friction_n} N, axle {worn}: {e:?} vs {intact:?}");
+        assert!(rise(free, 1) > 1.5 && rise(free, 4) > 3.0, "{friction_n} N, axle {worn}: {e:?} vs {intact:?}");
+        if worn == 1 {
+            // The front's windows end before the rear wheels climb: an oil-empty rear barely moves them.
+            for w in 0..2 {
+                assert!(e[w].iter().zip(intact[w]).all(|(a, b)| (a - b).abs() < 0.75), "{e:?} vs {intact:?}");
             }
         }
-    }
+    });
 }
