@@ -121,7 +121,7 @@ pub struct SweepArgs {
     /// Draws of the stations' conditions per set, angle and level (default: 3, or 1 with
     /// --nominal-conditions). One draw places the combined method's thresholds by chance: on 3000 random
     /// crossings, single-draw sweeps of three seeds cost 355–869 (10 × false fails + false passes),
-    /// three-draw ones 288–549.
+    /// three-draw ones 288–549 (measured before the climb values; five draws did not do better).
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
     pub draws: Option<usize>,
     /// Seed of the sensor effects and of the stations' conditions.

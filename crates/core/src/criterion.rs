@@ -1550,7 +1550,8 @@ fn climb_drop_rebound(x: &[f64], arrival: usize) -> [f64; 3] {
     let extreme = |from: usize, len_s: f64, highest: bool| {
         let from = from.min(last);
         let to = (from + (len_s * SAMPLE_RATE_HZ + 0.5) as usize).min(x.len());
-        (from..to).fold(from, |best, i| if (x[i] > x[best]) == highest && x[i] != x[best] { i } else { best })
+        let better = |v: f64, best: f64| if highest { v > best } else { v < best };
+        (from..to).fold(from, |best, i| if better(x[i], x[best]) { i } else { best })
     };
     let climb = extreme(arrival, CLIMB_SEARCH_S[0], true);
     let drop = extreme(climb, CLIMB_SEARCH_S[1], false);

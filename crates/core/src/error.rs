@@ -34,7 +34,7 @@ pub enum Error {
     Log(#[from] crate::log::LogError),
     /// The combined method's fit found no model (the cases are all there, the fit itself failed).
     #[error("the combined method's fit failed: {0}")]
-    FitFailed(&'static str),
+    FitFailed(crate::sweep::FitFailure),
     /// A caller-provided buffer is shorter than the result.
     #[error("output buffer holds {got} samples, {needed} are needed")]
     BufferTooSmall {

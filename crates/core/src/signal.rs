@@ -347,8 +347,7 @@ impl BandPass {
     pub fn band_again(&mut self, hi_hz: f64, out_a: &mut [f64], out_b: &mut [f64]) {
         let m = self.used.min(out_a.len()).min(out_b.len());
         if m > 0 {
-            self.scratch.copy_from_slice(&self.spectrum);
-            Self::inverse(&self.fft, &mut self.scratch, self.lo_hz, hi_hz, self.dt, &mut out_a[..m], &mut out_b[..m]);
+            self.inverse(hi_hz, &mut out_a[..m], &mut out_b[..m]);
         }
     }
 
@@ -413,32 +412,21 @@ impl BandPass {
         m
     }
 
-    /// Keeps the bins of `lo_hz ≤ |f| ≤ hi_hz` of `spectrum` and transforms back into the pair's two outputs.
-    fn inverse(
-        fft: &Fft,
-        spectrum: &mut [Complex],
-        lo_hz: f64,
-        hi_hz: f64,
-        dt: f64,
-        out_a: &mut [f64],
-        out_b: &mut [f64],
-    ) {
-        let n = fft.len();
-        let df = 1.0 / (n as f64 * dt);
-        for (k, c) in spectrum.iter_mut().enumerate() {
+    /// The bins of `lo_hz ≤ |f| ≤ hi_hz` of the kept spectrum, copied into the scratch buffer (the rest
+    /// zeroed) and transformed back into the pair's two outputs.
+    fn inverse(&mut self, hi_hz: f64, out_a: &mut [f64], out_b: &mut [f64]) {
+        let n = self.fft.len();
+        let df = 1.0 / (n as f64 * self.dt);
+        for (k, (c, s)) in self.scratch.iter_mut().zip(&self.spectrum).enumerate() {
             let f = k.min(n - k) as f64 * df;
-            if f < lo_hz || f > hi_hz {
-                *c = Complex::default();
-            } else {
-                // Conjugated, so that the forward transform below runs as the inverse.
-                c.im = -c.im;
-            }
+            // Conjugated, so that the forward transform below runs as the inverse.
+            *c = if f < self.lo_hz || f > hi_hz { Complex::default() } else { Complex { re: s.re, im: -s.im } };
         }
-        fft.process(spectrum);
+        self.fft.process(&mut self.scratch);
         let scale = 1.0 / n as f64;
         for (i, (a, b)) in out_a.iter_mut().zip(out_b.iter_mut()).enumerate() {
-            *a = spectrum[i].re * scale;
-            *b = -spectrum[i].im * scale;
+            *a = self.scratch[i].re * scale;
+            *b = -self.scratch[i].im * scale;
         }
     }
 }
@@ -447,6 +435,17 @@ impl BandPass {
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    fn rms(x: &[f64]) -> f64 {
+        (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+    }
+
+    /// Each pair of samples equal to 1e-12.
+    fn assert_equal(got: &[f64], want: &[f64]) {
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+        }
+    }
 
     fn naive_dft(x: &[f64], n: usize) -> Vec<Complex> {
         (0..n)
@@ -550,7 +549,6 @@ mod tests {
         let sine =
             |f: f64| -> Vec<f64> { (0..m).map(|i| sin(2.0 * core::f64::consts::PI * f * i as f64 * dt)).collect() };
         band.apply(&sine(2.0), &sine(10.0), &mut fa, &mut fb);
-        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         assert!(rms(&fa) > 0.6 && rms(&fb) < 0.1, "{} {}", rms(&fa), rms(&fb));
     }
 
@@ -568,11 +566,8 @@ mod tests {
         both.apply_with_narrow(&a, &b, 2.5, wa, wb, na, nb);
         wide.apply(&a, &b, ra, rb);
         narrow.apply(&a, &b, sa, sb);
-        for (got, want) in [(&*wa, &*ra), (&*wb, &*rb)] {
-            for (g, w) in got.iter().zip(want.iter()) {
-                assert!((g - w).abs() < 1e-12, "{g} vs {w}");
-            }
-        }
+        assert_equal(wa, ra);
+        assert_equal(wb, rb);
         // The narrow outputs are the full-rate narrow band at every NARROW_DECIMATION-th sample.
         for (got, want) in [(&*na, &*sa), (&*nb, &*sb)] {
             for j in 0..m.div_ceil(NARROW_DECIMATION) {
@@ -583,7 +578,6 @@ mod tests {
         // The narrow band really is narrower: a 3 Hz sine passes the wide band only.
         let sine: Vec<f64> = (0..m).map(|i| sin(2.0 * core::f64::consts::PI * 3.0 * i as f64 * 0.01)).collect();
         both.apply_with_narrow(&sine, &sine, 2.5, wa, wb, na, nb);
-        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         let kept = m.div_ceil(NARROW_DECIMATION);
         assert!(rms(wa) > 0.6 && rms(&na[..kept]) < 0.1, "{} {}", rms(wa), rms(&na[..kept]));
     }
@@ -601,16 +595,12 @@ mod tests {
         shared.apply(&a, &b, fa, fb);
         shared.band_again(8.0, ga, gb);
         own.apply(&a, &b, wa, wb);
-        for (got, want) in [(&*ga, &*wa), (&*gb, &*wb)] {
-            for (g, w) in got.iter().zip(want.iter()) {
-                assert!((g - w).abs() < 1e-12, "{g} vs {w}");
-            }
-        }
+        assert_equal(ga, wa);
+        assert_equal(gb, wb);
         // The wider band keeps what the plan's own band took out: a 6 Hz sine.
         let sine: Vec<f64> = (0..m).map(|i| sin(2.0 * core::f64::consts::PI * 6.0 * i as f64 * 0.01)).collect();
         shared.apply(&sine, &sine, fa, fb);
         shared.band_again(8.0, ga, gb);
-        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
         assert!(rms(fa) < 0.05 && rms(ga) > 0.65, "{} {}", rms(fa), rms(ga));
     }
 

@@ -53,7 +53,9 @@ pub const DEFAULT_NOISE_SEED: u64 = 1;
 /// false fails + false passes) over 3000 crossings of `vdamp simulate --random 3000 --seed 555`, single-draw
 /// sweeps of seeds 1–3 cost 355–869 in a scikit-learn prototype of the fit, three-draw ones 288–549 (this
 /// fit, seeds 1–3; 309–567 in the prototype over seeds 1–4); on the development set (`--random 800 --seed
-/// 77`) 51–161 and 39–94.
+/// 77`) 51–161 and 39–94 (all before the climb values). With them (band up to 8 Hz), five draws instead of
+/// three cost 48 and 83 against 45 and 53 on the development set, 224 and 366 against 235 and 325 on the
+/// 3000 (seeds 1, 2).
 pub const DEFAULT_DRAWS: usize = 3;
 
 /// Default number of parameter sets.
@@ -917,9 +919,7 @@ impl LimitDerivation {
         };
         let mut model = fit_multinomial(&self.crossings, 1.0, NEWTON_STEPS).map_err(|e| match e {
             FitFailure::MissingCases => missing("cases"),
-            FitFailure::Singular => Error::FitFailed("a singular Newton system"),
-            FitFailure::NotFinite => Error::FitFailed("a Newton step that is not finite"),
-            FitFailure::NotSettled => Error::FitFailed("no convergence within 60 Newton steps"),
+            failure => Error::FitFailed(failure),
         })?;
         let mut limits = [None, None];
         for axle in 0..2 {
@@ -965,17 +965,26 @@ const ABSENT_CASE_BIAS: f64 = -50.0;
 /// Newton steps the combined method's fit may take (it settles in about ten).
 const NEWTON_STEPS: usize = 60;
 
-/// Why [`fit_multinomial`] found no model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum FitFailure {
+/// Why the combined method's fit found no model ([`Error::FitFailed`]; missing cases are an
+/// [`Error::InvalidParameter`] of the sweep instead).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FitFailure {
     /// No intact crossings, or no worn case of an axle.
+    #[error("missing cases")]
     MissingCases,
     /// The Newton system could not be solved.
+    #[error("a singular Newton system")]
     Singular,
     /// A step came out infinite or NaN.
+    #[error("a Newton step that is not finite")]
     NotFinite,
-    /// The steps had not become negligible after the allowed number.
-    NotSettled,
+    /// The steps had not become negligible after this many.
+    #[error("no convergence within {steps} Newton steps")]
+    NotSettled {
+        /// Newton steps taken.
+        steps: usize,
+    },
 }
 
 /// L2-regularised multinomial logistic regression of the four cases (Newton's method on the standardised
@@ -1099,7 +1108,7 @@ fn fit_multinomial(data: &[LabelledCrossing], lambda: f64, steps: usize) -> Resu
         }
     }
     if !settled {
-        return Err(FitFailure::NotSettled);
+        return Err(FitFailure::NotSettled { steps });
     }
     Ok(CombinedModel {
         mean,
@@ -1228,7 +1237,7 @@ mod tests {
             .collect();
         let model = fit_multinomial(&data, 1.0, NEWTON_STEPS).expect("all four cases");
         // Cut short, the fit says it did not settle rather than that cases are missing.
-        assert_eq!(fit_multinomial(&data, 1.0, 2).err(), Some(FitFailure::NotSettled));
+        assert_eq!(fit_multinomial(&data, 1.0, 2).err(), Some(FitFailure::NotSettled { steps: 2 }));
         // Front worn (case 0) and both worn (case 2) lean on feature 2 most, rear worn (case 1) on feature 9.
         for (case, feature) in [(0, 2), (1, 9), (2, 2)] {
             let w = model.weights[case].map(f64::abs);
