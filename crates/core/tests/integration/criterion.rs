@@ -365,6 +365,23 @@ fn the_rear_climb_is_found_under_the_bodys_own_swing() {
     }
 }
 
+#[test]
+fn the_rear_arrival_is_where_the_front_passages_kicks_recur() {
+    // Development cases whose rear arrival the kick and the rear end's rise alone misplaced: rear-worn 154
+    // (2.5 t, 0.42 s late: the worn end's bounce), front-worn 349 (2.0 t, 0.26 s early: the front's ringing)
+    // and 277 (1.1 t, 0.41 s late), and rear-worn 510, refused as too slow. The rear wheels meet the bump the
+    // front ones met, so the floor's climb-and-landing kicks of the front passage recur where they arrive.
+    for index in [154, 349, 277, 510] {
+        let case = vdamp_core::validation::random_case(77, index);
+        let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).unwrap();
+        let (samples, truth) = (sim.run_to_vec().unwrap(), sim.truth());
+        let e = evaluator().evaluate(&samples, case.vehicle.wheelbase_m).expect("judged");
+        let lag = e.instants.rear_axle_s - e.instants.front_axle_s;
+        let true_lag = truth.rear_axle_at_bump_s - truth.front_axle_at_bump_s;
+        assert!((lag - true_lag).abs() < 0.05, "case {index}: {lag} s between the axles, truly {true_lag} s");
+    }
+}
+
 /// Suspension friction per corner, N, and bump height, m: a light friction, and the envelope's strongest on
 /// a low bump, where it holds the suspension for most of the crossing.
 const FRICTION_AND_BUMP: [(f64, f64); 2] = [(80.0, 0.05), (250.0, 0.04)];
