@@ -166,12 +166,29 @@ pub const FEATURES: usize = 2 * AXLE_FEATURES + 4 + FLOOR_FEATURES;
 
 /// The windows of the floor's spectrum ([`Evaluation::floor_band_energies`]), around the detected ranges:
 /// the front excitation (from 0.1 s before it to 0.2 s after), the front's free motion until the rear
-/// wheels arrive, the rear excitation (likewise widened), then 0.2–1.2 s and 1.2–2.2 s after it.
-pub const FLOOR_WINDOW_NAMES: [&str; FLOOR_WINDOWS] =
-    ["front_excitation", "front_free", "rear_excitation", "rear_free", "rear_late"];
+/// wheels arrive, the rear excitation (likewise widened), then 0.2–1.2 s and 1.2–2.2 s after it; then the
+/// first two again, of the body's front end: the vertical acceleration `az + x·dwy/dt` at the front lever of
+/// [`CriterionConfig::end_levers_m`]. The box behind the driver sits near the point the front wheels' climb
+/// moves least (the climb lifts the body and pitches it nose-up about a point behind its centre), so the
+/// floor shows the front's motion faintly and the front end shows it whole. Prototype cross-validation on the
+/// development set and seed 555's 3000 (logistic regression, 5 folds, three fold seeds): worn axles passed
+/// at the intact ones' 99.5 % quantile fell from 14 to 8 (front) and from 51 to 40 (rear) with these two
+/// windows; with all five windows at their own axle's end instead of the box, they rose to 36 and 84.
+pub const FLOOR_WINDOW_NAMES: [&str; FLOOR_WINDOWS] = [
+    "front_excitation",
+    "front_free",
+    "rear_excitation",
+    "rear_free",
+    "rear_late",
+    "front_end_excitation",
+    "front_end_free",
+];
 
 /// Number of windows of the floor's spectrum.
-pub const FLOOR_WINDOWS: usize = 5;
+pub const FLOOR_WINDOWS: usize = 7;
+
+/// The windows from this one on are of the body's front end, not of the floor at the box.
+const FRONT_END_WINDOWS_FROM: usize = 5;
 
 /// The octave bands of the floor's spectrum, Hz (`[lo, hi)`): the body modes in the first three, the
 /// wheels' climb and hop above. While its wheels climb, an intact damper passes more of their fast motion
@@ -265,6 +282,18 @@ pub const FLOOR_FEATURE_NAMES: [&str; FLOOR_FEATURES] = [
     "ln_floor_rear_late_4_8_hz",
     "ln_floor_rear_late_8_16_hz",
     "ln_floor_rear_late_16_30_hz",
+    "ln_floor_front_end_excitation_0.3_1_hz",
+    "ln_floor_front_end_excitation_1_2_hz",
+    "ln_floor_front_end_excitation_2_4_hz",
+    "ln_floor_front_end_excitation_4_8_hz",
+    "ln_floor_front_end_excitation_8_16_hz",
+    "ln_floor_front_end_excitation_16_30_hz",
+    "ln_floor_front_end_free_0.3_1_hz",
+    "ln_floor_front_end_free_1_2_hz",
+    "ln_floor_front_end_free_2_4_hz",
+    "ln_floor_front_end_free_4_8_hz",
+    "ln_floor_front_end_free_8_16_hz",
+    "ln_floor_front_end_free_16_30_hz",
 ];
 
 /// `a` followed by `b` (for constant tables of names).
@@ -738,8 +767,9 @@ pub struct Evaluation {
     /// Pitch-rate noise in the approach, rad/s.
     pub noise_rad_s: f64,
     /// ln of the energy, (m/s²)²·s, of the floor's vertical acceleration (the box's `az`, its window's mean
-    /// removed, Hann-tapered) in each of the [`FLOOR_BANDS_HZ`], per window of [`FLOOR_WINDOW_NAMES`]:
-    /// how much of the crossing the suspension passes to the body, band by band. NaN without `az`.
+    /// removed, Hann-tapered; the body's front end's in the last two windows) in each of the
+    /// [`FLOOR_BANDS_HZ`], per window of [`FLOOR_WINDOW_NAMES`]: how much of the crossing the suspension
+    /// passes to the body, band by band. NaN without `az`.
     pub floor_band_energies: [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS],
     /// Warnings.
     pub warnings: Warnings,
@@ -1016,7 +1046,7 @@ impl Evaluator {
         let mut floor_band_energies = [[f64::NAN; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         if has_az {
             self.end_evidence(samples, &instants, wheelbase_m, &mut front, &mut rear);
-            floor_band_energies = self.floor_band_energies(samples, &instants);
+            floor_band_energies = self.floor_band_energies(samples, &instants, wheelbase_m);
         }
         if let (Method::Combined(model), true) = (&self.method, has_az) {
             let [sf, sr] = model.scores(&features(&front, &rear, &floor_band_energies));
@@ -1145,22 +1175,36 @@ impl Evaluator {
         &mut self,
         samples: &[Sample],
         r: &Instants,
+        wheelbase_m: f64,
     ) -> [[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS] {
         let after = r.rear_oscillation.start_s;
+        let front_excitation =
+            Range { start_s: r.front_excitation.start_s - 0.1, end_s: r.front_excitation.end_s + 0.2 };
+        let front_free = Range { start_s: r.front_excitation.end_s + 0.2, end_s: r.rear_excitation.start_s };
         let windows = [
-            Range { start_s: r.front_excitation.start_s - 0.1, end_s: r.front_excitation.end_s + 0.2 },
-            Range { start_s: r.front_excitation.end_s + 0.2, end_s: r.rear_excitation.start_s },
+            front_excitation,
+            front_free,
             Range { start_s: r.rear_excitation.start_s - 0.1, end_s: after + 0.2 },
             Range { start_s: after + 0.2, end_s: after + 1.2 },
             Range { start_s: after + 1.2, end_s: after + 2.2 },
+            front_excitation,
+            front_free,
         ];
+        let pitch_accel = &self.pitch_accel[..samples.len()];
+        let front_lever = self.cfg.end_levers_m(wheelbase_m)[0];
+        let lever = |w: usize| if w >= FRONT_END_WINDOWS_FROM { front_lever } else { 0.0 };
         let df = self.floor_plan.df();
         let bins = &self.floor_bins;
         let mut energies = [[0.0; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         for first in (0..FLOOR_WINDOWS).step_by(2) {
-            tapered_floor(samples, windows[first], &mut self.range[..FLOOR_SAMPLES]);
+            tapered_floor(samples, (pitch_accel, lever(first)), windows[first], &mut self.range[..FLOOR_SAMPLES]);
             match windows.get(first + 1) {
-                Some(&second) => tapered_floor(samples, second, &mut self.range_pair[..FLOOR_SAMPLES]),
+                Some(&second) => tapered_floor(
+                    samples,
+                    (pitch_accel, lever(first + 1)),
+                    second,
+                    &mut self.range_pair[..FLOOR_SAMPLES],
+                ),
                 None => self.range_pair[..FLOOR_SAMPLES].fill(0.0),
             }
             let [a, b] = &mut self.floor_spectra;
@@ -1416,20 +1460,20 @@ fn sample_index(t: f64, t0: f64, n: usize) -> usize {
     ((((t - t0) / DT) + 0.5).max(0.0) as usize).min(n)
 }
 
-/// Writes the box's `az` over `window` (clipped to the log and to `out`'s length), its mean removed and
-/// Hann-tapered, into `out`, zeros after it.
-fn tapered_floor(samples: &[Sample], window: Range, out: &mut [f64]) {
+/// Writes the vertical acceleration `az + lever·pitch_accel` (the box's own at lever 0) over `window`
+/// (clipped to the log and to `out`'s length), its mean removed and Hann-tapered, into `out`, zeros after it.
+fn tapered_floor(samples: &[Sample], (pitch_accel, lever): (&[f64], f64), window: Range, out: &mut [f64]) {
     let (t0, n) = (samples[0].t, samples.len());
     let i0 = sample_index(window.start_s, t0, n);
     let len = sample_index(window.end_s, t0, n).saturating_sub(i0).min(out.len());
-    let segment = &samples[i0..i0 + len];
-    let mean = segment.iter().map(|s| s.az).sum::<f64>() / len.max(1) as f64;
+    let value = |k: usize| samples[i0 + k].az + lever * pitch_accel[i0 + k];
+    let mean = (0..len).map(value).sum::<f64>() / len.max(1) as f64;
     let step = if len > 1 { 2.0 * core::f64::consts::PI / (len - 1) as f64 } else { 0.0 };
     // cos(step·k) by rotation: one sine and cosine per window instead of one per sample.
     let (turn_sin, turn_cos) = (crate::math::sin(step), crate::math::cos(step));
     let (mut sin_k, mut cos_k) = (0.0, 1.0);
-    for (v, s) in out.iter_mut().zip(segment) {
-        *v = (s.az - mean) * (0.5 - 0.5 * cos_k);
+    for (k, v) in out[..len].iter_mut().enumerate() {
+        *v = (value(k) - mean) * (0.5 - 0.5 * cos_k);
         (sin_k, cos_k) = (sin_k * turn_cos + cos_k * turn_sin, cos_k * turn_cos - sin_k * turn_sin);
     }
     out[len..].fill(0.0);
@@ -2032,7 +2076,8 @@ mod tests {
         let samples = floor_log(az, 400);
         let window = Range { start_s: 1.0, end_s: 2.3 };
         let mut tapered = alloc::vec![0.0; FLOOR_SAMPLES];
-        tapered_floor(&samples, window, &mut tapered);
+        let level = alloc::vec![0.0; samples.len()];
+        tapered_floor(&samples, (&level, 0.0), window, &mut tapered);
         let mut plan = EsdPlan::new(FLOOR_SAMPLES, DT);
         let mut esd = alloc::vec![0.0; FLOOR_SAMPLES / 2 + 1];
         plan.esd(&tapered, &mut esd);
@@ -2075,15 +2120,26 @@ mod tests {
         }
         // The empty 16–30 Hz band sits far below the others (leakage only), the floor keeps it finite.
         assert!(got[5] < got[4] - 8.0 && got[5] >= crate::math::ln(FLOOR_ENERGY_FLOOR));
+        // The front end's windows: az + lever·pitch_accel, the floor of a box sitting at the lever.
+        let pitch_accel: Vec<f64> = samples.iter().map(|s| 0.4 * crate::math::sin(two_pi * 2.2 * s.t)).collect();
+        let lever = -1.7;
+        tapered_floor(&samples, (&pitch_accel, lever), window, &mut tapered);
+        let moved: Vec<Sample> =
+            samples.iter().zip(&pitch_accel).map(|(s, p)| Sample { az: s.az + lever * p, ..*s }).collect();
+        let mut want = alloc::vec![0.0; FLOOR_SAMPLES];
+        tapered_floor(&moved, (&level, 0.0), window, &mut want);
+        assert!(tapered.iter().zip(&want).all(|(a, b)| (a - b).abs() < 1e-12));
+        assert!((tapered[60] - want[60]).abs() < 1e-12 && tapered[60] != 0.0);
     }
 
     #[test]
     fn a_floor_window_past_the_log_is_cut_and_an_empty_one_gives_the_floor() {
         let samples = floor_log(|t| 9.81 + crate::math::sin(7.0 * t), 300);
         let mut out = alloc::vec![1.0; FLOOR_SAMPLES];
-        tapered_floor(&samples, Range { start_s: 3.0, end_s: 9.0 }, &mut out);
+        let level = alloc::vec![0.0; samples.len()];
+        tapered_floor(&samples, (&level, 0.0), Range { start_s: 3.0, end_s: 9.0 }, &mut out);
         assert!(out[..50].iter().any(|&v| v != 0.0) && out[50..].iter().all(|&v| v == 0.0));
-        tapered_floor(&samples, Range { start_s: 9.0, end_s: 12.0 }, &mut out);
+        tapered_floor(&samples, (&level, 0.0), Range { start_s: 9.0, end_s: 12.0 }, &mut out);
         assert!(out.iter().all(|&v| v == 0.0));
         let df = 100.0 / FLOOR_SAMPLES as f64;
         let floor = band_energies(&[0.0; FLOOR_SAMPLES / 2 + 1], &band_bins(df, FLOOR_SAMPLES / 2 + 1), df);

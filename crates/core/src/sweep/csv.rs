@@ -29,7 +29,11 @@ rear_end_drop_ratio,rear_end_rebound_ratio,rear_end_rebound_s,ln_floor_front_exc
 ,ln_floor_rear_free_2_4_hz,ln_floor_rear_free_4_8_hz,ln_floor_rear_free_8_16_hz\
 ,ln_floor_rear_free_16_30_hz,ln_floor_rear_late_0.3_1_hz,ln_floor_rear_late_1_2_hz\
 ,ln_floor_rear_late_2_4_hz,ln_floor_rear_late_4_8_hz,ln_floor_rear_late_8_16_hz\
-,ln_floor_rear_late_16_30_hz";
+,ln_floor_rear_late_16_30_hz,ln_floor_front_end_excitation_0.3_1_hz,ln_floor_front_end_excitation_1_2_hz\
+,ln_floor_front_end_excitation_2_4_hz,ln_floor_front_end_excitation_4_8_hz,ln_floor_front_end_excitation_8_16_hz\
+,ln_floor_front_end_excitation_16_30_hz,ln_floor_front_end_free_0.3_1_hz,ln_floor_front_end_free_1_2_hz\
+,ln_floor_front_end_free_2_4_hz,ln_floor_front_end_free_4_8_hz,ln_floor_front_end_free_8_16_hz\
+,ln_floor_front_end_free_16_30_hz";
 
 /// Number of measured columns (empty unless the crossing was judged).
 pub const MEASURED: usize = AXLE_MEASURED + FLOOR_FEATURES;

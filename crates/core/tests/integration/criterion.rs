@@ -482,3 +482,25 @@ fn an_oil_empty_end_passes_less_of_its_climb_and_rings_on_in_the_floor_spectrum(
         }
     });
 }
+
+#[test]
+fn the_front_end_windows_show_the_front_the_box_barely_sees() {
+    // Windows 0 and 1 are the floor at the box in the front excitation and the front's free motion, 5 and 6
+    // the same of the body's front end. The box behind the driver sits near the point the front wheels'
+    // climb moves least: the front end moves more in the body bands (0–4 Hz), and an oil-empty front's free
+    // ringing in 4–8 Hz shows at the front end even where friction hides it from the box.
+    each_worn_axle_against_intact(|friction_n, worn, e, intact| {
+        let (e, intact) = (e.floor_band_energies, intact.floor_band_energies);
+        for b in 0..3 {
+            assert!(intact[5][b] > intact[0][b] + 1.5, "{friction_n} N, band {b}: {intact:?}");
+        }
+        let rise = |w: usize, b: usize| e[w][b] - intact[w][b];
+        if worn == 0 {
+            assert!(rise(6, 3) > 0.8 && rise(6, 3) > rise(1, 3) + 0.8, "{friction_n} N: {e:?} vs {intact:?}");
+        } else {
+            for w in 5..7 {
+                assert!((0..6).all(|b| rise(w, b).abs() < 0.3), "{friction_n} N: {e:?} vs {intact:?}");
+            }
+        }
+    });
+}
