@@ -891,12 +891,12 @@ impl LimitDerivation {
 /// allows 0.3 % false fails (specificity 99.7 %) against 3 % false passes (sensitivity 97 %), a weight of
 /// 10 on the cars judged; but an intact car the sweep has not seen scores high more often than the sweep's
 /// own intact crossings (on 3000 crossings of `vdamp simulate --random 3000 --seed 555` the rear failed
-/// 1.2–2.6 % of the intact axles where the sweep failed 0.5 %), so the sweep's false fails weigh twice that.
-/// Chosen over four three-draw sweeps (seeds 1–4) on the goal's cost (10 × false fails + false passes), in a
-/// scikit-learn prototype of this fit:
-/// weight 10 cost 48–94 on the development set (`--random 800 --seed 77`) and 309–567 on the 3000, weight
-/// 20 48–81 and 290–441, weight 40 50–77 and 290–381 with a third more false passes.
-pub const FALSE_FAIL_WEIGHT: usize = 20;
+/// 1.2–2.6 % of the intact axles where the sweep failed 0.5 %), so the sweep's false fails weigh more.
+/// Chosen on the goal's cost (10 × false fails + false passes) on the development set (`--random 800
+/// --seed 77`) and the 3000 together, with real default sweeps of seeds 1, 2 and 3 (this build's evidence):
+/// weight 20 cost 238 / 284 / 356, 30 253 / 271 (seeds 1, 2), 40 229 / 225 / 336, 60 221 / 232, 80 235 /
+/// 245. Session 6's prototype of the fit, with its evidence, had found 20 (10 costing more).
+pub const FALSE_FAIL_WEIGHT: usize = 40;
 
 impl LimitDerivation {
     /// Fits the combined method: an L2-regularised multinomial logistic regression of the four cases on the
