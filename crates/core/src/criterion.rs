@@ -1370,7 +1370,7 @@ impl Evaluator {
             }
             // The kick itself: the jerk maximum near the score peak.
             let rear = argmax(kick, first.saturating_sub(3), (first + 4).min(n)).0;
-            let rear = front_pattern_rear(kick, score, strongest.1, front.0, rear, lo..hi).unwrap_or(rear);
+            let rear = front_pattern_rear(kick, score, front.0, rear, lo..hi).unwrap_or(rear);
             (front.0, rear, rest)
         } else {
             // Pitch rate only: tangent onsets; the rear is the steepest nose-down rise in its window.
@@ -1716,7 +1716,6 @@ fn largest_decimated(x: &[f64], a: usize, b: usize) -> f64 {
 fn front_pattern_rear(
     kick: &[f64],
     score: &[f64],
-    strongest_score: f64,
     front: f64,
     picked: f64,
     window: core::ops::Range<usize>,
@@ -1767,7 +1766,7 @@ fn front_pattern_rear(
     }
     let matched = argmax(kick, best.1.saturating_sub(3), (best.1 + 4).min(n)).0;
     let rises = (matched as usize).saturating_sub(3)..(matched as usize + 4).min(n);
-    (score[rises].iter().fold(f64::NEG_INFINITY, |m, &s| m.max(s)) / strongest_score > 0.0).then_some(matched)
+    score[rises].iter().any(|&s| s > 0.0).then_some(matched)
 }
 
 /// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.
@@ -2029,7 +2028,7 @@ mod tests {
             kick[at] = v;
         }
         let rising = alloc::vec![1.0; 400];
-        let pick = |picked: f64, score: &[f64]| front_pattern_rear(&kick, score, 1.0, 40.0, picked, 100..300);
+        let pick = |picked: f64, score: &[f64]| front_pattern_rear(&kick, score, 40.0, picked, 100..300);
         assert_eq!(pick(230.0, &rising), Some(160.0));
         // Where the pattern agrees, the kick found stands.
         assert_eq!(pick(161.0, &rising), None);
@@ -2038,7 +2037,7 @@ mod tests {
         score[155..170].fill(0.0);
         assert_eq!(pick(230.0, &score), None);
         // A log that ends inside the front passage's pattern keeps the kick found.
-        assert_eq!(front_pattern_rear(&kick[..65], &rising[..65], 1.0, 40.0, 50.0, 45..60), None);
+        assert_eq!(front_pattern_rear(&kick[..65], &rising[..65], 40.0, 50.0, 45..60), None);
     }
 
     #[test]

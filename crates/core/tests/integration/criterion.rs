@@ -348,6 +348,18 @@ fn a_small_climb_at_a_noisy_box_is_found_and_not_taken_for_a_reversed_crossing()
     assert_eq!(streamed, e);
 }
 
+/// Development case `index` (`vdamp simulate --random 800 --seed 77`) is judged with the time between its
+/// axles within 50 ms of the truth.
+fn assert_rear_arrival_within_50_ms(index: u64) {
+    let case = vdamp_core::validation::random_case(77, index);
+    let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).unwrap();
+    let (samples, truth) = (sim.run_to_vec().unwrap(), sim.truth());
+    let e = evaluator().evaluate(&samples, case.vehicle.wheelbase_m).expect("judged");
+    let lag = e.instants.rear_axle_s - e.instants.front_axle_s;
+    let true_lag = truth.rear_axle_at_bump_s - truth.front_axle_at_bump_s;
+    assert!((lag - true_lag).abs() < 0.05, "case {index}: {lag} s between the axles, truly {true_lag} s");
+}
+
 #[test]
 fn the_rear_climb_is_found_under_the_bodys_own_swing() {
     // Heavy cars of the development set over high bumps, whose body swings so hard that the raw floor jerk
@@ -355,13 +367,7 @@ fn the_rear_climb_is_found_under_the_bodys_own_swing() {
     // early), front-worn (97, 2.4 t: its end's swing 0.38 s late) and rear-worn (758, 2.3 t: the worn
     // end's bounce 0.57 s late). Above the body modes the climb's kick stands out.
     for index in [180, 97, 758] {
-        let case = vdamp_core::validation::random_case(77, index);
-        let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).unwrap();
-        let (samples, truth) = (sim.run_to_vec().unwrap(), sim.truth());
-        let e = evaluator().evaluate(&samples, case.vehicle.wheelbase_m).expect("judged");
-        let lag = e.instants.rear_axle_s - e.instants.front_axle_s;
-        let true_lag = truth.rear_axle_at_bump_s - truth.front_axle_at_bump_s;
-        assert!((lag - true_lag).abs() < 0.05, "case {index}: {lag} s between the axles, truly {true_lag} s");
+        assert_rear_arrival_within_50_ms(index);
     }
 }
 
@@ -372,13 +378,7 @@ fn the_rear_arrival_is_where_the_front_passages_kicks_recur() {
     // and 277 (1.1 t, 0.41 s late), and rear-worn 510, refused as too slow. The rear wheels meet the bump the
     // front ones met, so the floor's climb-and-landing kicks of the front passage recur where they arrive.
     for index in [154, 349, 277, 510] {
-        let case = vdamp_core::validation::random_case(77, index);
-        let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).unwrap();
-        let (samples, truth) = (sim.run_to_vec().unwrap(), sim.truth());
-        let e = evaluator().evaluate(&samples, case.vehicle.wheelbase_m).expect("judged");
-        let lag = e.instants.rear_axle_s - e.instants.front_axle_s;
-        let true_lag = truth.rear_axle_at_bump_s - truth.front_axle_at_bump_s;
-        assert!((lag - true_lag).abs() < 0.05, "case {index}: {lag} s between the axles, truly {true_lag} s");
+        assert_rear_arrival_within_50_ms(index);
     }
 }
 
