@@ -187,9 +187,6 @@ pub const FLOOR_WINDOW_NAMES: [&str; FLOOR_WINDOWS] = [
 /// Number of windows of the floor's spectrum.
 pub const FLOOR_WINDOWS: usize = 7;
 
-/// The windows from this one on are of the body's front end, not of the floor at the box.
-const FRONT_END_WINDOWS_FROM: usize = 5;
-
 /// The octave bands of the floor's spectrum, Hz (`[lo, hi)`): the body modes in the first three, the
 /// wheels' climb and hop above. While its wheels climb, an intact damper passes more of their fast motion
 /// above 4 Hz to the body (its force grows with the speed of the stroke); afterwards an oil-empty one leaves
@@ -1181,30 +1178,28 @@ impl Evaluator {
         let front_excitation =
             Range { start_s: r.front_excitation.start_s - 0.1, end_s: r.front_excitation.end_s + 0.2 };
         let front_free = Range { start_s: r.front_excitation.end_s + 0.2, end_s: r.rear_excitation.start_s };
+        let front_lever = self.cfg.end_levers_m(wheelbase_m)[0];
+        // Each window with the lever, behind the box, of the point whose vertical acceleration it reads.
         let windows = [
-            front_excitation,
-            front_free,
-            Range { start_s: r.rear_excitation.start_s - 0.1, end_s: after + 0.2 },
-            Range { start_s: after + 0.2, end_s: after + 1.2 },
-            Range { start_s: after + 1.2, end_s: after + 2.2 },
-            front_excitation,
-            front_free,
+            (front_excitation, 0.0),
+            (front_free, 0.0),
+            (Range { start_s: r.rear_excitation.start_s - 0.1, end_s: after + 0.2 }, 0.0),
+            (Range { start_s: after + 0.2, end_s: after + 1.2 }, 0.0),
+            (Range { start_s: after + 1.2, end_s: after + 2.2 }, 0.0),
+            (front_excitation, front_lever),
+            (front_free, front_lever),
         ];
         let pitch_accel = &self.pitch_accel[..samples.len()];
-        let front_lever = self.cfg.end_levers_m(wheelbase_m)[0];
-        let lever = |w: usize| if w >= FRONT_END_WINDOWS_FROM { front_lever } else { 0.0 };
         let df = self.floor_plan.df();
         let bins = &self.floor_bins;
         let mut energies = [[0.0; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         for first in (0..FLOOR_WINDOWS).step_by(2) {
-            tapered_floor(samples, (pitch_accel, lever(first)), windows[first], &mut self.range[..FLOOR_SAMPLES]);
+            let (window, lever) = windows[first];
+            tapered_floor(samples, (pitch_accel, lever), window, &mut self.range[..FLOOR_SAMPLES]);
             match windows.get(first + 1) {
-                Some(&second) => tapered_floor(
-                    samples,
-                    (pitch_accel, lever(first + 1)),
-                    second,
-                    &mut self.range_pair[..FLOOR_SAMPLES],
-                ),
+                Some(&(second, lever)) => {
+                    tapered_floor(samples, (pitch_accel, lever), second, &mut self.range_pair[..FLOOR_SAMPLES]);
+                }
                 None => self.range_pair[..FLOOR_SAMPLES].fill(0.0),
             }
             let [a, b] = &mut self.floor_spectra;

@@ -440,6 +440,11 @@ mod tests {
         (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
     }
 
+    /// `m` normal draws of `rng`, times `scale`, plus `offset`.
+    fn noisy(rng: &mut Rng, m: usize, scale: f64, offset: f64) -> Vec<f64> {
+        (0..m).map(|_| rng.normal() * scale + offset).collect()
+    }
+
     /// Each pair of samples equal to 1e-12.
     fn assert_equal(got: &[f64], want: &[f64]) {
         for (g, w) in got.iter().zip(want) {
@@ -477,7 +482,7 @@ mod tests {
     #[test]
     fn esd_of_zero_padded_range_matches_naive_dft_and_parseval() {
         let mut rng = Rng::new(2);
-        let x: Vec<f64> = (0..137).map(|_| rng.normal()).collect();
+        let x = noisy(&mut rng, 137, 1.0, 0.0);
         let dt = 0.01;
         let mut plan = EsdPlan::new(512, dt);
         let mut esd = alloc::vec![0.0; 257];
@@ -516,8 +521,7 @@ mod tests {
     fn band_pass_matches_a_naive_dft_filter_for_both_signals_of_the_pair() {
         let mut rng = Rng::new(3);
         let (n, m, dt) = (256, 200, 0.01);
-        let a: Vec<f64> = (0..m).map(|_| rng.normal() + 3.0).collect();
-        let b: Vec<f64> = (0..m).map(|_| rng.normal() - 1.0).collect();
+        let (a, b) = (noisy(&mut rng, m, 1.0, 3.0), noisy(&mut rng, m, 1.0, -1.0));
         let mut band = BandPass::new(n, dt, 0.4, 4.0);
         let (mut fa, mut fb) = (alloc::vec![0.0; m], alloc::vec![0.0; m]);
         band.apply(&a, &b, &mut fa, &mut fb);
@@ -556,8 +560,7 @@ mod tests {
     fn the_narrow_band_equals_its_own_band_pass_and_leaves_the_wide_one_unchanged() {
         let mut rng = Rng::new(5);
         let m = 700;
-        let a: Vec<f64> = (0..m).map(|_| rng.normal() + 1.0).collect();
-        let b: Vec<f64> = (0..m).map(|_| rng.normal() * 2.0).collect();
+        let (a, b) = (noisy(&mut rng, m, 1.0, 1.0), noisy(&mut rng, m, 2.0, 0.0));
         let mut both = BandPass::new(1024, 0.01, 0.4, 4.0);
         let mut wide = BandPass::new(1024, 0.01, 0.4, 4.0);
         let mut narrow = BandPass::new(1024, 0.01, 0.4, 2.5);
@@ -586,8 +589,7 @@ mod tests {
     fn a_band_again_equals_its_own_band_pass_of_the_same_pair() {
         let mut rng = Rng::new(6);
         let m = 600;
-        let a: Vec<f64> = (0..m).map(|_| rng.normal() + 0.5).collect();
-        let b: Vec<f64> = (0..m).map(|_| rng.normal() * 3.0).collect();
+        let (a, b) = (noisy(&mut rng, m, 1.0, 0.5), noisy(&mut rng, m, 3.0, 0.0));
         let mut shared = BandPass::new(1024, 0.01, 0.4, 4.0);
         let mut own = BandPass::new(1024, 0.01, 0.4, 8.0);
         let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| alloc::vec![0.0; m]);
@@ -607,8 +609,7 @@ mod tests {
     #[test]
     fn esd_pair_equals_two_single_esds() {
         let mut rng = Rng::new(4);
-        let x: Vec<f64> = (0..300).map(|_| rng.normal()).collect();
-        let y: Vec<f64> = (0..137).map(|_| rng.normal() * 3.0).collect();
+        let (x, y) = (noisy(&mut rng, 300, 1.0, 0.0), noisy(&mut rng, 137, 3.0, 0.0));
         let mut plan = EsdPlan::new(512, 0.01);
         let (mut ex, mut ey, mut px, mut py) =
             (alloc::vec![0.0; 257], alloc::vec![0.0; 257], alloc::vec![0.0; 257], alloc::vec![0.0; 257]);
