@@ -209,7 +209,6 @@ pub struct Checked {
 /// `vdamp validate` both judge every log through [`Checker::check`].
 #[derive(Debug)]
 pub struct Checker {
-    method: Method,
     opts: ReadOptions,
     wheelbase: Option<f64>,
     evaluator: Evaluator,
@@ -227,13 +226,13 @@ impl Checker {
     ) -> Self {
         let limits = limits.limits();
         let mut evaluator = Evaluator::new(cfg, limits, EVALUATOR_CAPACITY);
-        evaluator.set_method(*method);
-        Self { method: *method, opts, wheelbase, evaluator }
+        evaluator.set_method(method.clone());
+        Self { opts, wheelbase, evaluator }
     }
 
     /// The method the logs are judged with.
-    pub fn method(&self) -> Method {
-        self.method
+    pub fn method(&self) -> &Method {
+        self.evaluator.method()
     }
 
     /// The evaluator (its last spectra, for plots).
@@ -293,8 +292,9 @@ impl Checker {
         let log = read(&bytes, opts).map_err(|e| ("bad_log", e.to_string()))?;
         let l = log.wheelbase(self.wheelbase).map_err(|e| ("bad_log", e.to_string()))?;
         if log.samples.len() > EVALUATOR_CAPACITY {
+            let method = self.evaluator.method().clone();
             self.evaluator = Evaluator::new(*self.evaluator.config(), *self.evaluator.limits(), log.samples.len());
-            self.evaluator.set_method(self.method);
+            self.evaluator.set_method(method);
         }
         let mut warnings = Vec::new();
         if !log.present[2] {

@@ -21,10 +21,12 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use vdamp_core::network::Network;
 use vdamp_core::sweep::csv::Record;
 use vdamp_core::sweep::limits::{sig, LimitsFile};
 use vdamp_core::sweep::{
-    shard_range, LevelKind, LimitDerivation, Outcome, Progress, Row, SweepOptions, SweepSpec, Worker, DEFAULT_SETS,
+    shard_range, FitRunner, LevelKind, LimitDerivation, Outcome, Progress, Row, SweepOptions, SweepSpec, Worker,
+    DEFAULT_SETS,
 };
 
 use crate::error::{CliError, CliResult};
@@ -349,8 +351,9 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
     }
     let limits = if args.shard.is_none() {
         let limits = derivation.derive().map_err(|e| CliError::input(format!("cannot derive limits: {e}")))?;
-        let (model, fit) =
-            derivation.fit_combined().map_err(|e| CliError::input(format!("cannot fit the combined method: {e}")))?;
+        let (model, fit) = pool
+            .install(|| derivation.fit_combined_with(&OnAllCores))
+            .map_err(|e| CliError::input(format!("cannot fit the combined method: {e}")))?;
         for (name, l) in ["front", "rear"].iter().zip(&limits) {
             let _ = writeln!(
                 summary,
@@ -442,4 +445,14 @@ fn limits_json(file: &LimitsFile) -> serde_json::Result<String> {
     let mut text = serde_json::to_string_pretty(&serde_json::to_value(file)?)?;
     text.push('\n');
     Ok(text)
+}
+
+/// The combined method's fits on the rayon pool in use; they come back in fold order.
+struct OnAllCores;
+
+impl FitRunner for OnAllCores {
+    fn run(&self, fits: usize, fit: &(dyn Fn(usize) -> Network + Sync)) -> Vec<Network> {
+        use rayon::prelude::*;
+        (0..fits).into_par_iter().map(fit).collect()
+    }
 }

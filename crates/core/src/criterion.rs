@@ -315,12 +315,12 @@ pub(crate) const fn concat_names<const A: usize, const B: usize, const N: usize>
 /// The worn cases the combined method tells from an intact car, in order: front axle, rear axle, both.
 pub const WORN_CASES: [&str; 3] = ["front_oil_empty", "rear_oil_empty", "both_oil_empty"];
 
-/// The combined method's model: a multinomial logistic regression of the four cases (intact, and the
-/// [`WORN_CASES`]) on a crossing's standardised features. Case `c`'s weight is
-/// `exp(bias[c] + Σ weights[c]·(feature − mean)/scale)` against 1 for intact; an axle's score is the log-odds
-/// of it being worn (the cases that include it against the others) minus its threshold, and it fails when
-/// its score is above 0. Fitted by [`crate::sweep`] on the sweep's crossings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The combined method's model: [`crate::network::Network`]s of the four cases (intact, and the
+/// [`WORN_CASES`]) on a crossing's standardised features `(feature − mean) / scale`, each fitted by
+/// [`crate::sweep`] on the sweep's crossings without one fifth of its parameter sets. An axle's score is its
+/// log-odds of being worn (the cases that include it against the others), averaged over the networks, minus
+/// its threshold; it fails when its score is above 0.
+#[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
 pub struct CombinedModel {
     /// Feature means of the fitting set.
@@ -329,11 +329,8 @@ pub struct CombinedModel {
     /// Feature standard deviations of the fitting set.
     #[cfg_attr(feature = "serde", serde(with = "feature_values"))]
     pub scale: [f64; FEATURES],
-    /// Weights of the standardised features, per worn case.
-    #[cfg_attr(feature = "serde", serde(with = "feature_weights"))]
-    pub weights: [[f64; FEATURES]; 3],
-    /// Offsets, per worn case.
-    pub biases: [f64; 3],
+    /// The networks whose log-odds are averaged (at least one).
+    pub networks: Vec<crate::network::Network>,
     /// `[front, rear]` log-odds above which the axle fails.
     pub thresholds: [f64; 2],
 }
@@ -356,51 +353,23 @@ mod feature_values {
     }
 }
 
-/// (De)serialises a model's weights, one list per worn case.
-#[cfg(feature = "serde")]
-mod feature_weights {
-    use super::FEATURES;
-    use serde::de::Error as _;
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(weights: &[[f64; FEATURES]; 3], s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(weights.iter().map(<[f64; FEATURES]>::as_slice))
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[[f64; FEATURES]; 3], D::Error> {
-        let lists = alloc::vec::Vec::<alloc::vec::Vec<f64>>::deserialize(d)?;
-        let cases = lists.len();
-        let mut weights = [[0.0; FEATURES]; 3];
-        if cases != 3 {
-            return Err(D::Error::invalid_length(cases, &"one list per worn case (3)"));
-        }
-        for (out, list) in weights.iter_mut().zip(lists) {
-            let len = list.len();
-            *out = list
-                .try_into()
-                .map_err(|_| D::Error::invalid_length(len, &"one weight per feature (FEATURE_NAMES)"))?;
-        }
-        Ok(weights)
-    }
-}
-
 impl CombinedModel {
-    /// The log-odds `[front, rear]` of each axle being worn, before the thresholds.
+    /// The features standardised as the networks read them.
+    pub fn standardised(&self, features: &[f64; FEATURES]) -> [f64; FEATURES] {
+        core::array::from_fn(|i| (features[i] - self.mean[i]) / self.scale[i])
+    }
+
+    /// The log-odds `[front, rear]` of each axle being worn, before the thresholds (NaN without networks).
     pub fn log_odds(&self, features: &[f64; FEATURES]) -> [f64; 2] {
-        let mut z = [0.0; 3];
-        for (c, zc) in z.iter_mut().enumerate() {
-            *zc = self.biases[c];
-            for i in 0..FEATURES {
-                *zc += self.weights[c][i] * (features[i] - self.mean[i]) / self.scale[i];
-            }
+        let x = self.standardised(features);
+        let mut sum = [0.0; 2];
+        for net in &self.networks {
+            let [f, r] = crate::network::axle_log_odds(&net.logits(&x));
+            sum[0] += f;
+            sum[1] += r;
         }
-        // ln(e^a + e^b) without overflow.
-        let ln_sum = |a: f64, b: f64| {
-            let m = a.max(b);
-            m + crate::math::ln(crate::math::exp(a - m) + crate::math::exp(b - m))
-        };
-        // Intact is the reference case (z = 0).
-        [ln_sum(z[0], z[2]) - ln_sum(0.0, z[1]), ln_sum(z[1], z[2]) - ln_sum(0.0, z[0])]
+        let n = self.networks.len() as f64;
+        sum.map(|s| s / n)
     }
 
     /// The scores `[front, rear]`: log-odds minus thresholds (an axle fails above 0).
@@ -408,12 +377,19 @@ impl CombinedModel {
         let [f, r] = self.log_odds(features);
         [f - self.thresholds[0], r - self.thresholds[1]]
     }
+
+    /// Heap bytes the model holds.
+    pub fn heap_bytes(&self) -> usize {
+        self.networks.capacity() * core::mem::size_of::<crate::network::Network>()
+            + self.networks.iter().map(crate::network::Network::heap_bytes).sum::<usize>()
+    }
 }
 
 /// How the verdict is reached from a crossing's evidence.
-// The model is a few hundred bytes held once per evaluator; boxing it would allocate for nothing.
+// The model's standardisation is about a kilobyte held once per evaluator (its networks are on the heap);
+// boxing it would allocate for nothing.
 #[allow(clippy::large_enum_variant)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Method {
     /// The paper's criterion: an axle fails when its K exceeds its [`Limits`] value.
     PaperEsd,
@@ -897,27 +873,32 @@ impl Evaluator {
         &self.pitch[..n.min(self.pitch.len())]
     }
 
-    /// Heap bytes held by the evaluator's buffers.
+    /// Heap bytes held by the evaluator's buffers and its method's model.
     pub fn heap_bytes(&self) -> usize {
-        (self.pitch.capacity()
-            + self.smooth.capacity()
-            + self.az_smooth.capacity()
-            + self.jerk.capacity()
-            + self.az_high.capacity()
-            + self.kick.capacity()
-            + self.score.capacity()
-            + self.pitch_accel.capacity()
-            + self.front_end.capacity()
-            + self.rear_end.capacity()
-            + self.front_swing.capacity()
-            + self.rear_swing.capacity()
-            + self.front_climb.capacity()
-            + self.rear_climb.capacity()
-            + self.floor_centre.capacity()
-            + self.range.capacity()
-            + self.range_pair.capacity()
-            + self.last.iter().chain(&self.floor_spectra).map(Vec::capacity).sum::<usize>())
-            * core::mem::size_of::<f64>()
+        let model = match &self.method {
+            Method::Combined(m) => m.heap_bytes(),
+            Method::PaperEsd => 0,
+        };
+        model
+            + (self.pitch.capacity()
+                + self.smooth.capacity()
+                + self.az_smooth.capacity()
+                + self.jerk.capacity()
+                + self.az_high.capacity()
+                + self.kick.capacity()
+                + self.score.capacity()
+                + self.pitch_accel.capacity()
+                + self.front_end.capacity()
+                + self.rear_end.capacity()
+                + self.front_swing.capacity()
+                + self.rear_swing.capacity()
+                + self.front_climb.capacity()
+                + self.rear_climb.capacity()
+                + self.floor_centre.capacity()
+                + self.range.capacity()
+                + self.range_pair.capacity()
+                + self.last.iter().chain(&self.floor_spectra).map(Vec::capacity).sum::<usize>())
+                * core::mem::size_of::<f64>()
             + self.plan.heap_bytes()
             + self.floor_plan.heap_bytes()
             + self.band.heap_bytes()

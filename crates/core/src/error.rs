@@ -32,9 +32,6 @@ pub enum Error {
     /// A log cannot be read (or gives no wheelbase).
     #[error(transparent)]
     Log(#[from] crate::log::LogError),
-    /// The combined method's fit found no model (the cases are all there, the fit itself failed).
-    #[error("the combined method's fit failed: {0}")]
-    FitFailed(crate::sweep::FitFailure),
     /// A caller-provided buffer is shorter than the result.
     #[error("output buffer holds {got} samples, {needed} are needed")]
     BufferTooSmall {

@@ -20,6 +20,7 @@ pub mod fleet;
 pub mod log;
 mod math;
 pub mod model;
+pub mod network;
 pub mod rng;
 pub mod road;
 pub mod sample;

@@ -322,7 +322,7 @@ pub type Outcome = Result<Judged, Failure>;
 pub fn judge(log: &Log, wheelbase: Option<f64>, evaluator: &mut Evaluator) -> Outcome {
     let l = log.wheelbase(wheelbase).map_err(Failure::Log)?;
     if log.samples.len() > EVALUATOR_CAPACITY {
-        let method = *evaluator.method();
+        let method = evaluator.method().clone();
         *evaluator = Evaluator::new(*evaluator.config(), *evaluator.limits(), log.samples.len());
         evaluator.set_method(method);
     }
@@ -626,7 +626,7 @@ fn check(
             .collect::<PyResult<_>>()?
     };
     let outcomes: Vec<(Option<String>, Outcome)> = py.detach(|| {
-        let mut evaluator = evaluator(&limits, method, cfg);
+        let mut evaluator = evaluator(&limits, method.clone(), cfg);
         inputs
             .into_iter()
             .map(|input| match input {

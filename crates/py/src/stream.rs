@@ -77,8 +77,9 @@ impl PyEvaluator {
         let method = crate::check::judging_method(py, &limits, method)?;
         let cfg = crate::check::criterion_config(py, box_side)?;
         let mut inner = StreamingEvaluator::new(cfg, limits.limits(), wheelbase_m, capacity);
+        let name = method.name();
         inner.set_method(method);
-        Ok(Self { inner, method: method.name(), wheelbase_m, capacity, raise_on_refusal, finished: false })
+        Ok(Self { inner, method: name, wheelbase_m, capacity, raise_on_refusal, finished: false })
     }
 
     /// Takes one 100 Hz sample; returns the result once, when the crossing is complete, else None.

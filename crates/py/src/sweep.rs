@@ -16,9 +16,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use vdamp_core::fleet::ParameterSpace;
+use vdamp_core::network::Network;
 use vdamp_core::sweep::csv::{axle_results, floor_band_energies, Record, Status, HEADER, MEASURED, MEASURED_COLUMNS};
 use vdamp_core::sweep::limits::LimitsFile;
-use vdamp_core::sweep::{shard_range, LevelKind, LimitDerivation, Row, SweepOptions, SweepSpec, Worker};
+use vdamp_core::sweep::{shard_range, FitRunner, LevelKind, LimitDerivation, Row, SweepOptions, SweepSpec, Worker};
 
 use crate::errors::{core_error, parameter, parameter_named};
 
@@ -91,10 +92,18 @@ fn spec(py: Python<'_>, o: &Options) -> PyResult<(SweepSpec, String)> {
 }
 
 /// The limit file's text, as `vdamp sweep` writes it.
-fn limits_text(spec: &SweepSpec, registry: &str, derivation: &LimitDerivation) -> PyResult<String> {
+/// The combined method's network fits are the long part: they run on `pool` with the interpreter detached.
+fn limits_text(
+    py: Python<'_>,
+    spec: &SweepSpec,
+    registry: &str,
+    derivation: &LimitDerivation,
+    pool: &rayon::ThreadPool,
+) -> PyResult<String> {
     let limits = derivation.derive().map_err(|e| parameter(format!("cannot derive limits: {e}")))?;
-    let (model, fit) =
-        derivation.fit_combined().map_err(|e| parameter(format!("cannot fit the combined method: {e}")))?;
+    let (model, fit) = py
+        .detach(|| pool.install(|| derivation.fit_combined_with(&OnAllCores)))
+        .map_err(|e| parameter(format!("cannot fit the combined method: {e}")))?;
     let file = LimitsFile::new(spec, registry, derivation, &limits, &model, &fit);
     let value = serde_json::to_value(&file).map_err(|e| parameter(e.to_string()))?;
     let mut text = serde_json::to_string_pretty(&value).map_err(|e| parameter(e.to_string()))?;
@@ -206,7 +215,7 @@ fn sweep<'py>(
             record
         })
         .collect();
-    let limits = if shard.is_none() { Some(limits_text(&spec, &registry, &derivation)?) } else { None };
+    let limits = if shard.is_none() { Some(limits_text(py, &spec, &registry, &derivation, &pool)?) } else { None };
     let out = PyDict::new(py);
     out.set_item("columns", columns(py, &records)?)?;
     out.set_item("csv", csv)?;
@@ -261,8 +270,10 @@ fn derive_limits(py: Python<'_>, options: Options, columns: Bound<'_, PyDict>) -
                     *v = m[i];
                 }
                 let [front, rear] = axle_results(&values);
+                let job = spec.job(i);
                 derivation.add_judged(
-                    spec.cases[spec.job(i).case].truth(),
+                    spec.cases[job.case].truth(),
+                    job.set,
                     &front,
                     &rear,
                     &floor_band_energies(&values),
@@ -273,7 +284,18 @@ fn derive_limits(py: Python<'_>, options: Options, columns: Bound<'_, PyDict>) -
             None => return Err(parameter(format!("row {i}: unknown status {s:?}"))),
         }
     }
-    limits_text(&spec, &registry, &derivation)
+    let pool = rayon::ThreadPoolBuilder::new().build().map_err(|e| parameter(e.to_string()))?;
+    limits_text(py, &spec, &registry, &derivation, &pool)
+}
+
+/// The combined method's fits on the rayon pool in use; they come back in fold order.
+struct OnAllCores;
+
+impl FitRunner for OnAllCores {
+    fn run(&self, fits: usize, fit: &(dyn Fn(usize) -> Network + Sync)) -> Vec<Network> {
+        use rayon::prelude::*;
+        (0..fits).into_par_iter().map(fit).collect()
+    }
 }
 
 /// Adds `SWEEP_CSV_HEADER`, `sweep` and `derive_limits`.

@@ -40,7 +40,7 @@ fn validate<'py>(
         }
     }
     let tally = py.detach(|| {
-        let mut evaluator = evaluator(&limits_file, method, vdamp_core::criterion::CriterionConfig::default());
+        let mut evaluator = evaluator(&limits_file, method.clone(), vdamp_core::criterion::CriterionConfig::default());
         let mut tally = Tally::default();
         for (r, path) in rows.iter().zip(&paths) {
             let outcome = read_file(path, &ReadOptions::default()).and_then(|log| judge(&log, None, &mut evaluator));

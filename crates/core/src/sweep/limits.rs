@@ -30,8 +30,7 @@ pub fn round_model(m: &CombinedModel) -> CombinedModel {
     CombinedModel {
         mean: m.mean.map(r),
         scale: m.scale.map(r),
-        weights: m.weights.map(|w| w.map(r)),
-        biases: m.biases.map(r),
+        networks: m.networks.iter().map(|n| n.map(r)).collect(),
         thresholds: m.thresholds.map(r),
     }
 }
@@ -273,7 +272,9 @@ impl LimitsInput {
     pub fn method(&self, choice: Option<&str>) -> Result<crate::criterion::Method, LimitsError> {
         match choice.unwrap_or(&self.method) {
             "paper_esd" => Ok(crate::criterion::Method::PaperEsd),
-            "combined" => self.combined.map(crate::criterion::Method::Combined).ok_or(LimitsError::CombinedUnavailable),
+            "combined" => {
+                self.combined.clone().map(crate::criterion::Method::Combined).ok_or(LimitsError::CombinedUnavailable)
+            }
             other => Err(LimitsError::UnknownMethod(other.into())),
         }
     }

@@ -30,6 +30,7 @@ use crate::criterion::{
 use crate::error::{Error, Result};
 use crate::estimate::Level;
 use crate::fleet::ParameterSet;
+use crate::network::{Network, Training};
 use crate::road::{Bump, BumpShape};
 use crate::sample::Sample;
 use crate::sensor::SensorModel;
@@ -736,6 +737,8 @@ struct Labelled {
 struct LabelledCrossing {
     features: [f64; FEATURES],
     case: u8,
+    /// The crossing's parameter set ([`Job::set`]): the fit holds sets out, not crossings.
+    set: u32,
 }
 
 /// Adds the `seen`-th item of a stream to `items`, a uniform sample of at most [`MAX_LABELLED`] of them
@@ -795,17 +798,25 @@ impl LimitDerivation {
     pub fn add(&mut self, spec: &SweepSpec, row: &Row) {
         match &row.outcome {
             Outcome::Judged(e) => {
-                self.add_judged(spec.cases[row.job.case].truth(), &e.front, &e.rear, &e.floor_band_energies);
+                self.add_judged(
+                    spec.cases[row.job.case].truth(),
+                    row.job.set,
+                    &e.front,
+                    &e.rear,
+                    &e.floor_band_energies,
+                );
             }
             Outcome::Refused(_) => self.add_refused(),
         }
     }
 
-    /// Adds a judged crossing from its axles' truth and results and its floor's band energies (of the
-    /// results only what [`csv::axle_results`] recovers from a row of `crossings.csv` is used).
+    /// Adds a judged crossing from its axles' truth, its parameter set ([`Job::set`]), its axles' results
+    /// and its floor's band energies (of the results only what [`csv::axle_results`] recovers from a row of
+    /// `crossings.csv` is used).
     pub fn add_judged(
         &mut self,
         truth: [AxleTruth; 2],
+        set: usize,
         front: &AxleResult,
         rear: &AxleResult,
         floor_band_energies: &[[f64; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS],
@@ -825,6 +836,7 @@ impl LimitDerivation {
             let item = LabelledCrossing {
                 features: features(front, rear, floor_band_energies),
                 case: u8::from(f) + 2 * u8::from(r),
+                set: u32::try_from(set).unwrap_or(u32::MAX),
             };
             reservoir_push(&mut self.crossings, &mut self.crossings_seen, item, &mut self.crossing_reservoir);
         }
@@ -890,26 +902,72 @@ impl LimitDerivation {
 /// How many false passes one false fail of the combined method's threshold weighs on the sweep. The goal
 /// allows 0.3 % false fails (specificity 99.7 %) against 3 % false passes (sensitivity 97 %), a weight of
 /// 10 on the cars judged; but an intact car the sweep has not seen scores high more often than the sweep's
-/// own intact crossings (on 3000 crossings of `vdamp simulate --random 3000 --seed 555` the rear failed
-/// 1.2–2.6 % of the intact axles where the sweep failed 0.5 %), so the sweep's false fails weigh more.
+/// own intact crossings, even held out by set: the thresholds sit on the held-out scores of cars whose
+/// stiffness and damping come in the sweep's three levels, while a station's cars come in any mix of them.
 /// Chosen on the goal's cost (10 × false fails + false passes) on the development set (`--random 800
-/// --seed 77`) and the 3000 together, with real default sweeps of seeds 1, 2 and 3 (this build's evidence):
-/// weight 20 cost 238 / 284 / 356, 30 253 / 271 (seeds 1, 2), 40 229 / 225 / 336, 60 221 / 232, 80 235 /
-/// 245. Session 6's prototype of the fit, with its evidence, had found 20 (10 costing more).
-pub const FALSE_FAIL_WEIGHT: usize = 40;
+/// --seed 77`) and the 3000 together, with real default sweeps of seeds 1, 2 and 3 (the networks of this
+/// build; each weight's thresholds placed on the same held-out scores): weight 40 cost 92 / 361 / 260, 70
+/// 89 / 210 / 208, 100 101 / 203 / 208, 150 126 / 123 / 216, 200 126 / 123 / 228, 300 224 / 123 / 228.
+/// The logistic regression this model replaced cost 229 / 225 / 336 at its best weight, 40.
+pub const FALSE_FAIL_WEIGHT: usize = 150;
+
+/// The combined method's networks: the sweep's parameter sets are dealt into this many folds (set `i` into
+/// fold `i mod FOLDS`), and one network is trained without each fold. The thresholds are placed on each
+/// crossing's score by the network that did not see its set, so they allow for cars the fit has not seen;
+/// the check averages all of them.
+pub const FOLDS: usize = 5;
+
+/// How each of the combined method's networks is trained. Chosen with a numpy prototype trained on the
+/// default sweep (five folds of sets, thresholds on the held-out scores at the false-fail weight 40), scored
+/// by the goal's cost on the development set and the 3000 together: 60 epochs cost 79 against 120 for 30;
+/// a weight decay of 10 cost 79 against 80, 86 and 133 for 3, 0.1 and 100.
+pub const TRAINING: Training = Training { epochs: 60, batch: 200, learning_rate: 1e-3, weight_decay: 10.0, seed: 1 };
+
+/// Runs the combined method's independent network fits, one per fold: in turn ([`InTurn`]), or on all
+/// cores (the CLI's). The networks come back in fold order whatever the runner, so the fit is the same.
+pub trait FitRunner {
+    /// `fit(i)` for each `i < fits`, in order of `i`.
+    fn run(&self, fits: usize, fit: &(dyn Fn(usize) -> Network + Sync)) -> Vec<Network>;
+}
+
+/// Runs the fits one after another.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct InTurn;
+
+impl FitRunner for InTurn {
+    fn run(&self, fits: usize, fit: &(dyn Fn(usize) -> Network + Sync)) -> Vec<Network> {
+        (0..fits).map(fit).collect()
+    }
+}
 
 impl LimitDerivation {
-    /// Fits the combined method: an L2-regularised multinomial logistic regression of the four cases on the
-    /// standardised features of the crossings with both axles labelled; then per axle the threshold on its
-    /// log-odds of being worn, placed (like [`LimitDerivation::derive`]'s limits) where the fewest labelled
-    /// axles are misjudged, a false fail counting [`FALSE_FAIL_WEIGHT`] times, at the midpoint of the gap.
-    /// Returns the model and the fit's figures on the sweep (scores in place of criterion values).
+    /// [`LimitDerivation::fit_combined_with`] the fits in turn.
+    ///
+    /// # Errors
+    /// As [`LimitDerivation::fit_combined_with`].
+    pub fn fit_combined(&self) -> Result<(CombinedModel, [AxleLimit; 2])> {
+        self.fit_combined_with(&InTurn)
+    }
+
+    /// Fits the combined method on the crossings with both axles labelled: their features standardised,
+    /// one [`Network`] of the four cases per fold of the parameter sets ([`FOLDS`], [`TRAINING`]), trained
+    /// without that fold; then per axle the threshold on the log-odds of being worn, placed on each
+    /// crossing's held-out log-odds (by the network that did not see its set) like
+    /// [`LimitDerivation::derive`]'s limits: where the fewest labelled axles are misjudged, a false fail
+    /// counting [`FALSE_FAIL_WEIGHT`] times, at the midpoint of the gap. A sweep of one parameter set is
+    /// dealt into folds crossing by crossing instead. Returns the model and the held-out scores' figures
+    /// (scores in place of criterion values).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless intact crossings and a worn case of each axle were judged (or an
-    /// axle has no threshold to place); [`Error::FitFailed`] when the fit does not converge to a finite
-    /// model.
-    pub fn fit_combined(&self) -> Result<(CombinedModel, [AxleLimit; 2])> {
+    /// axle has no threshold to place).
+    pub fn fit_combined_with(&self, runner: &dyn FitRunner) -> Result<(CombinedModel, [AxleLimit; 2])> {
+        self.fit(runner, &TRAINING)
+    }
+
+    /// [`LimitDerivation::fit_combined_with`] with fold `i`'s network trained as `training` with the seed
+    /// `training.seed + i`.
+    fn fit(&self, runner: &dyn FitRunner, training: &Training) -> Result<(CombinedModel, [AxleLimit; 2])> {
         let missing = |name: &str| {
             Error::InvalidParameter {
             name: name.into(),
@@ -917,16 +975,30 @@ impl LimitDerivation {
             reason: "the combined method needs judged crossings of all four cases: intact, front, rear and both axles oil-empty",
         }
         };
-        let mut model = fit_multinomial(&self.crossings, 1.0, NEWTON_STEPS).map_err(|e| match e {
-            FitFailure::MissingCases => missing("cases"),
-            failure => Error::FitFailed(failure),
-        })?;
+        let data = &self.crossings;
+        let has = |cases: &[u8]| data.iter().any(|d| cases.contains(&d.case));
+        if !has(&[0]) || !has(&[1, 3]) || !has(&[2, 3]) {
+            return Err(missing("cases"));
+        }
+        let mut model =
+            CombinedModel { mean: [0.0; FEATURES], scale: [0.0; FEATURES], networks: Vec::new(), thresholds: [0.0; 2] };
+        standardise(data, &mut model);
+        let folds = fold_of(data);
+        let fits = folds.iter().copied().max().map_or(0, |f| f + 1);
+        let scaling = model.clone();
+        let standardised = |d: &LabelledCrossing| (scaling.standardised(&d.features), usize::from(d.case));
+        model.networks = runner.run(fits, &|fold| {
+            let rows: Vec<&LabelledCrossing> =
+                data.iter().zip(&folds).filter(|&(_, &f)| f != fold).map(|(d, _)| d).collect();
+            let training = Training { seed: training.seed + fold as u64, ..*training };
+            crate::network::train(rows.len(), |i| standardised(rows[i]), &training)
+        });
         let mut limits = [None, None];
         for axle in 0..2 {
             let (mut intact, mut degraded) = (Vec::new(), Vec::new());
-            for c in &self.crossings {
-                let s = model.log_odds(&c.features)[axle];
-                if (c.case >> axle) & 1 == 1 {
+            for (d, &fold) in data.iter().zip(&folds) {
+                let s = crate::network::axle_log_odds(&model.networks[fold].logits(&standardised(d).0))[axle];
+                if (d.case >> axle) & 1 == 1 {
                     degraded.push(s);
                 } else {
                     intact.push(s);
@@ -947,176 +1019,36 @@ impl LimitDerivation {
     }
 }
 
-/// Index of the case pair `c ≤ k` (of three) among the six.
-fn pair_index(c: usize, k: usize) -> usize {
-    match (c, k) {
-        (0, 0) => 0,
-        (0, 1) => 1,
-        (0, 2) => 2,
-        (1, 1) => 3,
-        (1, 2) => 4,
-        _ => 5,
-    }
-}
-
-/// A worn case the sweep did not simulate gets this offset (and no weights): it never wins.
-const ABSENT_CASE_BIAS: f64 = -50.0;
-
-/// Newton steps the combined method's fit may take (it settles in about ten).
-const NEWTON_STEPS: usize = 60;
-
-/// Why the combined method's fit found no model ([`Error::FitFailed`]; missing cases are an
-/// [`Error::InvalidParameter`] of the sweep instead).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
-#[non_exhaustive]
-pub enum FitFailure {
-    /// No intact crossings, or no worn case of an axle.
-    #[error("missing cases")]
-    MissingCases,
-    /// The Newton system could not be solved.
-    #[error("a singular Newton system")]
-    Singular,
-    /// A step came out infinite or NaN.
-    #[error("a Newton step that is not finite")]
-    NotFinite,
-    /// The steps had not become negligible after this many.
-    #[error("no convergence within {steps} Newton steps")]
-    NotSettled {
-        /// Newton steps taken.
-        steps: usize,
-    },
-}
-
-/// L2-regularised multinomial logistic regression of the four cases (Newton's method on the standardised
-/// features, intact the reference case, intercepts not penalised), at most `steps` Newton steps. A worn
-/// case the data lacks (a sweep without the both-axles case) is left out of the fit with
-/// [`ABSENT_CASE_BIAS`].
-fn fit_multinomial(data: &[LabelledCrossing], lambda: f64, steps: usize) -> Result<CombinedModel, FitFailure> {
-    const X: usize = FEATURES + 1;
-    const P: usize = 3 * X;
-    let n = data.len();
-    let present: [bool; 4] = core::array::from_fn(|c| data.iter().any(|d| usize::from(d.case) == c));
-    if !present[0] || !(present[1] || present[3]) || !(present[2] || present[3]) {
-        return Err(FitFailure::MissingCases);
-    }
-    let mut mean = [0.0; FEATURES];
-    let mut scale = [0.0; FEATURES];
+/// The mean and standard deviation (1 where it is 0) of each feature over `data`, into `model`.
+fn standardise(data: &[LabelledCrossing], model: &mut CombinedModel) {
+    let n = data.len() as f64;
     for d in data {
-        for i in 0..FEATURES {
-            mean[i] += d.features[i] / n as f64;
+        for (m, f) in model.mean.iter_mut().zip(&d.features) {
+            *m += f / n;
         }
     }
     for d in data {
-        for i in 0..FEATURES {
-            scale[i] += (d.features[i] - mean[i]) * (d.features[i] - mean[i]) / n as f64;
+        for ((s, m), f) in model.scale.iter_mut().zip(&model.mean).zip(&d.features) {
+            *s += (f - m) * (f - m) / n;
         }
     }
-    for s in &mut scale {
+    for s in &mut model.scale {
         *s = if *s > 0.0 { crate::math::sqrt(*s) } else { 1.0 };
     }
-    // θ[c·X + i]: worn case c's weight of input i (input 0 the intercept).
-    let mut theta = [0.0; P];
-    for c in 0..3 {
-        if !present[c + 1] {
-            theta[c * X] = ABSENT_CASE_BIAS;
-        }
+}
+
+/// Each crossing's fold: its parameter set's rank among the sets present, modulo the folds there can be
+/// (at most [`FOLDS`]); with a single set, its own position instead.
+fn fold_of(data: &[LabelledCrossing]) -> Vec<usize> {
+    let mut sets: Vec<u32> = data.iter().map(|d| d.set).collect();
+    sets.sort_unstable();
+    sets.dedup();
+    if sets.len() < 2 {
+        let folds = FOLDS.min(data.len());
+        return (0..data.len()).map(|i| i % folds).collect();
     }
-    let mut settled = false;
-    // The Hessian's 3 × 3 blocks are weighted sums of x·xᵀ: accumulated once per case pair c ≤ k and per
-    // upper triangle, then mirrored into the whole (both too large for the stack, so set up once).
-    let mut blocks = alloc::vec![0.0; 6 * X * X];
-    let at = |pair: usize, i: usize, j: usize| (pair * X + i) * X + j;
-    let mut h = alloc::vec![[0.0; P]; P];
-    for _ in 0..steps {
-        blocks.fill(0.0);
-        let mut g = [0.0; P];
-        for d in data {
-            let mut x = [1.0; X];
-            for i in 0..FEATURES {
-                x[i + 1] = (d.features[i] - mean[i]) / scale[i];
-            }
-            let z: [f64; 3] = core::array::from_fn(|c| (0..X).map(|i| theta[c * X + i] * x[i]).sum());
-            let top = z.iter().copied().fold(0.0_f64, f64::max);
-            let e = z.map(|zc| crate::math::exp(zc - top));
-            let total = crate::math::exp(-top) + e.iter().sum::<f64>();
-            let p = e.map(|ec| ec / total);
-            for c in 0..3 {
-                let y = if usize::from(d.case) == c + 1 { 1.0 } else { 0.0 };
-                for i in 0..X {
-                    g[c * X + i] += (p[c] - y) * x[i];
-                }
-                for k in c..3 {
-                    let w = p[c] * (if c == k { 1.0 } else { 0.0 } - p[k]);
-                    let pair = pair_index(c, k);
-                    for i in 0..X {
-                        let wx = w * x[i];
-                        let row = &mut blocks[at(pair, i, i)..=at(pair, i, X - 1)];
-                        for (b, xj) in row.iter_mut().zip(&x[i..]) {
-                            *b += wx * xj;
-                        }
-                    }
-                }
-            }
-        }
-        for c in 0..3 {
-            for k in c..3 {
-                let pair = pair_index(c, k);
-                for i in 0..X {
-                    for j in i..X {
-                        let v = blocks[at(pair, i, j)];
-                        for (r, q) in [
-                            (c * X + i, k * X + j),
-                            (c * X + j, k * X + i),
-                            (k * X + j, c * X + i),
-                            (k * X + i, c * X + j),
-                        ] {
-                            h[r][q] = v;
-                        }
-                    }
-                }
-            }
-        }
-        for c in 0..3 {
-            for i in 1..X {
-                g[c * X + i] += lambda * theta[c * X + i];
-                h[c * X + i][c * X + i] += lambda;
-            }
-            if !present[c + 1] {
-                // Held where it is: no gradient, a unit curvature, so its Newton step is zero.
-                for i in 0..X {
-                    g[c * X + i] = 0.0;
-                    for j in 0..P {
-                        h[c * X + i][j] = 0.0;
-                        h[j][c * X + i] = 0.0;
-                    }
-                    h[c * X + i][c * X + i] = 1.0;
-                }
-            }
-        }
-        let step = crate::model::solve_rows(&mut h, g).ok_or(FitFailure::Singular)?;
-        let mut largest = 0.0_f64;
-        for (t, s) in theta.iter_mut().zip(step) {
-            *t -= s;
-            largest = largest.max(s.abs());
-        }
-        if !largest.is_finite() {
-            return Err(FitFailure::NotFinite);
-        }
-        if largest < 1e-9 {
-            settled = true;
-            break;
-        }
-    }
-    if !settled {
-        return Err(FitFailure::NotSettled { steps });
-    }
-    Ok(CombinedModel {
-        mean,
-        scale,
-        weights: core::array::from_fn(|c| core::array::from_fn(|i| theta[c * X + i + 1])),
-        biases: core::array::from_fn(|c| theta[c * X]),
-        thresholds: [0.0; 2],
-    })
+    let folds = FOLDS.min(sets.len());
+    data.iter().map(|d| sets.binary_search(&d.set).map_or(0, |rank| rank % folds)).collect()
 }
 
 /// The limit between `intact` and `degraded` values (an axle fails above it) with the fewest misjudged,
@@ -1220,52 +1152,94 @@ mod tests {
         assert!(l.separation < 1.0);
     }
 
-    #[test]
-    fn multinomial_fit_finds_each_axles_evidence_and_copes_without_the_both_case() {
-        // The front is oil-empty exactly when feature 2 exceeds 0.6, the rear when feature 9 does; the other
-        // features are noise from a fixed sequence.
-        let mut rng = crate::rng::Rng::new(7);
-        let data: Vec<LabelledCrossing> = (0..800)
-            .map(|_| {
-                let mut features = [0.0; FEATURES];
-                for v in &mut features {
-                    *v = rng.uniform();
-                }
+    /// Crossings of 20 sets whose front is oil-empty exactly when feature 2 exceeds 0.6 and whose rear is
+    /// when feature 9 does; the other features are noise from a fixed sequence.
+    fn synthetic_crossings(n: usize, seed: u64) -> Vec<LabelledCrossing> {
+        let mut rng = crate::rng::Rng::new(seed);
+        (0..n)
+            .map(|i| {
+                let features: [f64; FEATURES] = core::array::from_fn(|_| rng.uniform());
                 let case = u8::from(features[2] > 0.6) + 2 * u8::from(features[9] > 0.6);
-                LabelledCrossing { features, case }
+                LabelledCrossing { features, case, set: (i % 20) as u32 }
             })
-            .collect();
-        let model = fit_multinomial(&data, 1.0, NEWTON_STEPS).expect("all four cases");
-        // Cut short, the fit says it did not settle rather than that cases are missing.
-        assert_eq!(fit_multinomial(&data, 1.0, 2).err(), Some(FitFailure::NotSettled { steps: 2 }));
-        // Front worn (case 0) and both worn (case 2) lean on feature 2 most, rear worn (case 1) on feature 9.
-        for (case, feature) in [(0, 2), (1, 9), (2, 2)] {
-            let w = model.weights[case].map(f64::abs);
-            let order = w.iter().filter(|&&x| x > w[feature]).count();
-            assert!(order <= usize::from(case == 2), "case {case}: {w:?}");
+            .collect()
+    }
+
+    /// Axles of `d` whose log-odds of being worn are on the wrong side of 0 (the thresholds left out: at
+    /// the heavy false-fail weight they trade many false passes for one false fail).
+    fn misjudged(m: &CombinedModel, d: &[LabelledCrossing]) -> usize {
+        d.iter()
+            .map(|c| {
+                let scores = m.log_odds(&c.features);
+                (0..2).filter(|&axle| (scores[axle] > 0.0) != ((c.case >> axle) & 1 == 1)).count()
+            })
+            .sum()
+    }
+
+    /// Runs the fits last first, as threads finishing in any order might.
+    struct Backwards;
+
+    impl FitRunner for Backwards {
+        fn run(&self, fits: usize, fit: &(dyn Fn(usize) -> Network + Sync)) -> Vec<Network> {
+            let mut out: Vec<Network> = (0..fits).rev().map(fit).collect();
+            out.reverse();
+            out
         }
-        let misjudged = |m: &CombinedModel, d: &[LabelledCrossing]| {
-            let mut errors = 0;
-            for c in d {
-                let odds = m.log_odds(&c.features);
-                for (axle, z) in odds.into_iter().enumerate() {
-                    errors += usize::from((z > 0.0) != ((c.case >> axle) & 1 == 1));
-                }
-            }
-            errors
-        };
-        assert!(misjudged(&model, &data) <= 16, "{}", misjudged(&model, &data));
-        // Without the both case its class is held out of the fit and never wins.
-        let three: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case != 3).collect();
-        let model = fit_multinomial(&three, 1.0, NEWTON_STEPS).expect("intact, front and rear");
-        assert_eq!(model.biases[2], ABSENT_CASE_BIAS);
-        assert!(model.weights[2].iter().all(|&w| w == 0.0));
-        assert!(misjudged(&model, &three) <= 16, "{}", misjudged(&model, &three));
+    }
+
+    #[test]
+    fn the_combined_fit_finds_each_axles_evidence_whatever_order_its_fits_run_in() {
+        // Fewer crossings than a sweep's, so smaller steps, more of them.
+        let training = Training { epochs: 25, batch: 50, learning_rate: 2e-3, ..TRAINING };
+        let derivation = LimitDerivation { crossings: synthetic_crossings(2000, 7), ..LimitDerivation::default() };
+        let (model, fit) = derivation.fit(&InTurn, &training).expect("all four cases");
+        assert_eq!(model.networks.len(), FOLDS);
+        let fresh = synthetic_crossings(1000, 8);
+        // Fresh crossings of the same rule: of their 2000 axles, always judging intact misjudges 800.
+        assert!(misjudged(&model, &fresh) <= 100, "{}", misjudged(&model, &fresh));
+        // The held-out figures count every labelled crossing.
+        assert_eq!(fit[0].intact + fit[0].degraded, 2000);
+        let (again, _) = derivation.fit(&Backwards, &training).expect("all four cases");
+        assert_eq!(again, model);
+        // Without the both case the fit still tells the axles apart.
+        let three: Vec<LabelledCrossing> = derivation.crossings.iter().copied().filter(|c| c.case != 3).collect();
+        let three = LimitDerivation { crossings: three, ..LimitDerivation::default() };
+        let (model, _) = three.fit(&InTurn, &training).expect("intact, front and rear");
+        let fresh: Vec<LabelledCrossing> = fresh.into_iter().filter(|c| c.case != 3).collect();
+        assert!(misjudged(&model, &fresh) <= 100, "{}", misjudged(&model, &fresh));
         // Without intact crossings, or without a worn rear, there is nothing to fit.
-        let no_intact: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case != 0).collect();
-        assert_eq!(fit_multinomial(&no_intact, 1.0, NEWTON_STEPS).err(), Some(FitFailure::MissingCases));
-        let front_only: Vec<LabelledCrossing> = data.iter().copied().filter(|c| c.case <= 1).collect();
-        assert_eq!(fit_multinomial(&front_only, 1.0, NEWTON_STEPS).err(), Some(FitFailure::MissingCases));
+        for keep in [|c: u8| c != 0, |c: u8| c <= 1] {
+            let some: Vec<LabelledCrossing> = derivation.crossings.iter().copied().filter(|c| keep(c.case)).collect();
+            let err = LimitDerivation { crossings: some, ..LimitDerivation::default() }.fit_combined();
+            assert!(matches!(err, Err(Error::InvalidParameter { .. })), "{err:?}");
+        }
+    }
+
+    #[test]
+    fn folds_hold_whole_parameter_sets_out() {
+        let mut data = synthetic_crossings(60, 1);
+        for (i, d) in data.iter_mut().enumerate() {
+            d.set = [4, 9, 30][i % 3];
+        }
+        // Three sets make three folds, each one set.
+        let folds = fold_of(&data);
+        for (d, f) in data.iter().zip(&folds) {
+            assert_eq!(
+                *f,
+                match d.set {
+                    4 => 0,
+                    9 => 1,
+                    _ => 2,
+                }
+            );
+        }
+        // Of 20 sets, each fold holds four; one set alone is dealt crossing by crossing.
+        let folds = fold_of(&synthetic_crossings(60, 1));
+        assert!((0..FOLDS).all(|f| folds.iter().filter(|&&x| x == f).count() == 12));
+        for d in &mut data {
+            d.set = 2;
+        }
+        assert_eq!(fold_of(&data)[..7], [0, 1, 2, 3, 4, 0, 1]);
     }
 
     #[test]

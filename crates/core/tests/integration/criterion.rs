@@ -7,6 +7,7 @@ use vdamp_core::criterion::{
     AxleResult, CombinedModel, CriterionConfig, Evaluation, Evaluator, Limits, Method, Refusal, StreamingEvaluator,
     FEATURES,
 };
+use vdamp_core::network::{Network, CASES, HIDDEN};
 use vdamp_core::{Bump, Sample, Scenario, SensorModel, Simulation, Vehicle};
 
 /// Counts allocations made by the current thread (tests run on several threads).
@@ -64,8 +65,13 @@ fn some_model() -> CombinedModel {
     CombinedModel {
         mean: [0.0; FEATURES],
         scale: [1.0; FEATURES],
-        weights: [[0.1; FEATURES]; 3],
-        biases: [-1.0; 3],
+        networks: vec![Network::new(
+            vec![0.01; HIDDEN * FEATURES],
+            vec![-0.1; HIDDEN],
+            vec![0.1; CASES * HIDDEN],
+            [0.0, -1.0, -1.0, -1.0],
+        )
+        .expect("the layout's lengths")],
         thresholds: [0.0; 2],
     }
 }
@@ -226,6 +232,16 @@ fn heap_bytes_are_what_set_up_holds() {
     let mut stream = None;
     let held = live(&mut || stream = Some(StreamingEvaluator::new(CriterionConfig::default(), LIMITS, 2.8, 1500)));
     assert_eq!(held, signed(stream.as_ref().map_or(0, StreamingEvaluator::heap_bytes)));
+    // The combined method's networks are the model's heap.
+    let mut combined = None;
+    let held = live(&mut || {
+        let mut ev = Evaluator::new(CriterionConfig::default(), LIMITS, 2000);
+        ev.set_method(Method::Combined(some_model()));
+        combined = Some(ev);
+    });
+    let with_model = combined.as_ref().map_or(0, Evaluator::heap_bytes);
+    assert_eq!(held, signed(with_model));
+    assert!(with_model > batch.as_ref().map_or(0, Evaluator::heap_bytes) + HIDDEN * FEATURES * 8);
 }
 
 #[test]

@@ -1,0 +1,336 @@
+//! The combined method's classifier: a feed-forward network with one hidden layer of rectified units and
+//! a softmax over the four cases (intact, front, rear, both axles oil-empty), its allocation-free forward
+//! pass, and its training by Adam on shuffled minibatches (deterministic: a seed, no threads, `libm`'s
+//! maths), as [`crate::sweep`] fits it on a sweep's crossings.
+//!
+//! Why a network: the evidence of one axle reads differently in the light of the other's (behind an
+//! oil-empty front the body still swings when the rear wheels climb) and of the car's suspension friction,
+//! which a linear model of the values can only approximate with products of them. Trained on the same
+//! default sweep, scored on 3693 judged crossings of the development set and the 3000 (`vdamp simulate
+//! --random 800 --seed 77` and `--random 3000 --seed 555`), the prototype of this network passed 23 worn
+//! front and 46 worn rear axles at the thresholds that were best for that data, where the logistic
+//! regression it replaces passed 50 and 105.
+
+use alloc::vec::Vec;
+
+use crate::criterion::FEATURES;
+
+/// Hidden units of a [`Network`].
+pub const HIDDEN: usize = 64;
+
+/// The network's cases: intact, front oil-empty, rear oil-empty, both.
+pub const CASES: usize = 4;
+
+/// One trained network: `z = W₂·max(0, W₁·x + b₁) + b₂` on a crossing's standardised features `x`, the
+/// four cases' logits.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "NetworkFile"))]
+pub struct Network {
+    /// `W₁`, [`HIDDEN`] rows of [`FEATURES`] weights, row after row.
+    hidden_weights: Vec<f64>,
+    /// `b₁`, one per hidden unit.
+    hidden_biases: Vec<f64>,
+    /// `W₂`, [`CASES`] rows of [`HIDDEN`] weights, row after row.
+    output_weights: Vec<f64>,
+    /// `b₂`, one per case.
+    output_biases: [f64; CASES],
+}
+
+/// A [`Network`] as read, before its shape is checked.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NetworkFile {
+    hidden_weights: Vec<f64>,
+    hidden_biases: Vec<f64>,
+    output_weights: Vec<f64>,
+    output_biases: [f64; CASES],
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<NetworkFile> for Network {
+    type Error = alloc::string::String;
+
+    fn try_from(f: NetworkFile) -> Result<Self, Self::Error> {
+        Self::new(f.hidden_weights, f.hidden_biases, f.output_weights, f.output_biases)
+    }
+}
+
+impl Network {
+    /// A network of its weights and biases, laid out as the fields' documentation says.
+    ///
+    /// # Errors
+    /// A message naming the part whose length is not the layout's.
+    pub fn new(
+        hidden_weights: Vec<f64>,
+        hidden_biases: Vec<f64>,
+        output_weights: Vec<f64>,
+        output_biases: [f64; CASES],
+    ) -> Result<Self, alloc::string::String> {
+        for (name, len, want) in [
+            ("hidden_weights", hidden_weights.len(), HIDDEN * FEATURES),
+            ("hidden_biases", hidden_biases.len(), HIDDEN),
+            ("output_weights", output_weights.len(), CASES * HIDDEN),
+        ] {
+            if len != want {
+                return Err(alloc::format!("{name} has {len} values, not {want}"));
+            }
+        }
+        Ok(Self { hidden_weights, hidden_biases, output_weights, output_biases })
+    }
+
+    /// The four cases' logits of standardised features `x`.
+    pub fn logits(&self, x: &[f64; FEATURES]) -> [f64; CASES] {
+        let mut z = self.output_biases;
+        for (u, row) in self.hidden_weights.chunks_exact(FEATURES).enumerate() {
+            let a = self.hidden_biases[u] + dot(row, x);
+            // A missing value (NaN) must not pass for a silent unit.
+            let h = if a < 0.0 { 0.0 } else { a };
+            for (c, zc) in z.iter_mut().enumerate() {
+                *zc += self.output_weights[c * HIDDEN + u] * h;
+            }
+        }
+        z
+    }
+
+    /// Every weight and bias through `f` (the limit file's rounding).
+    #[must_use]
+    pub fn map(&self, f: impl Fn(f64) -> f64) -> Self {
+        Self {
+            hidden_weights: self.hidden_weights.iter().map(|&v| f(v)).collect(),
+            hidden_biases: self.hidden_biases.iter().map(|&v| f(v)).collect(),
+            output_weights: self.output_weights.iter().map(|&v| f(v)).collect(),
+            output_biases: self.output_biases.map(f),
+        }
+    }
+
+    /// Heap bytes the network holds.
+    pub fn heap_bytes(&self) -> usize {
+        (self.hidden_weights.capacity() + self.hidden_biases.capacity() + self.output_weights.capacity())
+            * core::mem::size_of::<f64>()
+    }
+}
+
+/// `[front, rear]` log-odds of each axle being worn from the four cases' logits: the cases that include the
+/// axle against the others.
+pub fn axle_log_odds(z: &[f64; CASES]) -> [f64; 2] {
+    [ln_sum(z[1], z[3]) - ln_sum(z[0], z[2]), ln_sum(z[2], z[3]) - ln_sum(z[0], z[1])]
+}
+
+/// `ln(eᵃ + eᵇ)` without overflow.
+fn ln_sum(a: f64, b: f64) -> f64 {
+    let m = a.max(b);
+    m + libm::log(libm::exp(a - m) + libm::exp(b - m))
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// How a [`Network`] is trained.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Training {
+    /// Passes over the training crossings.
+    pub epochs: usize,
+    /// Crossings per Adam step.
+    pub batch: usize,
+    /// Adam's step size.
+    pub learning_rate: f64,
+    /// L2 penalty on the weights (not the biases), `weight_decay / 2 · Σw²` over the whole training set.
+    pub weight_decay: f64,
+    /// Seed of the initial weights and of the shuffles.
+    pub seed: u64,
+}
+
+/// Adam's moment decay rates and its guard against division by zero.
+const ADAM_BETA1: f64 = 0.9;
+const ADAM_BETA2: f64 = 0.999;
+const ADAM_EPSILON: f64 = 1e-8;
+
+/// Trains a network on `n` crossings: `example(i)` is crossing `i`'s standardised features and case
+/// (`< CASES`). The weights start uniform within `±√(6 / fan-in)` (He's scale for rectified units), the
+/// biases at 0; each epoch visits the crossings in a fresh shuffled order.
+///
+/// # Panics
+/// If `n` is 0 or a case is not below [`CASES`] (the caller's invariants).
+pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), training: &Training) -> Network {
+    assert!(n > 0, "a network needs crossings to learn from");
+    let mut rng = crate::rng::Rng::new(training.seed);
+    let mut uniform = |limit: f64| limit * (2.0 * rng.uniform() - 1.0);
+    let hidden_limit = libm::sqrt(6.0 / FEATURES as f64);
+    let output_limit = libm::sqrt(6.0 / HIDDEN as f64);
+    let mut net = Network {
+        hidden_weights: (0..HIDDEN * FEATURES).map(|_| uniform(hidden_limit)).collect(),
+        hidden_biases: alloc::vec![0.0; HIDDEN],
+        output_weights: (0..CASES * HIDDEN).map(|_| uniform(output_limit)).collect(),
+        output_biases: [0.0; CASES],
+    };
+    let mut gradient = Gradient::zero();
+    let mut first = Gradient::zero();
+    let mut second = Gradient::zero();
+    let mut order: Vec<usize> = (0..n).collect();
+    let decay = training.weight_decay / n as f64;
+    let mut steps = 0_i32;
+    let mut a = [0.0; HIDDEN];
+    let mut h = [0.0; HIDDEN];
+    for _ in 0..training.epochs {
+        for i in (1..n).rev() {
+            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+            order.swap(i, j);
+        }
+        for batch in order.chunks(training.batch) {
+            gradient.clear();
+            let share = 1.0 / batch.len() as f64;
+            for &i in batch {
+                let (x, case) = example(i);
+                for (u, row) in net.hidden_weights.chunks_exact(FEATURES).enumerate() {
+                    a[u] = net.hidden_biases[u] + dot(row, &x);
+                    h[u] = a[u].max(0.0);
+                }
+                let mut z = net.output_biases;
+                for (c, zc) in z.iter_mut().enumerate() {
+                    *zc += dot(&net.output_weights[c * HIDDEN..(c + 1) * HIDDEN], &h);
+                }
+                let top = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let e = z.map(|zc| libm::exp(zc - top));
+                let total: f64 = e.iter().sum();
+                // The cross-entropy's gradient by the logits, this crossing's share of the batch mean.
+                let dz: [f64; CASES] =
+                    core::array::from_fn(|c| (e[c] / total - if c == case { 1.0 } else { 0.0 }) * share);
+                for c in 0..CASES {
+                    gradient.output_biases[c] += dz[c];
+                    let row = &mut gradient.output_weights[c * HIDDEN..(c + 1) * HIDDEN];
+                    for (g, hu) in row.iter_mut().zip(&h) {
+                        *g += dz[c] * hu;
+                    }
+                }
+                for u in 0..HIDDEN {
+                    if a[u] <= 0.0 {
+                        continue;
+                    }
+                    let da: f64 = (0..CASES).map(|c| net.output_weights[c * HIDDEN + u] * dz[c]).sum();
+                    gradient.hidden_biases[u] += da;
+                    let row = &mut gradient.hidden_weights[u * FEATURES..(u + 1) * FEATURES];
+                    for (g, xi) in row.iter_mut().zip(&x) {
+                        *g += da * xi;
+                    }
+                }
+            }
+            for (g, w) in gradient.hidden_weights.iter_mut().zip(&net.hidden_weights) {
+                *g += decay * w;
+            }
+            for (g, w) in gradient.output_weights.iter_mut().zip(&net.output_weights) {
+                *g += decay * w;
+            }
+            steps += 1;
+            let step = training.learning_rate * libm::sqrt(1.0 - libm::pow(ADAM_BETA2, f64::from(steps)))
+                / (1.0 - libm::pow(ADAM_BETA1, f64::from(steps)));
+            let adam = |w: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64]| {
+                for (((w, g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+                    *m = ADAM_BETA1 * *m + (1.0 - ADAM_BETA1) * g;
+                    *v = ADAM_BETA2 * *v + (1.0 - ADAM_BETA2) * g * g;
+                    *w -= step * *m / (libm::sqrt(*v) + ADAM_EPSILON);
+                }
+            };
+            adam(
+                &mut net.hidden_weights,
+                &gradient.hidden_weights,
+                &mut first.hidden_weights,
+                &mut second.hidden_weights,
+            );
+            adam(&mut net.hidden_biases, &gradient.hidden_biases, &mut first.hidden_biases, &mut second.hidden_biases);
+            adam(
+                &mut net.output_weights,
+                &gradient.output_weights,
+                &mut first.output_weights,
+                &mut second.output_weights,
+            );
+            adam(&mut net.output_biases, &gradient.output_biases, &mut first.output_biases, &mut second.output_biases);
+        }
+    }
+    net
+}
+
+/// A network's worth of values: a gradient, or Adam's moments.
+struct Gradient {
+    hidden_weights: Vec<f64>,
+    hidden_biases: Vec<f64>,
+    output_weights: Vec<f64>,
+    output_biases: [f64; CASES],
+}
+
+impl Gradient {
+    fn zero() -> Self {
+        Self {
+            hidden_weights: alloc::vec![0.0; HIDDEN * FEATURES],
+            hidden_biases: alloc::vec![0.0; HIDDEN],
+            output_weights: alloc::vec![0.0; CASES * HIDDEN],
+            output_biases: [0.0; CASES],
+        }
+    }
+
+    fn clear(&mut self) {
+        self.hidden_weights.fill(0.0);
+        self.hidden_biases.fill(0.0);
+        self.output_weights.fill(0.0);
+        self.output_biases = [0.0; CASES];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn example_data(n: usize) -> Vec<([f64; FEATURES], usize)> {
+        let mut rng = crate::rng::Rng::new(11);
+        (0..n)
+            .map(|_| {
+                let x: [f64; FEATURES] = core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0);
+                // The front is worn where features 0 and 1 share a sign (no linear boundary), the rear
+                // where feature 5 exceeds 0.2.
+                let case = usize::from(x[0] * x[1] > 0.0) + 2 * usize::from(x[5] > 0.2);
+                (x, case)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_trained_network_learns_a_boundary_no_linear_model_has() {
+        let data = example_data(4000);
+        let training = Training { epochs: 40, batch: 50, learning_rate: 3e-3, weight_decay: 1.0, seed: 3 };
+        let net = train(data.len(), |i| data[i], &training);
+        let test = example_data(6000);
+        let wrong = |axle: usize| {
+            test[4000..]
+                .iter()
+                .filter(|(x, case)| (axle_log_odds(&net.logits(x))[axle] > 0.0) != ((case >> axle) & 1 == 1))
+                .count()
+        };
+        // A linear model of x₀ and x₁ cannot beat chance (half wrong) on the front's sign rule.
+        assert!(wrong(0) < 200, "front misjudged {} of 2000", wrong(0));
+        assert!(wrong(1) < 100, "rear misjudged {} of 2000", wrong(1));
+        // The same seed trains the same network, bit for bit.
+        assert_eq!(train(data.len(), |i| data[i], &training), net);
+    }
+
+    #[test]
+    fn the_axles_log_odds_weigh_the_cases_that_include_them() {
+        let z = [0.0, 1.0_f64.ln(), 3.0_f64.ln(), 0.5_f64.ln()];
+        let [f, r] = axle_log_odds(&z);
+        assert!((f - (1.5_f64 / 4.0).ln()).abs() < 1e-12);
+        assert!((r - (3.5_f64 / 2.0).ln()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_missing_value_gives_no_verdict() {
+        let data = example_data(200);
+        let net = train(
+            data.len(),
+            |i| data[i],
+            &Training { epochs: 1, batch: 50, learning_rate: 1e-3, weight_decay: 1.0, seed: 1 },
+        );
+        let mut x = data[0].0;
+        x[3] = f64::NAN;
+        assert!(axle_log_odds(&net.logits(&x)).iter().all(|v| v.is_nan()));
+    }
+}
