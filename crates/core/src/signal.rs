@@ -1,32 +1,51 @@
-//! Spectra: a planned radix-2 FFT, the energy spectral density of zero-padded ranges, and an ideal
+//! Spectra: a planned radix-4 FFT, the energy spectral density of zero-padded ranges, and an ideal
 //! (brick-wall) band-pass of a pair of signals.
 //!
-//! The FFT is planned once (twiddles and bit-reversal table at set-up) and runs in place on a caller's
-//! buffer, so computing a spectrum allocates nothing. ESD convention (the paper's): `E(f_k) = |Δt·X_k|²`
+//! The FFT is planned once (twiddles and bit-reversal table at set-up) and runs on a caller's buffers, so
+//! computing a spectrum allocates nothing. ESD convention (the paper's): `E(f_k) = |Δt·X_k|²`
 //! with `X_k = Σ x_n·e^{−2πikn/N}` and `f_k = k / (N·Δt)`; Parseval: `Σ x_n²·Δt = Σ_k E(f_k)·Δf`.
 
 use alloc::vec::Vec;
 
 use crate::math::{cos, sin};
 
-/// A complex number (re, im).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Complex {
-    /// Real part.
-    pub re: f64,
-    /// Imaginary part.
-    pub im: f64,
+/// The radix-4 passes compute this many neighbouring butterflies at once, each lane with the operations
+/// of one butterfly in their order: the compiler packs the lanes into vector instructions, and every
+/// output keeps the bits it has when the butterflies run one at a time.
+const LANES: usize = 2;
+
+/// One value per lane.
+type Lanes = [f64; LANES];
+
+fn add(a: Lanes, b: Lanes) -> Lanes {
+    core::array::from_fn(|l| a[l] + b[l])
 }
 
-/// An iterative decimation-in-time FFT of one power-of-two length: radix-4 passes (three twiddle
-/// products per four outputs, half the passes over the buffer of radix 2), after one radix-2 stage when the
-/// length is an odd power of two.
+fn sub(a: Lanes, b: Lanes) -> Lanes {
+    core::array::from_fn(|l| a[l] - b[l])
+}
+
+/// The complex product `w·x` of split parts, `(re, im)`.
+fn mul(wr: Lanes, wi: Lanes, xr: Lanes, xi: Lanes) -> (Lanes, Lanes) {
+    (core::array::from_fn(|l| wr[l] * xr[l] - wi[l] * xi[l]), core::array::from_fn(|l| wr[l] * xi[l] + wi[l] * xr[l]))
+}
+
+/// The first `LANES` values of `x`.
+fn load(x: &[f64]) -> Lanes {
+    core::array::from_fn(|l| x[l])
+}
+
+/// An iterative decimation-in-time FFT of one power-of-two length on split real and imaginary parts:
+/// radix-4 passes (three twiddle products per four outputs, half the passes over the buffer of radix 2),
+/// after one radix-2 stage when the length is an odd power of two. The input is read once, in bit-reversed
+/// order, by the first stage, whose twiddles are all 1.
 #[derive(Clone, Debug)]
 pub struct Fft {
     n: usize,
-    /// The twiddles of the radix-4 pass that joins quarters of length `h`: at `h..2h`, for `k < h`,
-    /// `[w, w², w³]` with `w = e^{−2πik/(4h)}`.
-    twiddles: Vec<[Complex; 3]>,
+    /// The twiddles of the radix-4 pass that joins quarters of length `h ≥ 2`, `LANES` butterflies an
+    /// entry: at `(h + k) / LANES` for `k = 0, LANES, …, h − LANES`, the real and imaginary parts of `w`,
+    /// `w²` and `w³` with `w = e^{−2πik/(4h)}`, then of the next butterflies' in the next lanes.
+    twiddles: Vec<[Lanes; 6]>,
     bit_reverse: Vec<u32>,
 }
 
@@ -39,15 +58,24 @@ impl Fft {
         assert!(n >= 2 && n.is_power_of_two(), "FFT length must be a power of two >= 2");
         let twiddle = |k: usize| {
             let a = -2.0 * core::f64::consts::PI * k as f64 / n as f64;
-            Complex { re: cos(a), im: sin(a) }
+            (cos(a), sin(a))
         };
         // Quarters are at most n / 4, so the last pass's twiddles end before n / 2.
-        let mut twiddles = alloc::vec![[Complex::default(); 3]; n / 2];
+        let mut twiddles = alloc::vec![[[0.0; LANES]; 6]; n / (2 * LANES)];
         let mut quarter = Self::first_quarter(n);
+        if quarter == 1 {
+            // The first pass's only twiddle is 1: it runs without them.
+            quarter = 4;
+        }
         while quarter < n {
             let stride = n / (4 * quarter);
             for k in 0..quarter {
-                twiddles[quarter + k] = [twiddle(k * stride), twiddle(2 * k * stride), twiddle(3 * k * stride)];
+                let entry = &mut twiddles[(quarter + k) / LANES];
+                for (power, part) in (1..=3).zip(entry.chunks_exact_mut(2)) {
+                    let (re, im) = twiddle(power * k * stride);
+                    part[0][k % LANES] = re;
+                    part[1][k % LANES] = im;
+                }
             }
             quarter *= 4;
         }
@@ -72,7 +100,7 @@ impl Fft {
 
     /// Heap bytes held (twiddles and bit-reversal table).
     pub fn heap_bytes(&self) -> usize {
-        self.twiddles.capacity() * core::mem::size_of::<[Complex; 3]>()
+        self.twiddles.capacity() * core::mem::size_of::<[Lanes; 6]>()
             + self.bit_reverse.capacity() * core::mem::size_of::<u32>()
     }
 
@@ -81,55 +109,101 @@ impl Fft {
         self.n == 0
     }
 
-    /// Forward transform of `buf` in place. `buf.len()` must equal [`Fft::len`].
-    pub fn process(&self, buf: &mut [Complex]) {
+    /// Forward transform of the sequence `input(i) = (re, im)`, `i < len()`, into `re` and `im` (each of
+    /// [`Fft::len`] values). `input` is called once per index; the callers build their sequences in it
+    /// (zero padding, means removed, a band's bins kept), so that the sequence is never stored apart.
+    pub fn transform(&self, input: impl Fn(usize) -> (f64, f64), re: &mut [f64], im: &mut [f64]) {
         let n = self.n;
-        debug_assert_eq!(buf.len(), n);
-        for i in 0..n {
-            let j = self.bit_reverse[i] as usize;
-            if i < j {
-                buf.swap(i, j);
-            }
-        }
+        let (re, im) = (&mut re[..n], &mut im[..n]);
+        let at = |p: usize| input(self.bit_reverse[p] as usize);
         let mut quarter = Self::first_quarter(n);
         if quarter == 2 {
             // The radix-2 stage's twiddle is 1: sums and differences of neighbours.
-            for pair in buf.chunks_exact_mut(2) {
-                let (a, b) = (pair[0], pair[1]);
-                pair[0] = Complex { re: a.re + b.re, im: a.im + b.im };
-                pair[1] = Complex { re: a.re - b.re, im: a.im - b.im };
+            for (p, (r, i)) in re.chunks_exact_mut(2).zip(im.chunks_exact_mut(2)).enumerate() {
+                let (a, b) = (at(2 * p), at(2 * p + 1));
+                (r[0], i[0]) = (a.0 + b.0, a.1 + b.1);
+                (r[1], i[1]) = (a.0 - b.0, a.1 - b.1);
             }
+        } else {
+            // The first radix-4 pass's twiddle is 1 (`w¹ = w² = w³`): the butterfly below without its
+            // products.
+            for (p, (r, i)) in re.chunks_exact_mut(4).zip(im.chunks_exact_mut(4)).enumerate() {
+                let (a0, b1, b2, b3) = (at(4 * p), at(4 * p + 1), at(4 * p + 2), at(4 * p + 3));
+                let (s, d) = ((a0.0 + b1.0, a0.1 + b1.1), (a0.0 - b1.0, a0.1 - b1.1));
+                let (t, u) = ((b2.0 + b3.0, b2.1 + b3.1), (b2.0 - b3.0, b2.1 - b3.1));
+                (r[0], i[0]) = (s.0 + t.0, s.1 + t.1);
+                (r[2], i[2]) = (s.0 - t.0, s.1 - t.1);
+                (r[1], i[1]) = (d.0 + u.1, d.1 - u.0);
+                (r[3], i[3]) = (d.0 - u.1, d.1 + u.0);
+            }
+            quarter = 4;
         }
-        let mul = |w: Complex, x: Complex| Complex { re: w.re * x.re - w.im * x.im, im: w.re * x.im + w.im * x.re };
         while quarter < n {
-            let twiddles = &self.twiddles[quarter..2 * quarter];
-            for block in buf.chunks_exact_mut(4 * quarter) {
-                let (q01, q23) = block.split_at_mut(2 * quarter);
-                let (q0, q1) = q01.split_at_mut(quarter);
-                let (q2, q3) = q23.split_at_mut(quarter);
-                for ((((x0, x1), x2), x3), w) in
-                    q0.iter_mut().zip(q1.iter_mut()).zip(q2.iter_mut()).zip(q3.iter_mut()).zip(twiddles)
-                {
-                    // The quarters hold, in bit-reversed order, the transforms of the samples ≡ 0, 2, 1, 3
-                    // (mod 4): X = (a0 + w²a1) + w(a2 + w²a3) and its three shifts by a quarter.
-                    let (a0, b1, b2, b3) = (*x0, mul(w[1], *x1), mul(w[0], *x2), mul(w[2], *x3));
-                    let (s, d) = (
-                        Complex { re: a0.re + b1.re, im: a0.im + b1.im },
-                        Complex { re: a0.re - b1.re, im: a0.im - b1.im },
-                    );
-                    let (t, u) = (
-                        Complex { re: b2.re + b3.re, im: b2.im + b3.im },
-                        Complex { re: b2.re - b3.re, im: b2.im - b3.im },
-                    );
-                    *x0 = Complex { re: s.re + t.re, im: s.im + t.im };
-                    *x2 = Complex { re: s.re - t.re, im: s.im - t.im };
-                    // d ∓ i·u
-                    *x1 = Complex { re: d.re + u.im, im: d.im - u.re };
-                    *x3 = Complex { re: d.re - u.im, im: d.im + u.re };
-                }
+            let twiddles = &self.twiddles[quarter / LANES..2 * quarter / LANES];
+            for (block_re, block_im) in re.chunks_exact_mut(4 * quarter).zip(im.chunks_exact_mut(4 * quarter)) {
+                radix4(block_re, block_im, twiddles);
             }
             quarter *= 4;
         }
+    }
+}
+
+fn lanes(x: &mut [f64]) -> core::slice::ChunksExactMut<'_, f64> {
+    x.chunks_exact_mut(LANES)
+}
+
+/// One radix-4 butterfly block of `4h` values, `h = twiddles.len() · LANES`: its quarters hold, in
+/// bit-reversed order, the transforms of the samples ≡ 0, 2, 1, 3 (mod 4), which it joins in place.
+fn radix4(re: &mut [f64], im: &mut [f64], twiddles: &[[Lanes; 6]]) {
+    let quarter = twiddles.len() * LANES;
+    let (r01, r23) = re.split_at_mut(2 * quarter);
+    let ((r0, r1), (r2, r3)) = (r01.split_at_mut(quarter), r23.split_at_mut(quarter));
+    let (i01, i23) = im.split_at_mut(2 * quarter);
+    let ((i0, i1), (i2, i3)) = (i01.split_at_mut(quarter), i23.split_at_mut(quarter));
+    for ((((((((r0, i0), r1), i1), r2), i2), r3), i3), w) in lanes(r0)
+        .zip(lanes(i0))
+        .zip(lanes(r1))
+        .zip(lanes(i1))
+        .zip(lanes(r2))
+        .zip(lanes(i2))
+        .zip(lanes(r3))
+        .zip(lanes(i3))
+        .zip(twiddles)
+    {
+        // All loads before the first store: the lanes' values are then free to move together.
+        let (a0r, a0i) = (load(r0), load(i0));
+        // X = (a0 + w²a1) + w(a2 + w²a3) and its three shifts by a quarter.
+        let (b1r, b1i) = mul(w[2], w[3], load(r1), load(i1));
+        let (b2r, b2i) = mul(w[0], w[1], load(r2), load(i2));
+        let (b3r, b3i) = mul(w[4], w[5], load(r3), load(i3));
+        let (sr, si, dr, di) = (add(a0r, b1r), add(a0i, b1i), sub(a0r, b1r), sub(a0i, b1i));
+        let (tr, ti, ur, ui) = (add(b2r, b3r), add(b2i, b3i), sub(b2r, b3r), sub(b2i, b3i));
+        r0.copy_from_slice(&add(sr, tr));
+        i0.copy_from_slice(&add(si, ti));
+        r2.copy_from_slice(&sub(sr, tr));
+        i2.copy_from_slice(&sub(si, ti));
+        // d ∓ i·u
+        r1.copy_from_slice(&add(dr, ui));
+        i1.copy_from_slice(&sub(di, ur));
+        r3.copy_from_slice(&sub(dr, ui));
+        i3.copy_from_slice(&add(di, ur));
+    }
+}
+
+/// A transform's buffer: real and imaginary parts apart.
+#[derive(Clone, Debug)]
+struct Split {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Split {
+    fn new(n: usize) -> Self {
+        Self { re: alloc::vec![0.0; n], im: alloc::vec![0.0; n] }
+    }
+
+    fn heap_bytes(&self) -> usize {
+        (self.re.capacity() + self.im.capacity()) * core::mem::size_of::<f64>()
     }
 }
 
@@ -138,18 +212,18 @@ impl Fft {
 pub struct EsdPlan {
     fft: Fft,
     dt: f64,
-    scratch: Vec<Complex>,
+    scratch: Split,
 }
 
 impl EsdPlan {
     /// Plans ESDs of length `n` (power of two) for sample interval `dt` (s).
     pub fn new(n: usize, dt: f64) -> Self {
-        Self { fft: Fft::new(n), dt, scratch: alloc::vec![Complex::default(); n] }
+        Self { fft: Fft::new(n), dt, scratch: Split::new(n) }
     }
 
     /// Heap bytes held by the plan (twiddles, bit-reversal table, scratch).
     pub fn heap_bytes(&self) -> usize {
-        self.fft.heap_bytes() + self.scratch.capacity() * core::mem::size_of::<Complex>()
+        self.fft.heap_bytes() + self.scratch.heap_bytes()
     }
 
     /// Transform length (the padded range length in samples).
@@ -176,14 +250,11 @@ impl EsdPlan {
     /// `x` longer than the plan is truncated to it. Returns the number of bins written.
     pub fn esd(&mut self, x: &[f64], out: &mut [f64]) -> usize {
         let n = self.fft.len();
-        for (i, c) in self.scratch.iter_mut().enumerate() {
-            *c = Complex { re: x.get(i).copied().unwrap_or(0.0), im: 0.0 };
-        }
-        self.fft.process(&mut self.scratch);
+        let Split { re, im } = &mut self.scratch;
+        self.fft.transform(|i| (x.get(i).copied().unwrap_or(0.0), 0.0), re, im);
         let bins = (n / 2 + 1).min(out.len());
         for (k, e) in out.iter_mut().take(bins).enumerate() {
-            let c = self.scratch[k];
-            *e = self.dt * self.dt * (c.re * c.re + c.im * c.im);
+            *e = self.dt * self.dt * (re[k] * re[k] + im[k] * im[k]);
         }
         bins
     }
@@ -193,18 +264,18 @@ impl EsdPlan {
     /// `Y_k = (Z_k − Z*_{N−k}) / 2i`. Returns the number of bins written to each output.
     pub fn esd_pair(&mut self, x: &[f64], y: &[f64], out_x: &mut [f64], out_y: &mut [f64]) -> usize {
         let n = self.fft.len();
-        for (i, c) in self.scratch.iter_mut().enumerate() {
-            *c = Complex { re: x.get(i).copied().unwrap_or(0.0), im: y.get(i).copied().unwrap_or(0.0) };
-        }
-        self.fft.process(&mut self.scratch);
+        let Split { re, im } = &mut self.scratch;
+        self.fft.transform(|i| (x.get(i).copied().unwrap_or(0.0), y.get(i).copied().unwrap_or(0.0)), re, im);
         let bins = (n / 2 + 1).min(out_x.len()).min(out_y.len());
         let dt2 = self.dt * self.dt;
         for k in 0..bins {
-            let z = self.scratch[k];
-            let w = self.scratch[(n - k) % n];
+            let (zr, zi) = (re[k], im[k]);
+            // Bin N − k, taken modulo the power of two N.
+            let mirror = (n - k) & (n - 1);
+            let (wr, wi) = (re[mirror], im[mirror]);
             // X_k = ((z.re + w.re) + i(z.im − w.im)) / 2, Y_k = ((z.im + w.im) − i(z.re − w.re)) / 2.
-            let (xr, xi) = (0.5 * (z.re + w.re), 0.5 * (z.im - w.im));
-            let (yr, yi) = (0.5 * (z.im + w.im), -0.5 * (z.re - w.re));
+            let (xr, xi) = (0.5 * (zr + wr), 0.5 * (zi - wi));
+            let (yr, yi) = (0.5 * (zi + wi), -0.5 * (zr - wr));
             out_x[k] = dt2 * (xr * xr + xi * xi);
             out_y[k] = dt2 * (yr * yr + yi * yi);
         }
@@ -288,12 +359,12 @@ pub struct BandPass {
     lo_hz: f64,
     hi_hz: f64,
     /// The forward transform of the last pair, and the length of that pair.
-    spectrum: Vec<Complex>,
+    spectrum: Split,
     used: usize,
-    scratch: Vec<Complex>,
+    scratch: Split,
     /// The narrow band's plan and buffer, [`NARROW_DECIMATION`] times shorter.
     narrow_fft: Fft,
-    narrow: Vec<Complex>,
+    narrow: Split,
 }
 
 /// The narrow band of [`BandPass::apply_with_narrow`] comes out at every this many samples: its content lies
@@ -308,11 +379,11 @@ impl BandPass {
             dt,
             lo_hz,
             hi_hz,
-            spectrum: alloc::vec![Complex::default(); n],
+            spectrum: Split::new(n),
             used: 0,
-            scratch: alloc::vec![Complex::default(); n],
+            scratch: Split::new(n),
             narrow_fft: Fft::new((n / NARROW_DECIMATION).max(2)),
-            narrow: alloc::vec![Complex::default(); (n / NARROW_DECIMATION).max(2)],
+            narrow: Split::new((n / NARROW_DECIMATION).max(2)),
         }
     }
 
@@ -330,8 +401,9 @@ impl BandPass {
     pub fn heap_bytes(&self) -> usize {
         self.fft.heap_bytes()
             + self.narrow_fft.heap_bytes()
-            + (self.spectrum.capacity() + self.scratch.capacity() + self.narrow.capacity())
-                * core::mem::size_of::<Complex>()
+            + self.spectrum.heap_bytes()
+            + self.scratch.heap_bytes()
+            + self.narrow.heap_bytes()
     }
 
     /// Filters `a` into `out_a` and `b` into `out_b` (all of one length, at most [`BandPass::len`]; longer
@@ -372,24 +444,24 @@ impl BandPass {
         }
         // The narrow band's bins, the negative frequencies at the short buffer's end: an inverse transform of
         // the short length gives the signal at every NARROW_DECIMATION-th sample (the bins outside it are 0).
-        let (n, short) = (self.fft.len(), self.narrow.len());
-        let df = 1.0 / (n as f64 * self.dt);
-        for (j, c) in self.narrow.iter_mut().enumerate() {
+        let (n, short) = (self.fft.len(), self.narrow_fft.len());
+        let band = self.band_bins(narrow_hi_hz);
+        let Split { re, im } = &self.spectrum;
+        let bin = |j: usize| {
             let k = if j < short / 2 { j } else { n - (short - j) };
-            let f = k.min(n - k) as f64 * df;
-            *c = if f < self.lo_hz || f > narrow_hi_hz || j == short / 2 {
-                Complex::default()
+            if band.contains(&k.min(n - k)) && j != short / 2 {
+                // Conjugated, so that the forward transform runs as the inverse.
+                (re[k], -im[k])
             } else {
-                // Conjugated, so that the forward transform below runs as the inverse.
-                Complex { re: self.spectrum[k].re, im: -self.spectrum[k].im }
-            };
-        }
-        self.narrow_fft.process(&mut self.narrow);
+                (0.0, 0.0)
+            }
+        };
+        self.narrow_fft.transform(bin, &mut self.narrow.re, &mut self.narrow.im);
         let scale = 1.0 / n as f64;
         let kept = m.div_ceil(NARROW_DECIMATION).min(short);
         for (j, (na, nb)) in narrow_a.iter_mut().zip(narrow_b.iter_mut()).take(kept).enumerate() {
-            *na = self.narrow[j].re * scale;
-            *nb = -self.narrow[j].im * scale;
+            *na = self.narrow.re[j] * scale;
+            *nb = -self.narrow.im[j] * scale;
         }
         self.band_again(self.hi_hz, out_a, out_b);
     }
@@ -405,28 +477,34 @@ impl BandPass {
         }
         let mean = |x: &[f64]| x.iter().sum::<f64>() / m as f64;
         let (ma, mb) = (mean(&a[..m]), mean(&b[..m]));
-        for (i, c) in self.spectrum.iter_mut().enumerate() {
-            *c = if i < m { Complex { re: a[i] - ma, im: b[i] - mb } } else { Complex::default() };
-        }
-        self.fft.process(&mut self.spectrum);
+        let pair = |i: usize| if i < m { (a[i] - ma, b[i] - mb) } else { (0.0, 0.0) };
+        self.fft.transform(pair, &mut self.spectrum.re, &mut self.spectrum.im);
         m
     }
 
-    /// The bins of `lo_hz ≤ |f| ≤ hi_hz` of the kept spectrum, copied into the scratch buffer (the rest
-    /// zeroed) and transformed back into the pair's two outputs.
-    fn inverse(&mut self, hi_hz: f64, out_a: &mut [f64], out_b: &mut [f64]) {
+    /// The bins `j ≤ n/2` of `lo_hz ≤ j·Δf ≤ hi_hz`: the band, kept at `±j`. The frequency grows with `j`,
+    /// so they are a range, found once per transform instead of tested bin by bin.
+    fn band_bins(&self, hi_hz: f64) -> core::ops::Range<usize> {
         let n = self.fft.len();
         let df = 1.0 / (n as f64 * self.dt);
-        for (k, (c, s)) in self.scratch.iter_mut().zip(&self.spectrum).enumerate() {
-            let f = k.min(n - k) as f64 * df;
-            // Conjugated, so that the forward transform below runs as the inverse.
-            *c = if f < self.lo_hz || f > hi_hz { Complex::default() } else { Complex { re: s.re, im: -s.im } };
-        }
-        self.fft.process(&mut self.scratch);
+        let f = |j: usize| j as f64 * df;
+        let lo = (0..=n / 2).find(|&j| !(f(j) < self.lo_hz)).unwrap_or(n / 2 + 1);
+        let hi = (lo..=n / 2).find(|&j| f(j) > hi_hz).unwrap_or(n / 2 + 1);
+        lo..hi
+    }
+
+    /// The bins of `lo_hz ≤ |f| ≤ hi_hz` of the kept spectrum transformed back into the pair's two outputs.
+    fn inverse(&mut self, hi_hz: f64, out_a: &mut [f64], out_b: &mut [f64]) {
+        let n = self.fft.len();
+        let band = self.band_bins(hi_hz);
+        let Split { re, im } = &self.spectrum;
+        // Conjugated, so that the forward transform runs as the inverse.
+        let bin = |k: usize| if band.contains(&k.min(n - k)) { (re[k], -im[k]) } else { (0.0, 0.0) };
+        self.fft.transform(bin, &mut self.scratch.re, &mut self.scratch.im);
         let scale = 1.0 / n as f64;
         for (i, (a, b)) in out_a.iter_mut().zip(out_b.iter_mut()).enumerate() {
-            *a = self.scratch[i].re * scale;
-            *b = -self.scratch[i].im * scale;
+            *a = self.scratch.re[i] * scale;
+            *b = -self.scratch.im[i] * scale;
         }
     }
 }
@@ -452,6 +530,12 @@ mod tests {
         }
     }
 
+    #[derive(Clone, Copy, Default)]
+    struct Complex {
+        re: f64,
+        im: f64,
+    }
+
     fn naive_dft(x: &[f64], n: usize) -> Vec<Complex> {
         (0..n)
             .map(|k| {
@@ -469,12 +553,15 @@ mod tests {
     #[test]
     fn fft_matches_naive_dft() {
         let mut rng = Rng::new(1);
-        for n in [2, 4, 8, 16, 64, 256, 512, 1024] {
+        for n in [2, 4, 8, 16, 32, 64, 256, 512, 1024] {
             let x: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
-            let mut buf: Vec<Complex> = x.iter().map(|&re| Complex { re, im: 0.0 }).collect();
-            Fft::new(n).process(&mut buf);
-            for (a, b) in buf.iter().zip(naive_dft(&x, n)) {
-                assert!((a.re - b.re).abs() < 1e-9 && (a.im - b.im).abs() < 1e-9, "n={n}");
+            let y: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let (mut re, mut im) = (alloc::vec![0.0; n], alloc::vec![0.0; n]);
+            Fft::new(n).transform(|i| (x[i], y[i]), &mut re, &mut im);
+            // The transform of x + i·y is X + i·Y.
+            for (k, (a, b)) in naive_dft(&x, n).into_iter().zip(naive_dft(&y, n)).enumerate() {
+                let (want_re, want_im) = (a.re - b.im, a.im + b.re);
+                assert!((re[k] - want_re).abs() < 1e-9 && (im[k] - want_im).abs() < 1e-9, "n={n}, bin {k}");
             }
         }
     }
