@@ -10,8 +10,9 @@ use alloc::vec::Vec;
 use crate::math::{cos, sin};
 
 /// The radix-4 passes compute this many neighbouring butterflies at once, each lane with the operations
-/// of one butterfly in their order: the compiler packs the lanes into vector instructions, and every
-/// output keeps the bits it has when the butterflies run one at a time.
+/// of one butterfly in their order: the compiler packs the lanes into vector instructions (two f64 fill
+/// the baseline's SSE2 registers; four ran slower), and every output keeps the bits it has when the
+/// butterflies run one at a time.
 const LANES: usize = 2;
 
 /// One value per lane.
@@ -42,10 +43,10 @@ fn load(x: &[f64]) -> Lanes {
 #[derive(Clone, Debug)]
 pub struct Fft {
     n: usize,
-    /// The twiddles of the radix-4 pass that joins quarters of length `h ≥ 2`, `LANES` butterflies an
-    /// entry: at `(h + k) / LANES` for `k = 0, LANES, …, h − LANES`, the real and imaginary parts of `w`,
-    /// `w²` and `w³` with `w = e^{−2πik/(4h)}`, then of the next butterflies' in the next lanes.
-    twiddles: Vec<[Lanes; 6]>,
+    /// The twiddles of the radix-4 pass that joins quarters of length `h ≥ 2`, at `6h..12h`, in groups of
+    /// `LANES`: for the butterflies `k..k + LANES` the real parts of their `w`, then the imaginary parts,
+    /// then those of `w²` and of `w³` (`w = e^{−2πik/(4h)}`).
+    twiddles: Vec<f64>,
     bit_reverse: Vec<u32>,
 }
 
@@ -60,8 +61,8 @@ impl Fft {
             let a = -2.0 * core::f64::consts::PI * k as f64 / n as f64;
             (cos(a), sin(a))
         };
-        // Quarters are at most n / 4, so the last pass's twiddles end before n / 2.
-        let mut twiddles = alloc::vec![[[0.0; LANES]; 6]; n / (2 * LANES)];
+        // Quarters are at most n / 4, so the last pass's twiddles end before 3n.
+        let mut twiddles = alloc::vec![0.0; 3 * n];
         let mut quarter = Self::first_quarter(n);
         if quarter == 1 {
             // The first pass's only twiddle is 1: it runs without them.
@@ -70,11 +71,11 @@ impl Fft {
         while quarter < n {
             let stride = n / (4 * quarter);
             for k in 0..quarter {
-                let entry = &mut twiddles[(quarter + k) / LANES];
-                for (power, part) in (1..=3).zip(entry.chunks_exact_mut(2)) {
-                    let (re, im) = twiddle(power * k * stride);
-                    part[0][k % LANES] = re;
-                    part[1][k % LANES] = im;
+                let group = 6 * quarter + 6 * LANES * (k / LANES) + k % LANES;
+                for power in 0..3 {
+                    let (re, im) = twiddle((power + 1) * k * stride);
+                    twiddles[group + 2 * power * LANES] = re;
+                    twiddles[group + (2 * power + 1) * LANES] = im;
                 }
             }
             quarter *= 4;
@@ -100,7 +101,7 @@ impl Fft {
 
     /// Heap bytes held (twiddles and bit-reversal table).
     pub fn heap_bytes(&self) -> usize {
-        self.twiddles.capacity() * core::mem::size_of::<[Lanes; 6]>()
+        self.twiddles.capacity() * core::mem::size_of::<f64>()
             + self.bit_reverse.capacity() * core::mem::size_of::<u32>()
     }
 
@@ -139,7 +140,7 @@ impl Fft {
             quarter = 4;
         }
         while quarter < n {
-            let twiddles = &self.twiddles[quarter / LANES..2 * quarter / LANES];
+            let twiddles = &self.twiddles[6 * quarter..12 * quarter];
             for (block_re, block_im) in re.chunks_exact_mut(4 * quarter).zip(im.chunks_exact_mut(4 * quarter)) {
                 radix4(block_re, block_im, twiddles);
             }
@@ -152,10 +153,12 @@ fn lanes(x: &mut [f64]) -> core::slice::ChunksExactMut<'_, f64> {
     x.chunks_exact_mut(LANES)
 }
 
-/// One radix-4 butterfly block of `4h` values, `h = twiddles.len() · LANES`: its quarters hold, in
-/// bit-reversed order, the transforms of the samples ≡ 0, 2, 1, 3 (mod 4), which it joins in place.
-fn radix4(re: &mut [f64], im: &mut [f64], twiddles: &[[Lanes; 6]]) {
-    let quarter = twiddles.len() * LANES;
+/// One radix-4 butterfly block of `4h` values, `h = twiddles.len() / 6`: its quarters hold, in bit-reversed
+/// order, the transforms of the samples ≡ 0, 2, 1, 3 (mod 4), which it joins in place. Inlined into the
+/// pass's loop: a call per block cost more than the short quarters' butterflies.
+#[inline(always)]
+fn radix4(re: &mut [f64], im: &mut [f64], twiddles: &[f64]) {
+    let quarter = twiddles.len() / 6;
     let (r01, r23) = re.split_at_mut(2 * quarter);
     let ((r0, r1), (r2, r3)) = (r01.split_at_mut(quarter), r23.split_at_mut(quarter));
     let (i01, i23) = im.split_at_mut(2 * quarter);
@@ -168,14 +171,15 @@ fn radix4(re: &mut [f64], im: &mut [f64], twiddles: &[[Lanes; 6]]) {
         .zip(lanes(i2))
         .zip(lanes(r3))
         .zip(lanes(i3))
-        .zip(twiddles)
+        .zip(twiddles.chunks_exact(6 * LANES))
     {
+        let w = |part: usize| load(&w[part * LANES..]);
         // All loads before the first store: the lanes' values are then free to move together.
         let (a0r, a0i) = (load(r0), load(i0));
         // X = (a0 + w²a1) + w(a2 + w²a3) and its three shifts by a quarter.
-        let (b1r, b1i) = mul(w[2], w[3], load(r1), load(i1));
-        let (b2r, b2i) = mul(w[0], w[1], load(r2), load(i2));
-        let (b3r, b3i) = mul(w[4], w[5], load(r3), load(i3));
+        let (b1r, b1i) = mul(w(2), w(3), load(r1), load(i1));
+        let (b2r, b2i) = mul(w(0), w(1), load(r2), load(i2));
+        let (b3r, b3i) = mul(w(4), w(5), load(r3), load(i3));
         let (sr, si, dr, di) = (add(a0r, b1r), add(a0i, b1i), sub(a0r, b1r), sub(a0i, b1i));
         let (tr, ti, ur, ui) = (add(b2r, b3r), add(b2i, b3i), sub(b2r, b3r), sub(b2i, b3i));
         r0.copy_from_slice(&add(sr, tr));
