@@ -1522,8 +1522,16 @@ fn excursion_threshold(smooth: impl Fn(usize) -> f64, quiet: usize) -> f64 {
 /// quiet approach's interior `2..quiet`, the noise a kick is measured against.
 fn jerk_of(az: &[f64], out: &mut [f64], quiet: usize) -> f64 {
     let n = out.len().min(az.len());
-    for i in 0..n {
-        out[i] = if i >= 1 && i + 2 < n { (az[i + 2] - az[i - 1]) / 3.0 } else { 0.0 };
+    let out = &mut out[..n];
+    if n > 3 {
+        // The interior as one pass over two shifted slices, which vectorises.
+        for ((o, ahead), behind) in out[1..n - 2].iter_mut().zip(&az[3..n]).zip(&az[..n - 3]) {
+            *o = (ahead - behind) / 3.0;
+        }
+        out[0] = 0.0;
+        out[n - 2..].fill(0.0);
+    } else {
+        out.fill(0.0);
     }
     let mut sum = 0.0;
     for j in &out[2..quiet] {
@@ -1743,12 +1751,33 @@ fn front_pattern_rear(
         }
         sum
     };
+    // The correlations at CORRELATION_LANES neighbouring places at once, each summed in `correlation`'s
+    // order (so with its bits): the lanes share each pattern value and vectorise.
+    let correlations = |i: usize| -> [f64; CORRELATION_LANES] {
+        let mut sums = [0.0; CORRELATION_LANES];
+        let shifted = kick[i - PATTERN_LEAD..].windows(CORRELATION_LANES);
+        for (p, k) in pattern.iter().zip(shifted) {
+            for (sum, k) in sums.iter_mut().zip(k) {
+                *sum += p * k;
+            }
+        }
+        sums
+    };
     let mut best = (f64::NEG_INFINITY, lo);
-    for i in lo..hi {
-        let c = correlation(i);
+    let mut keep = |c: f64, i: usize| {
         if c > best.0 {
             best = (c, i);
         }
+    };
+    let mut i = lo;
+    while i + CORRELATION_LANES <= hi {
+        for (lane, c) in correlations(i).into_iter().enumerate() {
+            keep(c, i + lane);
+        }
+        i += CORRELATION_LANES;
+    }
+    for i in i..hi {
+        keep(correlation(i), i);
     }
     if !(best.0 > 0.0) {
         return None;
@@ -1763,6 +1792,9 @@ fn front_pattern_rear(
     let rises = (matched as usize).saturating_sub(3)..(matched as usize + 4).min(n);
     score[rises].iter().any(|&s| s > 0.0).then_some(matched)
 }
+
+/// Places of the front passage's pattern correlated at once by [`front_pattern_rear`].
+const CORRELATION_LANES: usize = 4;
 
 /// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.
 fn argmax(x: &[f64], lo: usize, hi: usize) -> (f64, f64) {
