@@ -984,17 +984,14 @@ impl Evaluator {
         }
         // Two ranges per transform (excitation and oscillation of an axle), into their slots of `last`.
         let spectra = |this: &mut Self, a: Range, b: Range, slot: usize| -> [(f64, f64); 2] {
-            let cut = |r: Range, out: &mut [f64], pitch: &[f64]| {
+            // The ranges of the pitch rate as they are: the plan zero-pads them.
+            let cut = |r: Range| {
                 let (i0, i1) = (sample_index(r.start_s, t0, n), sample_index(r.end_s, t0, n));
-                let len = i1.saturating_sub(i0).min(out.len());
-                for (k, v) in out.iter_mut().enumerate() {
-                    *v = if k < len { pitch[i0 + k] } else { 0.0 };
-                }
+                &this.pitch[i0..i1.max(i0)]
             };
-            cut(a, &mut this.range, &this.pitch);
-            cut(b, &mut this.range_pair, &this.pitch);
+            let (a, b) = (cut(a), cut(b));
             let [first, second] = &mut this.last[slot..slot + 2] else { unreachable!("two slots") };
-            this.plan.esd_pair(&this.range, &this.range_pair, first, second);
+            this.plan.esd_pair(a, b, first, second);
             [this.plan.max_up_to(first, cfg.max_frequency_hz), this.plan.max_up_to(second, cfg.max_frequency_hz)]
         };
         let scale = wheelbase_m * wheelbase_m * wheelbase_m * wheelbase_m;
@@ -1461,14 +1458,15 @@ fn tapered_floor(samples: &[Sample], (pitch_accel, lever): (&[f64], f64), window
     let (t0, n) = (samples[0].t, samples.len());
     let i0 = sample_index(window.start_s, t0, n);
     let len = sample_index(window.end_s, t0, n).saturating_sub(i0).min(out.len());
-    let value = |k: usize| samples[i0 + k].az + lever * pitch_accel[i0 + k];
-    let mean = (0..len).map(value).sum::<f64>() / len.max(1) as f64;
+    let window = samples[i0..i0 + len].iter().zip(&pitch_accel[i0..i0 + len]);
+    let value = |(s, p): (&Sample, &f64)| s.az + lever * p;
+    let mean = window.clone().map(value).sum::<f64>() / len.max(1) as f64;
     let step = if len > 1 { 2.0 * core::f64::consts::PI / (len - 1) as f64 } else { 0.0 };
     // cos(step·k) by rotation: one sine and cosine per window instead of one per sample.
     let (turn_sin, turn_cos) = (crate::math::sin(step), crate::math::cos(step));
     let (mut sin_k, mut cos_k) = (0.0, 1.0);
-    for (k, v) in out[..len].iter_mut().enumerate() {
-        *v = (value(k) - mean) * (0.5 - 0.5 * cos_k);
+    for (v, x) in out[..len].iter_mut().zip(window) {
+        *v = (value(x) - mean) * (0.5 - 0.5 * cos_k);
         (sin_k, cos_k) = (sin_k * turn_cos + cos_k * turn_sin, cos_k * turn_cos - sin_k * turn_sin);
     }
     out[len..].fill(0.0);
