@@ -272,16 +272,21 @@ impl EsdPlan {
         self.fft.transform(|i| (x.get(i).copied().unwrap_or(0.0), y.get(i).copied().unwrap_or(0.0)), re, im);
         let bins = (n / 2 + 1).min(out_x.len()).min(out_y.len());
         let dt2 = self.dt * self.dt;
-        for k in 0..bins {
-            let (zr, zi) = (re[k], im[k]);
-            // Bin N − k, taken modulo the power of two N.
-            let mirror = (n - k) & (n - 1);
-            let (wr, wi) = (re[mirror], im[mirror]);
+        let split = |(zr, zi): (f64, f64), (wr, wi): (f64, f64)| {
             // X_k = ((z.re + w.re) + i(z.im − w.im)) / 2, Y_k = ((z.im + w.im) − i(z.re − w.re)) / 2.
             let (xr, xi) = (0.5 * (zr + wr), 0.5 * (zi - wi));
             let (yr, yi) = (0.5 * (zi + wi), -0.5 * (zr - wr));
-            out_x[k] = dt2 * (xr * xr + xi * xi);
-            out_y[k] = dt2 * (yr * yr + yi * yi);
+            (dt2 * (xr * xr + xi * xi), dt2 * (yr * yr + yi * yi))
+        };
+        if bins > 0 {
+            // Bin 0 is its own mirror; the others' mirrors N − k run down from N − 1, in one pass that
+            // vectorises.
+            (out_x[0], out_y[0]) = split((re[0], im[0]), (re[0], im[0]));
+            let mirrors = re[n + 1 - bins..].iter().zip(&im[n + 1 - bins..]).rev();
+            let bins = re[1..bins].iter().zip(&im[1..bins]).zip(mirrors);
+            for ((x, y), ((zr, zi), (wr, wi))) in out_x[1..].iter_mut().zip(&mut out_y[1..]).zip(bins) {
+                (*x, *y) = split((*zr, *zi), (*wr, *wi));
+            }
         }
         bins
     }
