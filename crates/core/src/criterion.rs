@@ -1095,13 +1095,20 @@ impl Evaluator {
         // The floor's vertical acceleration on the body's centre line: the box sits off it, so a roll
         // (strong at oblique crossings) moves it too. Roll acceleration from the 5-sample means of wx.
         let has_wx = samples.iter().all(|s| s.wx.is_finite());
-        for i in lo..hi {
-            let roll_accel = if has_wx && i >= 3 && i + 3 < n {
-                (samples[i + 2].wx + samples[i + 3].wx - samples[i - 3].wx - samples[i - 2].wx) / (10.0 * DT)
-            } else {
-                0.0
-            };
-            self.floor_centre[i - lo] = self.az_smooth[i] - self.cfg.box_left_of_centre_m * roll_accel;
+        let offset = self.cfg.box_left_of_centre_m;
+        let centre = &mut self.floor_centre[..m];
+        for (c, az) in centre.iter_mut().zip(&self.az_smooth[lo..hi]) {
+            *c = az - offset * 0.0;
+        }
+        // The samples whose roll acceleration reaches three samples either side, through windows of the log
+        // (no index checks).
+        let (a, b) = (lo.max(3), hi.min(n.saturating_sub(3)));
+        if has_wx && a < b {
+            let windows = samples[a - 3..b + 3].windows(7).zip(&self.az_smooth[a..b]);
+            for (c, (s, az)) in centre[a - lo..b - lo].iter_mut().zip(windows) {
+                let roll_accel = (s[5].wx + s[6].wx - s[0].wx - s[1].wx) / (10.0 * DT);
+                *c = az - offset * roll_accel;
+            }
         }
         self.band.apply_with_narrow(
             &self.floor_centre[..m],
@@ -1300,25 +1307,31 @@ impl Evaluator {
             let kick_noise = jerk_of(az_high, &mut self.kick[..n], quiet);
             let kick = &self.kick[..n];
             let pitch_accel = &mut self.pitch_accel[..n];
-            for i in 0..n {
-                pitch_accel[i] = if i >= 1 && i + 1 < n { (smooth[i + 1] - smooth[i - 1]) / (2.0 * DT) } else { 0.0 };
+            // The interior as one pass over two shifted slices, which vectorises; the ends are 0.
+            for ((p, ahead), behind) in pitch_accel[1..].iter_mut().zip(&smooth[2..]).zip(smooth) {
+                *p = (ahead - behind) / (2.0 * DT);
             }
+            (pitch_accel[0], pitch_accel[n - 1]) = (0.0, 0.0);
             let pitch_accel = &self.pitch_accel[..n];
             // Vertical acceleration of the body at `lever` behind the box (nose-down pitch lowers the front).
             let end_accel = |i: usize, lever: f64| az[i] - rest + lever * pitch_accel[i];
             let rise_lever = REAR_RISE_LEVER_SHARE * wheelbase_m;
+            let rise = |(a, p): (&f64, &f64)| a - rest + rise_lever * p;
             let score = &mut self.score[..n];
             let mut window = 0.0;
             for i in 0..10.min(n) {
                 window += end_accel(i, rise_lever);
             }
-            for i in 0..n {
+            // The samples entering and leaving the window as zipped slices (no index checks), then the
+            // last ten, which only leave.
+            let sliding = az[10.min(n)..].iter().zip(&pitch_accel[10.min(n)..]).zip(az.iter().zip(pitch_accel));
+            for ((s, k), (entering, leaving)) in score.iter_mut().zip(kick).zip(sliding) {
+                *s = k.max(0.0) * window.max(0.0);
+                window += rise(entering) - rise(leaving);
+            }
+            for i in n.saturating_sub(10)..n {
                 score[i] = kick[i].max(0.0) * window.max(0.0);
-                window += if i + 10 < n {
-                    end_accel(i + 10, rise_lever) - end_accel(i, rise_lever)
-                } else {
-                    -end_accel(i, rise_lever)
-                };
+                window += -end_accel(i, rise_lever);
             }
             let score = &self.score[..n];
             // Jerk of an end (7-sample means 6 samples apart), at a lever behind the box.
