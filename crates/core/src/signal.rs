@@ -116,20 +116,25 @@ impl Fft {
     pub fn transform(&self, input: impl Fn(usize) -> (f64, f64), re: &mut [f64], im: &mut [f64]) {
         let n = self.n;
         let (re, im) = (&mut re[..n], &mut im[..n]);
-        let at = |p: usize| input(self.bit_reverse[p] as usize);
+        // The input at a block's positions, through the block's entries of the bit-reversal table.
+        let at = |reversed: &[u32], t: usize| input(reversed[t] as usize);
         let mut quarter = Self::first_quarter(n);
         if quarter == 2 {
             // The radix-2 stage's twiddle is 1: sums and differences of neighbours.
-            for (p, (r, i)) in re.chunks_exact_mut(2).zip(im.chunks_exact_mut(2)).enumerate() {
-                let (a, b) = (at(2 * p), at(2 * p + 1));
+            for ((r, i), reversed) in
+                re.chunks_exact_mut(2).zip(im.chunks_exact_mut(2)).zip(self.bit_reverse.chunks_exact(2))
+            {
+                let (a, b) = (at(reversed, 0), at(reversed, 1));
                 (r[0], i[0]) = (a.0 + b.0, a.1 + b.1);
                 (r[1], i[1]) = (a.0 - b.0, a.1 - b.1);
             }
         } else {
             // The first radix-4 pass's twiddle is 1 (`w¹ = w² = w³`): the butterfly below without its
             // products.
-            for (p, (r, i)) in re.chunks_exact_mut(4).zip(im.chunks_exact_mut(4)).enumerate() {
-                let (a0, b1, b2, b3) = (at(4 * p), at(4 * p + 1), at(4 * p + 2), at(4 * p + 3));
+            for ((r, i), reversed) in
+                re.chunks_exact_mut(4).zip(im.chunks_exact_mut(4)).zip(self.bit_reverse.chunks_exact(4))
+            {
+                let (a0, b1, b2, b3) = (at(reversed, 0), at(reversed, 1), at(reversed, 2), at(reversed, 3));
                 let (s, d) = ((a0.0 + b1.0, a0.1 + b1.1), (a0.0 - b1.0, a0.1 - b1.1));
                 let (t, u) = ((b2.0 + b3.0, b2.1 + b3.1), (b2.0 - b3.0, b2.1 - b3.1));
                 (r[0], i[0]) = (s.0 + t.0, s.1 + t.1);
