@@ -473,9 +473,10 @@ impl BandPass {
         self.narrow_fft.transform(bin, &mut self.narrow.re, &mut self.narrow.im);
         let scale = 1.0 / n as f64;
         let kept = m.div_ceil(NARROW_DECIMATION).min(short);
-        for (j, (na, nb)) in narrow_a.iter_mut().zip(narrow_b.iter_mut()).take(kept).enumerate() {
-            *na = self.narrow.re[j] * scale;
-            *nb = -self.narrow.im[j] * scale;
+        let narrow = self.narrow.re.iter().zip(&self.narrow.im);
+        for ((na, nb), (re, im)) in narrow_a.iter_mut().zip(narrow_b.iter_mut()).zip(narrow).take(kept) {
+            *na = re * scale;
+            *nb = -im * scale;
         }
         self.band_again(self.hi_hz, out_a, out_b);
     }
@@ -516,9 +517,11 @@ impl BandPass {
         let bin = |k: usize| if band.contains(&k.min(n - k)) { (re[k], -im[k]) } else { (0.0, 0.0) };
         self.fft.transform(bin, &mut self.scratch.re, &mut self.scratch.im);
         let scale = 1.0 / n as f64;
-        for (i, (a, b)) in out_a.iter_mut().zip(out_b.iter_mut()).enumerate() {
-            *a = self.scratch.re[i] * scale;
-            *b = -self.scratch.im[i] * scale;
+        for ((a, b), (re, im)) in
+            out_a.iter_mut().zip(out_b.iter_mut()).zip(self.scratch.re.iter().zip(&self.scratch.im))
+        {
+            *a = re * scale;
+            *b = -im * scale;
         }
     }
 }
