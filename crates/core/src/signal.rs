@@ -63,11 +63,8 @@ impl Fft {
         };
         // Quarters are at most n / 4, so the last pass's twiddles end before 3n.
         let mut twiddles = alloc::vec![0.0; 3 * n];
-        let mut quarter = Self::first_quarter(n);
-        if quarter == 1 {
-            // The first pass's only twiddle is 1: it runs without them.
-            quarter = 4;
-        }
+        // The first stage's only twiddle is 1: it runs without them.
+        let mut quarter = Self::first_stage(n);
         while quarter < n {
             let stride = n / (4 * quarter);
             for k in 0..quarter {
@@ -85,12 +82,13 @@ impl Fft {
         Self { n, twiddles, bit_reverse }
     }
 
-    /// The quarter length of the first radix-4 pass: 2 after a radix-2 stage (odd powers of two), else 1.
-    fn first_quarter(n: usize) -> usize {
+    /// The block length of the first stage, whose twiddles are all 1: 2 (a radix-2 stage) for odd powers
+    /// of two, else 4 (the first radix-4 pass). The radix-4 pass after it joins quarters of this length.
+    fn first_stage(n: usize) -> usize {
         if n.trailing_zeros() % 2 == 1 {
             2
         } else {
-            1
+            4
         }
     }
 
@@ -118,32 +116,56 @@ impl Fft {
         let (re, im) = (&mut re[..n], &mut im[..n]);
         // The input at a block's positions, through the block's entries of the bit-reversal table.
         let at = |reversed: &[u32], t: usize| input(reversed[t] as usize);
-        let mut quarter = Self::first_quarter(n);
-        if quarter == 2 {
-            // The radix-2 stage's twiddle is 1: sums and differences of neighbours.
-            for ((r, i), reversed) in
-                re.chunks_exact_mut(2).zip(im.chunks_exact_mut(2)).zip(self.bit_reverse.chunks_exact(2))
-            {
-                let (a, b) = (at(reversed, 0), at(reversed, 1));
-                (r[0], i[0]) = (a.0 + b.0, a.1 + b.1);
-                (r[1], i[1]) = (a.0 - b.0, a.1 - b.1);
+        let blocks = Self::first_stage(n);
+        let chunks =
+            re.chunks_exact_mut(blocks).zip(im.chunks_exact_mut(blocks)).zip(self.bit_reverse.chunks_exact(blocks));
+        if blocks == 2 {
+            for ((r, i), reversed) in chunks {
+                first_pair([at(reversed, 0), at(reversed, 1)], r, i);
             }
         } else {
-            // The first radix-4 pass's twiddle is 1 (`w¹ = w² = w³`): the butterfly below without its
-            // products.
-            for ((r, i), reversed) in
-                re.chunks_exact_mut(4).zip(im.chunks_exact_mut(4)).zip(self.bit_reverse.chunks_exact(4))
-            {
-                let (a0, b1, b2, b3) = (at(reversed, 0), at(reversed, 1), at(reversed, 2), at(reversed, 3));
-                let (s, d) = ((a0.0 + b1.0, a0.1 + b1.1), (a0.0 - b1.0, a0.1 - b1.1));
-                let (t, u) = ((b2.0 + b3.0, b2.1 + b3.1), (b2.0 - b3.0, b2.1 - b3.1));
-                (r[0], i[0]) = (s.0 + t.0, s.1 + t.1);
-                (r[2], i[2]) = (s.0 - t.0, s.1 - t.1);
-                (r[1], i[1]) = (d.0 + u.1, d.1 - u.0);
-                (r[3], i[3]) = (d.0 - u.1, d.1 + u.0);
+            for ((r, i), reversed) in chunks {
+                first_quad([at(reversed, 0), at(reversed, 1), at(reversed, 2), at(reversed, 3)], r, i);
             }
-            quarter = 4;
         }
+        self.passes(re, im);
+    }
+
+    /// [`Fft::transform`] of a sequence that is zero but at the indices `k` with `min(k, n − k)` in `band`
+    /// (a band of frequencies of both signs), where it is `input(k)`: the first stage writes its blocks
+    /// that hold none of them as zeros (the sums of zeros it would compute), without reading or adding.
+    pub fn transform_band(
+        &self,
+        band: core::ops::Range<usize>,
+        input: impl Fn(usize) -> (f64, f64),
+        re: &mut [f64],
+        im: &mut [f64],
+    ) {
+        let n = self.n;
+        let (re, im) = (&mut re[..n], &mut im[..n]);
+        let in_band = |k: u32| band.contains(&(k as usize).min(n - k as usize));
+        let at = |k: u32| if in_band(k) { input(k as usize) } else { (0.0, 0.0) };
+        let blocks = Self::first_stage(n);
+        for ((r, i), reversed) in
+            re.chunks_exact_mut(blocks).zip(im.chunks_exact_mut(blocks)).zip(self.bit_reverse.chunks_exact(blocks))
+        {
+            if !reversed.iter().any(|&k| in_band(k)) {
+                r.fill(0.0);
+                i.fill(0.0);
+            } else if blocks == 2 {
+                first_pair([at(reversed[0]), at(reversed[1])], r, i);
+            } else {
+                first_quad([at(reversed[0]), at(reversed[1]), at(reversed[2]), at(reversed[3])], r, i);
+            }
+        }
+        self.passes(re, im);
+    }
+
+    /// The radix-4 passes after the first stage.
+    #[inline(always)]
+    fn passes(&self, re: &mut [f64], im: &mut [f64]) {
+        let n = self.n;
+        let mut quarter = Self::first_stage(n);
         while quarter < n {
             let twiddles = &self.twiddles[6 * quarter..12 * quarter];
             for (block_re, block_im) in re.chunks_exact_mut(4 * quarter).zip(im.chunks_exact_mut(4 * quarter)) {
@@ -152,6 +174,25 @@ impl Fft {
             quarter *= 4;
         }
     }
+}
+
+/// The radix-2 stage of a pair of inputs into `re` and `im`: its twiddle is 1, so sums and differences.
+#[inline(always)]
+fn first_pair([a, b]: [(f64, f64); 2], r: &mut [f64], i: &mut [f64]) {
+    (r[0], i[0]) = (a.0 + b.0, a.1 + b.1);
+    (r[1], i[1]) = (a.0 - b.0, a.1 - b.1);
+}
+
+/// The first radix-4 pass of four inputs into `re` and `im`: its twiddle is 1 (`w¹ = w² = w³`), so
+/// [`radix4`]'s butterfly without its products.
+#[inline(always)]
+fn first_quad([a0, b1, b2, b3]: [(f64, f64); 4], r: &mut [f64], i: &mut [f64]) {
+    let (s, d) = ((a0.0 + b1.0, a0.1 + b1.1), (a0.0 - b1.0, a0.1 - b1.1));
+    let (t, u) = ((b2.0 + b3.0, b2.1 + b3.1), (b2.0 - b3.0, b2.1 - b3.1));
+    (r[0], i[0]) = (s.0 + t.0, s.1 + t.1);
+    (r[2], i[2]) = (s.0 - t.0, s.1 - t.1);
+    (r[1], i[1]) = (d.0 + u.1, d.1 - u.0);
+    (r[3], i[3]) = (d.0 - u.1, d.1 + u.0);
 }
 
 fn lanes(x: &mut [f64]) -> core::slice::ChunksExactMut<'_, f64> {
@@ -461,16 +502,17 @@ impl BandPass {
         let (n, short) = (self.fft.len(), self.narrow_fft.len());
         let band = self.band_bins(narrow_hi_hz);
         let Split { re, im } = &self.spectrum;
+        // Bin j of the short transform is bin k of the long one, at the same min(k, n − k) = min(j, short − j).
         let bin = |j: usize| {
             let k = if j < short / 2 { j } else { n - (short - j) };
-            if band.contains(&k.min(n - k)) && j != short / 2 {
+            if j == short / 2 {
+                (0.0, 0.0)
+            } else {
                 // Conjugated, so that the forward transform runs as the inverse.
                 (re[k], -im[k])
-            } else {
-                (0.0, 0.0)
             }
         };
-        self.narrow_fft.transform(bin, &mut self.narrow.re, &mut self.narrow.im);
+        self.narrow_fft.transform_band(band, bin, &mut self.narrow.re, &mut self.narrow.im);
         let scale = 1.0 / n as f64;
         let kept = m.div_ceil(NARROW_DECIMATION).min(short);
         let narrow = self.narrow.re.iter().zip(&self.narrow.im);
@@ -514,8 +556,7 @@ impl BandPass {
         let band = self.band_bins(hi_hz);
         let Split { re, im } = &self.spectrum;
         // Conjugated, so that the forward transform runs as the inverse.
-        let bin = |k: usize| if band.contains(&k.min(n - k)) { (re[k], -im[k]) } else { (0.0, 0.0) };
-        self.fft.transform(bin, &mut self.scratch.re, &mut self.scratch.im);
+        self.fft.transform_band(band, |k| (re[k], -im[k]), &mut self.scratch.re, &mut self.scratch.im);
         let scale = 1.0 / n as f64;
         for ((a, b), (re, im)) in
             out_a.iter_mut().zip(out_b.iter_mut()).zip(self.scratch.re.iter().zip(&self.scratch.im))
@@ -580,6 +621,21 @@ mod tests {
                 let (want_re, want_im) = (a.re - b.im, a.im + b.re);
                 assert!((re[k] - want_re).abs() < 1e-9 && (im[k] - want_im).abs() < 1e-9, "n={n}, bin {k}");
             }
+        }
+    }
+
+    #[test]
+    fn a_band_transform_equals_the_transform_of_the_band() {
+        let mut rng = Rng::new(7);
+        for (n, band) in [(2, 0..1), (8, 1..3), (16, 2..5), (32, 0..17), (256, 5..26), (512, 3..40), (1024, 5..62)] {
+            let x: Vec<(f64, f64)> = (0..n).map(|_| (rng.normal(), rng.normal())).collect();
+            let fft = Fft::new(n);
+            let mut out: [Vec<f64>; 4] = core::array::from_fn(|_| alloc::vec![0.0; n]);
+            let [re, im, band_re, band_im] = &mut out;
+            let kept = |k: usize| band.contains(&k.min(n - k));
+            fft.transform(|k| if kept(k) { x[k] } else { (0.0, 0.0) }, re, im);
+            fft.transform_band(band.clone(), |k| x[k], band_re, band_im);
+            assert_eq!((&*re, &*im), (&*band_re, &*band_im), "n={n}");
         }
     }
 
