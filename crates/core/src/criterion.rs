@@ -1581,29 +1581,33 @@ fn half_cycle_decay(x: &[f64], lo: usize, hi: usize, base: f64, floor: f64) -> f
     let hi = hi.min(x.len());
     let mut peaks = [0.0_f64; 6];
     let mut count = 0;
-    let mut sign = 0.0_f64;
-    let mut peak = 0.0_f64;
-    for &v in &x[lo.min(hi)..hi] {
-        let d = v - base;
-        let s = if d > floor {
-            1.0
+    let mut excursions = x[lo.min(hi)..hi].iter().map(|&v| v - base);
+    // Nothing counts before the first excursion beyond ±floor; from there on one sign holds until the
+    // opposite one's crossing, which alone the loop below tests for.
+    let Some((mut sign, first)) = excursions.by_ref().find_map(|d| {
+        if d > floor {
+            Some((1.0_f64, d))
         } else if d < -floor {
-            -1.0
+            Some((-1.0, d))
         } else {
-            0.0
-        };
-        if s != 0.0 && s != sign {
-            if sign != 0.0 {
-                peaks[count] = peak;
-                count += 1;
-                if count == peaks.len() {
-                    break;
-                }
+            None
+        }
+    }) else {
+        return 0.0;
+    };
+    let mut peak = 0.0_f64;
+    for d in core::iter::once(first).chain(excursions) {
+        let crossed = if sign > 0.0 { !(d > floor) && d < -floor } else { d > floor };
+        if crossed {
+            peaks[count] = peak;
+            count += 1;
+            if count == peaks.len() {
+                break;
             }
-            sign = s;
+            sign = -sign;
             peak = 0.0;
         }
-        if sign != 0.0 && d * sign > peak {
+        if d * sign > peak {
             peak = d * sign;
         }
     }
@@ -2239,6 +2243,55 @@ mod tests {
         let decay: Vec<f64> = (0..100).map(|k| crate::math::exp(-0.05 * f64::from(k))).collect();
         assert_eq!(second_order_mode(&decay), (1.0, 0.0));
         assert_eq!(second_order_mode(&decay[..10]), (1.0, 0.0));
+    }
+
+    #[test]
+    fn half_cycle_decay_follows_its_sample_by_sample_definition() {
+        // The definition: each sample classified against ±floor, a half-cycle ended by the opposite sign.
+        let reference = |x: &[f64], base: f64, floor: f64| {
+            let (mut peaks, mut count, mut sign, mut peak) = ([0.0_f64; 6], 0, 0.0_f64, 0.0_f64);
+            for &v in x {
+                let d = v - base;
+                let s = if d > floor {
+                    1.0
+                } else if d < -floor {
+                    -1.0
+                } else {
+                    0.0
+                };
+                if s != 0.0 && s != sign {
+                    if sign != 0.0 {
+                        peaks[count] = peak;
+                        count += 1;
+                        if count == peaks.len() {
+                            break;
+                        }
+                    }
+                    (sign, peak) = (s, 0.0);
+                }
+                if sign != 0.0 && d * sign > peak {
+                    peak = d * sign;
+                }
+            }
+            if count < 3 {
+                return 0.0;
+            }
+            (2..count).map(|k| peaks[k] / peaks[k - 1]).sum::<f64>() / (count - 2) as f64
+        };
+        let mut rng = crate::rng::Rng::new(11);
+        for (decay, noise) in [(0.3, 0.0), (0.8, 0.05), (1.5, 0.2), (0.0, 0.3)] {
+            let x: Vec<f64> = (0..300)
+                .map(|k| {
+                    let t = k as f64 * DT;
+                    crate::math::exp(-decay * t) * crate::math::sin(9.0 * t) + noise * rng.normal() + 0.1
+                })
+                .collect();
+            for (lo, hi, floor) in [(0, 300, 0.05), (40, 200, 0.2), (10, 12, 0.01), (0, 300, 2.0)] {
+                let got = half_cycle_decay(&x, lo, hi, 0.1, floor);
+                let want = reference(&x[lo..hi], 0.1, floor);
+                assert_eq!(got.to_bits(), want.to_bits(), "decay {decay}, noise {noise}, {lo}..{hi}, floor {floor}");
+            }
+        }
     }
 
     #[test]
