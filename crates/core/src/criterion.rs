@@ -1809,7 +1809,7 @@ fn front_pattern_rear(
 }
 
 /// Places of the front passage's pattern correlated at once by [`front_pattern_rear`].
-const CORRELATION_LANES: usize = 4;
+const CORRELATION_LANES: usize = 8;
 
 /// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.
 fn argmax(x: &[f64], lo: usize, hi: usize) -> (f64, f64) {
