@@ -1097,6 +1097,7 @@ impl Evaluator {
         let has_wx = samples.iter().all(|s| s.wx.is_finite());
         let offset = self.cfg.box_left_of_centre_m;
         let centre = &mut self.floor_centre[..m];
+        // A roll acceleration of 0 where it is not known (no wx, or within three samples of the log's ends).
         for (c, az) in centre.iter_mut().zip(&self.az_smooth[lo..hi]) {
             *c = az - offset * 0.0;
         }
@@ -1308,7 +1309,7 @@ impl Evaluator {
             let kick = &self.kick[..n];
             let pitch_accel = &mut self.pitch_accel[..n];
             // The interior as one pass over two shifted slices, which vectorises; the ends are 0.
-            for ((p, ahead), behind) in pitch_accel[1..].iter_mut().zip(&smooth[2..]).zip(smooth) {
+            for ((p, ahead), behind) in pitch_accel.iter_mut().skip(1).zip(smooth.iter().skip(2)).zip(smooth) {
                 *p = (ahead - behind) / (2.0 * DT);
             }
             (pitch_accel[0], pitch_accel[n - 1]) = (0.0, 0.0);

@@ -195,6 +195,7 @@ fn first_quad([a0, b1, b2, b3]: [(f64, f64); 4], r: &mut [f64], i: &mut [f64]) {
     (r[3], i[3]) = (d.0 - u.1, d.1 + u.0);
 }
 
+/// A quarter's values, `LANES` butterflies' at a time.
 fn lanes(x: &mut [f64]) -> core::slice::ChunksExactMut<'_, f64> {
     x.chunks_exact_mut(LANES)
 }
