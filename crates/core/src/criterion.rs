@@ -965,17 +965,14 @@ impl Evaluator {
         }
         // Two ranges per transform (excitation and oscillation of an axle), into their slots of `last`.
         let spectra = |this: &mut Self, a: Range, b: Range, slot: usize| -> [(f64, f64); 2] {
-            let cut = |r: Range, out: &mut [f64], pitch: &[f64]| {
+            // The ranges of the pitch rate as they are: the plan zero-pads them.
+            let cut = |r: Range| {
                 let (i0, i1) = (sample_index(r.start_s, t0, n), sample_index(r.end_s, t0, n));
-                let len = i1.saturating_sub(i0).min(out.len());
-                for (k, v) in out.iter_mut().enumerate() {
-                    *v = if k < len { pitch[i0 + k] } else { 0.0 };
-                }
+                &this.pitch[i0..i1.max(i0)]
             };
-            cut(a, &mut this.range, &this.pitch);
-            cut(b, &mut this.range_pair, &this.pitch);
+            let (a, b) = (cut(a), cut(b));
             let [first, second] = &mut this.last[slot..slot + 2] else { unreachable!("two slots") };
-            this.plan.esd_pair(&this.range, &this.range_pair, first, second);
+            this.plan.esd_pair(a, b, first, second);
             [this.plan.max_up_to(first, cfg.max_frequency_hz), this.plan.max_up_to(second, cfg.max_frequency_hz)]
         };
         let scale = wheelbase_m * wheelbase_m * wheelbase_m * wheelbase_m;
@@ -1079,13 +1076,21 @@ impl Evaluator {
         // The floor's vertical acceleration on the body's centre line: the box sits off it, so a roll
         // (strong at oblique crossings) moves it too. Roll acceleration from the 5-sample means of wx.
         let has_wx = samples.iter().all(|s| s.wx.is_finite());
-        for i in lo..hi {
-            let roll_accel = if has_wx && i >= 3 && i + 3 < n {
-                (samples[i + 2].wx + samples[i + 3].wx - samples[i - 3].wx - samples[i - 2].wx) / (10.0 * DT)
-            } else {
-                0.0
-            };
-            self.floor_centre[i - lo] = self.az_smooth[i] - self.cfg.box_left_of_centre_m * roll_accel;
+        let offset = self.cfg.box_left_of_centre_m;
+        let centre = &mut self.floor_centre[..m];
+        // A roll acceleration of 0 where it is not known (no wx, or within three samples of the log's ends).
+        for (c, az) in centre.iter_mut().zip(&self.az_smooth[lo..hi]) {
+            *c = az - offset * 0.0;
+        }
+        // The samples whose roll acceleration reaches three samples either side, through windows of the log
+        // (no index checks).
+        let (a, b) = (lo.max(3), hi.min(n.saturating_sub(3)));
+        if has_wx && a < b {
+            let windows = samples[a - 3..b + 3].windows(7).zip(&self.az_smooth[a..b]);
+            for (c, (s, az)) in centre[a - lo..b - lo].iter_mut().zip(windows) {
+                let roll_accel = (s[5].wx + s[6].wx - s[0].wx - s[1].wx) / (10.0 * DT);
+                *c = az - offset * roll_accel;
+            }
         }
         self.band.apply_with_narrow(
             &self.floor_centre[..m],
@@ -1284,25 +1289,31 @@ impl Evaluator {
             let kick_noise = jerk_of(az_high, &mut self.kick[..n], quiet);
             let kick = &self.kick[..n];
             let pitch_accel = &mut self.pitch_accel[..n];
-            for i in 0..n {
-                pitch_accel[i] = if i >= 1 && i + 1 < n { (smooth[i + 1] - smooth[i - 1]) / (2.0 * DT) } else { 0.0 };
+            // The interior as one pass over two shifted slices, which vectorises; the ends are 0.
+            for ((p, ahead), behind) in pitch_accel.iter_mut().skip(1).zip(smooth.iter().skip(2)).zip(smooth) {
+                *p = (ahead - behind) / (2.0 * DT);
             }
+            (pitch_accel[0], pitch_accel[n - 1]) = (0.0, 0.0);
             let pitch_accel = &self.pitch_accel[..n];
             // Vertical acceleration of the body at `lever` behind the box (nose-down pitch lowers the front).
             let end_accel = |i: usize, lever: f64| az[i] - rest + lever * pitch_accel[i];
             let rise_lever = REAR_RISE_LEVER_SHARE * wheelbase_m;
+            let rise = |(a, p): (&f64, &f64)| a - rest + rise_lever * p;
             let score = &mut self.score[..n];
             let mut window = 0.0;
             for i in 0..10.min(n) {
                 window += end_accel(i, rise_lever);
             }
-            for i in 0..n {
+            // The samples entering and leaving the window as zipped slices (no index checks), then the
+            // last ten, which only leave.
+            let sliding = az[10.min(n)..].iter().zip(&pitch_accel[10.min(n)..]).zip(az.iter().zip(pitch_accel));
+            for ((s, k), (entering, leaving)) in score.iter_mut().zip(kick).zip(sliding) {
+                *s = k.max(0.0) * window.max(0.0);
+                window += rise(entering) - rise(leaving);
+            }
+            for i in n.saturating_sub(10)..n {
                 score[i] = kick[i].max(0.0) * window.max(0.0);
-                window += if i + 10 < n {
-                    end_accel(i + 10, rise_lever) - end_accel(i, rise_lever)
-                } else {
-                    -end_accel(i, rise_lever)
-                };
+                window += -end_accel(i, rise_lever);
             }
             let score = &self.score[..n];
             // Jerk of an end (7-sample means 6 samples apart), at a lever behind the box.
@@ -1442,14 +1453,15 @@ fn tapered_floor(samples: &[Sample], (pitch_accel, lever): (&[f64], f64), window
     let (t0, n) = (samples[0].t, samples.len());
     let i0 = sample_index(window.start_s, t0, n);
     let len = sample_index(window.end_s, t0, n).saturating_sub(i0).min(out.len());
-    let value = |k: usize| samples[i0 + k].az + lever * pitch_accel[i0 + k];
-    let mean = (0..len).map(value).sum::<f64>() / len.max(1) as f64;
+    let window = samples[i0..i0 + len].iter().zip(&pitch_accel[i0..i0 + len]);
+    let value = |(s, p): (&Sample, &f64)| s.az + lever * p;
+    let mean = window.clone().map(value).sum::<f64>() / len.max(1) as f64;
     let step = if len > 1 { 2.0 * core::f64::consts::PI / (len - 1) as f64 } else { 0.0 };
     // cos(step·k) by rotation: one sine and cosine per window instead of one per sample.
     let (turn_sin, turn_cos) = (crate::math::sin(step), crate::math::cos(step));
     let (mut sin_k, mut cos_k) = (0.0, 1.0);
-    for (k, v) in out[..len].iter_mut().enumerate() {
-        *v = (value(k) - mean) * (0.5 - 0.5 * cos_k);
+    for (v, x) in out[..len].iter_mut().zip(window) {
+        *v = (value(x) - mean) * (0.5 - 0.5 * cos_k);
         (sin_k, cos_k) = (sin_k * turn_cos + cos_k * turn_sin, cos_k * turn_cos - sin_k * turn_sin);
     }
     out[len..].fill(0.0);
@@ -1503,8 +1515,16 @@ fn excursion_threshold(smooth: impl Fn(usize) -> f64, quiet: usize) -> f64 {
 /// quiet approach's interior `2..quiet`, the noise a kick is measured against.
 fn jerk_of(az: &[f64], out: &mut [f64], quiet: usize) -> f64 {
     let n = out.len().min(az.len());
-    for i in 0..n {
-        out[i] = if i >= 1 && i + 2 < n { (az[i + 2] - az[i - 1]) / 3.0 } else { 0.0 };
+    let out = &mut out[..n];
+    if n > 3 {
+        // The interior as one pass over two shifted slices, which vectorises.
+        for ((o, ahead), behind) in out[1..n - 2].iter_mut().zip(&az[3..n]).zip(&az[..n - 3]) {
+            *o = (ahead - behind) / 3.0;
+        }
+        out[0] = 0.0;
+        out[n - 2..].fill(0.0);
+    } else {
+        out.fill(0.0);
     }
     let mut sum = 0.0;
     for j in &out[2..quiet] {
@@ -1543,29 +1563,33 @@ fn half_cycle_decay(x: &[f64], lo: usize, hi: usize, base: f64, floor: f64) -> f
     let hi = hi.min(x.len());
     let mut peaks = [0.0_f64; 6];
     let mut count = 0;
-    let mut sign = 0.0_f64;
-    let mut peak = 0.0_f64;
-    for &v in &x[lo.min(hi)..hi] {
-        let d = v - base;
-        let s = if d > floor {
-            1.0
+    let mut excursions = x[lo.min(hi)..hi].iter().map(|&v| v - base);
+    // Nothing counts before the first excursion beyond ±floor; from there on one sign holds until the
+    // opposite one's crossing, which alone the loop below tests for.
+    let Some((mut sign, first)) = excursions.by_ref().find_map(|d| {
+        if d > floor {
+            Some((1.0_f64, d))
         } else if d < -floor {
-            -1.0
+            Some((-1.0, d))
         } else {
-            0.0
-        };
-        if s != 0.0 && s != sign {
-            if sign != 0.0 {
-                peaks[count] = peak;
-                count += 1;
-                if count == peaks.len() {
-                    break;
-                }
+            None
+        }
+    }) else {
+        return 0.0;
+    };
+    let mut peak = 0.0_f64;
+    for d in core::iter::once(first).chain(excursions) {
+        let crossed = if sign > 0.0 { !(d > floor) && d < -floor } else { d > floor };
+        if crossed {
+            peaks[count] = peak;
+            count += 1;
+            if count == peaks.len() {
+                break;
             }
-            sign = s;
+            sign = -sign;
             peak = 0.0;
         }
-        if sign != 0.0 && d * sign > peak {
+        if d * sign > peak {
             peak = d * sign;
         }
     }
@@ -1724,12 +1748,33 @@ fn front_pattern_rear(
         }
         sum
     };
+    // The correlations at CORRELATION_LANES neighbouring places at once, each summed in `correlation`'s
+    // order (so with its bits): the lanes share each pattern value and vectorise.
+    let correlations = |i: usize| -> [f64; CORRELATION_LANES] {
+        let mut sums = [0.0; CORRELATION_LANES];
+        let shifted = kick[i - PATTERN_LEAD..].windows(CORRELATION_LANES);
+        for (p, k) in pattern.iter().zip(shifted) {
+            for (sum, k) in sums.iter_mut().zip(k) {
+                *sum += p * k;
+            }
+        }
+        sums
+    };
     let mut best = (f64::NEG_INFINITY, lo);
-    for i in lo..hi {
-        let c = correlation(i);
+    let mut keep = |c: f64, i: usize| {
         if c > best.0 {
             best = (c, i);
         }
+    };
+    let mut i = lo;
+    while i + CORRELATION_LANES <= hi {
+        for (lane, c) in correlations(i).into_iter().enumerate() {
+            keep(c, i + lane);
+        }
+        i += CORRELATION_LANES;
+    }
+    for i in i..hi {
+        keep(correlation(i), i);
     }
     if !(best.0 > 0.0) {
         return None;
@@ -1744,6 +1789,9 @@ fn front_pattern_rear(
     let rises = (matched as usize).saturating_sub(3)..(matched as usize + 4).min(n);
     score[rises].iter().any(|&s| s > 0.0).then_some(matched)
 }
+
+/// Places of the front passage's pattern correlated at once by [`front_pattern_rear`].
+const CORRELATION_LANES: usize = 8;
 
 /// Sub-sample position (parabolic interpolation) and value of the maximum of `x[lo..hi]`.
 fn argmax(x: &[f64], lo: usize, hi: usize) -> (f64, f64) {
@@ -2177,6 +2225,55 @@ mod tests {
         let decay: Vec<f64> = (0..100).map(|k| crate::math::exp(-0.05 * f64::from(k))).collect();
         assert_eq!(second_order_mode(&decay), (1.0, 0.0));
         assert_eq!(second_order_mode(&decay[..10]), (1.0, 0.0));
+    }
+
+    #[test]
+    fn half_cycle_decay_follows_its_sample_by_sample_definition() {
+        // The definition: each sample classified against ±floor, a half-cycle ended by the opposite sign.
+        let reference = |x: &[f64], base: f64, floor: f64| {
+            let (mut peaks, mut count, mut sign, mut peak) = ([0.0_f64; 6], 0, 0.0_f64, 0.0_f64);
+            for &v in x {
+                let d = v - base;
+                let s = if d > floor {
+                    1.0
+                } else if d < -floor {
+                    -1.0
+                } else {
+                    0.0
+                };
+                if s != 0.0 && s != sign {
+                    if sign != 0.0 {
+                        peaks[count] = peak;
+                        count += 1;
+                        if count == peaks.len() {
+                            break;
+                        }
+                    }
+                    (sign, peak) = (s, 0.0);
+                }
+                if sign != 0.0 && d * sign > peak {
+                    peak = d * sign;
+                }
+            }
+            if count < 3 {
+                return 0.0;
+            }
+            (2..count).map(|k| peaks[k] / peaks[k - 1]).sum::<f64>() / (count - 2) as f64
+        };
+        let mut rng = crate::rng::Rng::new(11);
+        for (decay, noise) in [(0.3, 0.0), (0.8, 0.05), (1.5, 0.2), (0.0, 0.3)] {
+            let x: Vec<f64> = (0..300)
+                .map(|k| {
+                    let t = k as f64 * DT;
+                    crate::math::exp(-decay * t) * crate::math::sin(9.0 * t) + noise * rng.normal() + 0.1
+                })
+                .collect();
+            for (lo, hi, floor) in [(0, 300, 0.05), (40, 200, 0.2), (10, 12, 0.01), (0, 300, 2.0)] {
+                let got = half_cycle_decay(&x, lo, hi, 0.1, floor);
+                let want = reference(&x[lo..hi], 0.1, floor);
+                assert_eq!(got.to_bits(), want.to_bits(), "decay {decay}, noise {noise}, {lo}..{hi}, floor {floor}");
+            }
+        }
     }
 
     #[test]
