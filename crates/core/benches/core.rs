@@ -69,6 +69,32 @@ fn evaluate_crossing(bencher: Bencher) {
     bencher.bench_local(|| ev.evaluate(black_box(&samples), l).expect("judged"));
 }
 
+/// The combined method's model in the shipped file's shape (five networks), with arbitrary values: the
+/// forward pass costs the same whatever they are.
+fn combined_model() -> vdamp_core::criterion::CombinedModel {
+    use vdamp_core::criterion::{CombinedModel, FEATURES};
+    use vdamp_core::network::{Network, CASES, HIDDEN};
+    let mut rng = vdamp_core::rng::Rng::new(5);
+    let mut values = |n: usize| (0..n).map(|_| rng.range(-0.3, 0.3)).collect::<Vec<f64>>();
+    let networks = (0..5)
+        .map(|_| {
+            Network::new(values(HIDDEN * FEATURES), values(HIDDEN), values(CASES * HIDDEN), [0.0; CASES])
+                .expect("the layout's lengths")
+        })
+        .collect();
+    CombinedModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], networks, thresholds: [0.0; 2] }
+}
+
+/// `evaluate_crossing` judged by the combined method (the default), its five networks included.
+#[divan::bench]
+fn evaluate_crossing_combined(bencher: Bencher) {
+    use vdamp_core::criterion::{CriterionConfig, Evaluator, Limits, Method};
+    let (samples, l) = standard_crossing();
+    let mut ev = Evaluator::new(CriterionConfig::default(), Limits { front: 263.0, rear: 594.0 }, 2000);
+    ev.set_method(Method::Combined(combined_model()));
+    bencher.bench_local(|| ev.evaluate(black_box(&samples), l).expect("judged"));
+}
+
 /// Streaming: pushing a whole 8 s crossing one sample at a time (divide by 801 for the mean per push).
 #[divan::bench]
 fn stream_crossing_801_pushes(bencher: Bencher) {

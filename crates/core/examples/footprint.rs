@@ -1,5 +1,6 @@
 //! Memory footprint of the evaluators. Run: `cargo run --release -p vdamp-core --example footprint`.
-use vdamp_core::criterion::{CriterionConfig, Evaluator, Limits, StreamingEvaluator};
+use vdamp_core::criterion::{CombinedModel, CriterionConfig, Evaluator, Limits, StreamingEvaluator, FEATURES};
+use vdamp_core::network::{Network, CASES, HIDDEN};
 
 fn main() {
     let limits = Limits { front: 263.0, rear: 594.0 };
@@ -14,5 +15,18 @@ fn main() {
         "StreamingEvaluator (1500 samples = 15 s): {} B inline + {} B heap",
         std::mem::size_of::<StreamingEvaluator>(),
         stream.heap_bytes()
+    );
+    // The combined method's model in the shipped file's shape: five networks, on the heap once per evaluator.
+    let networks = (0..5)
+        .map(|_| {
+            Network::new(vec![0.0; HIDDEN * FEATURES], vec![0.0; HIDDEN], vec![0.0; CASES * HIDDEN], [0.0; CASES])
+                .expect("the layout's lengths")
+        })
+        .collect();
+    let model = CombinedModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], networks, thresholds: [0.0; 2] };
+    println!(
+        "CombinedModel (five networks, held by either evaluator judging by the combined method): {} B inline + {} B heap",
+        std::mem::size_of::<CombinedModel>(),
+        model.heap_bytes()
     );
 }

@@ -6,10 +6,11 @@
 //! Why a network: the evidence of one axle reads differently in the light of the other's (behind an
 //! oil-empty front the body still swings when the rear wheels climb) and of the car's suspension friction,
 //! which a linear model of the values can only approximate with products of them. Trained on the same
-//! default sweep, scored on 3693 judged crossings of the development set and the 3000 (`vdamp simulate
-//! --random 800 --seed 77` and `--random 3000 --seed 555`), the prototype of this network passed 23 worn
-//! front and 46 worn rear axles at the thresholds that were best for that data, where the logistic
-//! regression it replaces passed 50 and 105.
+//! default sweep and scored on 3693 judged crossings of the development set and the 3000 (`vdamp simulate
+//! --random 800 --seed 77` and `--random 3000 --seed 555`), a scikit-learn prototype of one such network
+//! passed 23 worn front and 46 worn rear axles at the thresholds best for that data, where the logistic
+//! regression it replaces passed 50 and 105; with the sweep's own thresholds (see
+//! [`crate::sweep::FALSE_FAIL_WEIGHT`]) the goal's cost there fell from 229 to 126.
 
 use alloc::vec::Vec;
 
@@ -20,6 +21,9 @@ pub const HIDDEN: usize = 64;
 
 /// The network's cases: intact, front oil-empty, rear oil-empty, both.
 pub const CASES: usize = 4;
+
+// The layers are summed four rows at a time ([`dot4`]).
+const _: () = assert!(CASES == 4 && HIDDEN % 4 == 0);
 
 /// One trained network: `z = W₂·max(0, W₁·x + b₁) + b₂` on a crossing's standardised features `x`, the
 /// four cases' logits.
@@ -82,12 +86,15 @@ impl Network {
     /// The four cases' logits of standardised features `x`.
     pub fn logits(&self, x: &[f64; FEATURES]) -> [f64; CASES] {
         let mut z = self.output_biases;
-        for (u, row) in self.hidden_weights.chunks_exact(FEATURES).enumerate() {
-            let a = self.hidden_biases[u] + dot(row, x);
-            // A missing value (NaN) must not pass for a silent unit.
-            let h = if a < 0.0 { 0.0 } else { a };
-            for (c, zc) in z.iter_mut().enumerate() {
-                *zc += self.output_weights[c * HIDDEN + u] * h;
+        for (block, rows) in self.hidden_weights.chunks_exact(4 * FEATURES).enumerate() {
+            for (k, sum) in dot4(rows, x).into_iter().enumerate() {
+                let u = 4 * block + k;
+                let a = self.hidden_biases[u] + sum;
+                // A missing value (NaN) must not pass for a silent unit.
+                let h = if a < 0.0 { 0.0 } else { a };
+                for (c, zc) in z.iter_mut().enumerate() {
+                    *zc += self.output_weights[c * HIDDEN + u] * h;
+                }
             }
         }
         z
@@ -123,8 +130,22 @@ fn ln_sum(a: f64, b: f64) -> f64 {
     m + libm::log(libm::exp(a - m) + libm::exp(b - m))
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+/// The dot products of the four consecutive rows of `rows` (each as long as `x`) with `x`. Each is summed in
+/// order from −0.0, as `Iterator::sum` does, so each has the bits of its own sum; the four advance side by
+/// side, which keeps the processor busy where one sum waits on each addition.
+fn dot4(rows: &[f64], x: &[f64]) -> [f64; 4] {
+    let n = x.len();
+    let (r0, rest) = rows.split_at(n);
+    let (r1, rest) = rest.split_at(n);
+    let (r2, r3) = rest.split_at(n);
+    let mut sums = [-0.0_f64; 4];
+    for ((((a, b), c), d), xi) in r0.iter().zip(r1).zip(r2).zip(&r3[..n]).zip(x) {
+        sums[0] += a * xi;
+        sums[1] += b * xi;
+        sums[2] += c * xi;
+        sums[3] += d * xi;
+    }
+    sums
 }
 
 /// How a [`Network`] is trained.
@@ -183,13 +204,16 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
             let share = 1.0 / batch.len() as f64;
             for &i in batch {
                 let (x, case) = example(i);
-                for (u, row) in net.hidden_weights.chunks_exact(FEATURES).enumerate() {
-                    a[u] = net.hidden_biases[u] + dot(row, &x);
-                    h[u] = a[u].max(0.0);
+                for (block, rows) in net.hidden_weights.chunks_exact(4 * FEATURES).enumerate() {
+                    for (k, sum) in dot4(rows, &x).into_iter().enumerate() {
+                        let u = 4 * block + k;
+                        a[u] = net.hidden_biases[u] + sum;
+                        h[u] = a[u].max(0.0);
+                    }
                 }
                 let mut z = net.output_biases;
-                for (c, zc) in z.iter_mut().enumerate() {
-                    *zc += dot(&net.output_weights[c * HIDDEN..(c + 1) * HIDDEN], &h);
+                for (zc, sum) in z.iter_mut().zip(dot4(&net.output_weights, &h)) {
+                    *zc += sum;
                 }
                 let top = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 let e = z.map(|zc| libm::exp(zc - top));

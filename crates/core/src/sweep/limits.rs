@@ -140,9 +140,11 @@ impl LimitsFile {
             "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {} box, {}: \
              {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
              both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
-             the combined method is a multinomial logistic regression of the four cases (intact, {:?}) on the \
-             crossing's features {:?} (L2 1.0, standardised), each axle's threshold on its log-odds of being worn \
-             placed the same way but with a false fail counting {} false passes",
+             the combined method is {} neural networks of the four cases (intact, {:?}) on the crossing's \
+             standardised features {:?} ({} rectified units, softmax; Adam, {} epochs, batches of {}, step {}, \
+             weight decay {}), each trained without one fold of the parameter sets; each axle's threshold on its \
+             mean log-odds of being worn placed the same way on the held-out log-odds (each crossing's by the \
+             network that did not see its set), but with a false fail counting {} false passes",
             spec.sets.len(),
             spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
             spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
@@ -159,8 +161,14 @@ impl LimitsFile {
             },
             derivation.judged(),
             derivation.refused(),
+            model.networks.len(),
             crate::criterion::WORN_CASES,
             FEATURE_NAMES,
+            crate::network::HIDDEN,
+            super::TRAINING.epochs,
+            super::TRAINING.batch,
+            super::TRAINING.learning_rate,
+            super::TRAINING.weight_decay,
             super::FALSE_FAIL_WEIGHT,
         );
         LimitsFile {
