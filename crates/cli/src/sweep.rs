@@ -373,7 +373,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         for (name, l) in ["front", "rear"].iter().zip(&fit) {
             let _ = writeln!(
                 summary,
-                "{name} combined: specificity {:.1} % ({}/{}), sensitivity {:.1} % ({}/{}), score gap {} (oil-empty min \
+                "{name} combined, held-out scores: specificity {:.1} % ({}/{}), sensitivity {:.1} % ({}/{}), score gap {} (oil-empty min \
                  - intact max)",
                 100.0 * l.specificity(),
                 l.intact - l.false_fails,
