@@ -69,14 +69,14 @@ fn evaluate_crossing(bencher: Bencher) {
     bencher.bench_local(|| ev.evaluate(black_box(&samples), l).expect("judged"));
 }
 
-/// The combined method's model in the shipped file's shape (five networks), with arbitrary values: the
+/// The combined method's model in the shipped file's shape (ten networks), with arbitrary values: the
 /// forward pass costs the same whatever they are.
 fn combined_model() -> vdamp_core::criterion::CombinedModel {
     use vdamp_core::criterion::{CombinedModel, FEATURES};
     use vdamp_core::network::{Network, CASES, HIDDEN};
     let mut rng = vdamp_core::rng::Rng::new(5);
     let mut values = |n: usize| (0..n).map(|_| rng.range(-0.3, 0.3)).collect::<Vec<f64>>();
-    let networks = (0..5)
+    let networks = (0..vdamp_core::sweep::FOLDS * vdamp_core::sweep::NETWORKS_PER_FOLD)
         .map(|_| {
             Network::new(values(HIDDEN * FEATURES), values(HIDDEN), values(CASES * HIDDEN), [0.0; CASES])
                 .expect("the layout's lengths")
@@ -85,7 +85,7 @@ fn combined_model() -> vdamp_core::criterion::CombinedModel {
     CombinedModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], networks, thresholds: [0.0; 2] }
 }
 
-/// `evaluate_crossing` judged by the combined method (the default), its five networks included.
+/// `evaluate_crossing` judged by the combined method (the default), its ten networks included.
 #[divan::bench]
 fn evaluate_crossing_combined(bencher: Bencher) {
     use vdamp_core::criterion::{CriterionConfig, Evaluator, Limits, Method};

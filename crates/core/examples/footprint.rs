@@ -16,8 +16,8 @@ fn main() {
         std::mem::size_of::<StreamingEvaluator>(),
         stream.heap_bytes()
     );
-    // The combined method's model in the shipped file's shape: five networks, on the heap once per evaluator.
-    let networks = (0..5)
+    // The combined method's model in the shipped file's shape: ten networks, on the heap once per evaluator.
+    let networks = (0..vdamp_core::sweep::FOLDS * vdamp_core::sweep::NETWORKS_PER_FOLD)
         .map(|_| {
             Network::new(vec![0.0; HIDDEN * FEATURES], vec![0.0; HIDDEN], vec![0.0; CASES * HIDDEN], [0.0; CASES])
                 .expect("the layout's lengths")
@@ -25,7 +25,7 @@ fn main() {
         .collect();
     let model = CombinedModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], networks, thresholds: [0.0; 2] };
     println!(
-        "CombinedModel (five networks, held by either evaluator judging by the combined method): {} B inline + {} B heap",
+        "CombinedModel (ten networks, held by either evaluator judging by the combined method): {} B inline + {} B heap",
         std::mem::size_of::<CombinedModel>(),
         model.heap_bytes()
     );

@@ -144,7 +144,7 @@ impl LimitsFile {
              standardised features {:?} ({} rectified units, softmax; Adam, {} epochs, batches of {}, step {}, \
              weight decay {}), each trained without one fold of the parameter sets; each axle's threshold on its \
              mean log-odds of being worn placed the same way on the held-out log-odds (each crossing's by the \
-             network that did not see its set), but with a false fail counting {} false passes",
+             networks that did not see its set), but with a false fail counting {} false passes",
             spec.sets.len(),
             spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
             spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),

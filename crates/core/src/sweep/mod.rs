@@ -906,16 +906,23 @@ impl LimitDerivation {
 /// stiffness and damping come in the sweep's three levels, while a station's cars come in any mix of them.
 /// Chosen on the goal's cost (10 × false fails + false passes) on the development set (`--random 800
 /// --seed 77`) and the 3000 together, with real default sweeps of seeds 1, 2 and 3 (the networks of this
-/// build; each weight's thresholds placed on the same held-out scores): weight 40 cost 92 / 361 / 260, 70
-/// 89 / 210 / 208, 100 101 / 203 / 208, 150 126 / 123 / 216, 200 126 / 123 / 228, 300 224 / 123 / 228.
-/// The logistic regression this model replaced cost 229 / 225 / 336 at its best weight, 40.
+/// build, two per fold; each weight's thresholds placed on the same held-out scores): weight 40 cost 106 /
+/// 178 / 255, 70 73 / 192 / 255, 100 100 / 164 / 255, 150 100 / 121 / 202, 200 148 / 124 / 222, 300 218 /
+/// 136 / 197 (with one network per fold: 40 92 / 361 / 260, 100 101 / 203 / 208, 150 126 / 123 / 216, 200
+/// 126 / 123 / 228). The logistic regression this model replaced cost 229 / 225 / 336 at its best weight,
+/// 40.
 pub const FALSE_FAIL_WEIGHT: usize = 150;
 
 /// The combined method's networks: the sweep's parameter sets are dealt into this many folds (set `i` into
-/// fold `i mod FOLDS`), and one network is trained without each fold. The thresholds are placed on each
-/// crossing's score by the network that did not see its set, so they allow for cars the fit has not seen;
-/// the check averages all of them.
+/// fold `i mod FOLDS`), and [`NETWORKS_PER_FOLD`] networks are trained without each fold. The thresholds
+/// are placed on each crossing's score by the networks that did not see its set, so they allow for cars the
+/// fit has not seen; the check averages all of them.
 pub const FOLDS: usize = 5;
+
+/// Networks trained without each fold (each with its own seed): their mean is a held-out score with less of
+/// one training run's chance in it. Two instead of one, with default sweeps of seeds 1, 2 and 3 and a false
+/// fail weighing 150, cost 100 / 121 / 202 against 126 / 123 / 216 on the development set and the 3000.
+pub const NETWORKS_PER_FOLD: usize = 2;
 
 /// How each of the combined method's networks is trained. Chosen with a numpy prototype trained on the
 /// default sweep (five folds of sets, thresholds on the held-out scores at the false-fail weight 40), scored
@@ -950,9 +957,9 @@ impl LimitDerivation {
     }
 
     /// Fits the combined method on the crossings with both axles labelled: their features standardised,
-    /// one [`Network`] of the four cases per fold of the parameter sets ([`FOLDS`], [`TRAINING`]), trained
-    /// without that fold; then per axle the threshold on the log-odds of being worn, placed on each
-    /// crossing's held-out log-odds (by the network that did not see its set) like
+    /// [`NETWORKS_PER_FOLD`] [`Network`]s of the four cases per fold of the parameter sets ([`FOLDS`],
+    /// [`TRAINING`]), trained without that fold; then per axle the threshold on the log-odds of being worn,
+    /// placed on each crossing's held-out log-odds (the mean of the networks that did not see its set) like
     /// [`LimitDerivation::derive`]'s limits: where the fewest labelled axles are misjudged, a false fail
     /// counting [`FALSE_FAIL_WEIGHT`] times, at the midpoint of the gap. A sweep of one parameter set is
     /// dealt into folds crossing by crossing instead. Returns the model and the held-out scores' figures
@@ -984,20 +991,32 @@ impl LimitDerivation {
             CombinedModel { mean: [0.0; FEATURES], scale: [0.0; FEATURES], networks: Vec::new(), thresholds: [0.0; 2] };
         standardise(data, &mut model);
         let folds = fold_of(data);
-        let fits = folds.iter().copied().max().map_or(0, |f| f + 1);
+        let fold_count = folds.iter().copied().max().map_or(0, |f| f + 1);
         let scaling = model.clone();
         let standardised = |d: &LabelledCrossing| (scaling.standardised(&d.features), usize::from(d.case));
-        model.networks = runner.run(fits, &|fold| {
+        // Fit i leaves out fold i mod fold_count.
+        model.networks = runner.run(fold_count * NETWORKS_PER_FOLD, &|i| {
+            let fold = i % fold_count;
             let rows: Vec<&LabelledCrossing> =
                 data.iter().zip(&folds).filter(|&(_, &f)| f != fold).map(|(d, _)| d).collect();
-            let training = Training { seed: training.seed + fold as u64, ..*training };
-            crate::network::train(rows.len(), |i| standardised(rows[i]), &training)
+            let training = Training { seed: training.seed + i as u64, ..*training };
+            crate::network::train(rows.len(), |j| standardised(rows[j]), &training)
         });
+        let held_out = |d: &LabelledCrossing, fold: usize| {
+            let x = standardised(d).0;
+            let mut sum = [0.0; 2];
+            for net in model.networks.iter().skip(fold).step_by(fold_count) {
+                let [f, r] = crate::network::axle_log_odds(&net.logits(&x));
+                sum[0] += f;
+                sum[1] += r;
+            }
+            sum.map(|v| v / NETWORKS_PER_FOLD as f64)
+        };
         let mut limits = [None, None];
         for axle in 0..2 {
             let (mut intact, mut degraded) = (Vec::new(), Vec::new());
             for (d, &fold) in data.iter().zip(&folds) {
-                let s = crate::network::axle_log_odds(&model.networks[fold].logits(&standardised(d).0))[axle];
+                let s = held_out(d, fold)[axle];
                 if (d.case >> axle) & 1 == 1 {
                     degraded.push(s);
                 } else {
@@ -1193,7 +1212,7 @@ mod tests {
         let training = Training { epochs: 25, batch: 50, learning_rate: 2e-3, ..TRAINING };
         let derivation = LimitDerivation { crossings: synthetic_crossings(2000, 7), ..LimitDerivation::default() };
         let (model, fit) = derivation.fit(&InTurn, &training).expect("all four cases");
-        assert_eq!(model.networks.len(), FOLDS);
+        assert_eq!(model.networks.len(), FOLDS * NETWORKS_PER_FOLD);
         let fresh = synthetic_crossings(1000, 8);
         // Fresh crossings of the same rule: of their 2000 axles, always judging intact misjudges 800.
         assert!(misjudged(&model, &fresh) <= 100, "{}", misjudged(&model, &fresh));
