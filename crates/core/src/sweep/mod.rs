@@ -902,8 +902,9 @@ impl LimitDerivation {
 /// How many false passes one false fail of the combined method's threshold weighs on the sweep. The goal
 /// allows 0.3 % false fails (specificity 99.7 %) against 3 % false passes (sensitivity 97 %), a weight of
 /// 10 on the cars judged; but an intact car the sweep has not seen scores high more often than the sweep's
-/// own intact crossings, even held out by set: the registry's top sets weigh 650–2110 kg (most of them
-/// 1000–1500 kg), the operating envelope's cars (`vdamp simulate --random`) up to 2600 kg.
+/// own intact crossings, even held out by set (the held-out sets are still the registry's: 650–2110 kg, most
+/// of them 1000–1500 kg, where the operating envelope's cars, `vdamp simulate --random`, weigh up to 2600
+/// kg).
 /// Chosen on the goal's cost (10 × false fails + false passes) on the development set (`--random 800
 /// --seed 77`) and the 3000 together, with real default sweeps of seeds 1, 2 and 3 (the networks of this
 /// build, two per fold; each weight's thresholds placed on the same held-out scores): weight 40 cost 106 /
