@@ -361,15 +361,7 @@ impl CombinedModel {
 
     /// The log-odds `[front, rear]` of each axle being worn, before the thresholds (NaN without networks).
     pub fn log_odds(&self, features: &[f64; FEATURES]) -> [f64; 2] {
-        let x = self.standardised(features);
-        let mut sum = [0.0; 2];
-        for net in &self.networks {
-            let [f, r] = crate::network::axle_log_odds(&net.logits(&x));
-            sum[0] += f;
-            sum[1] += r;
-        }
-        let n = self.networks.len() as f64;
-        sum.map(|s| s / n)
+        crate::network::mean_axle_log_odds(self.networks.iter(), &self.standardised(features))
     }
 
     /// The scores `[front, rear]`: log-odds minus thresholds (an axle fails above 0).

@@ -85,19 +85,47 @@ impl Network {
 
     /// The four cases' logits of standardised features `x`.
     pub fn logits(&self, x: &[f64; FEATURES]) -> [f64; CASES] {
+        let mut a = [0.0; HIDDEN];
+        self.hidden_sums(x, &mut a);
         let mut z = self.output_biases;
-        for (block, rows) in self.hidden_weights.chunks_exact(4 * FEATURES).enumerate() {
-            for (k, sum) in dot4(rows, x).into_iter().enumerate() {
-                let u = 4 * block + k;
-                let a = self.hidden_biases[u] + sum;
-                // A missing value (NaN) must not pass for a silent unit.
-                let h = if a < 0.0 { 0.0 } else { a };
-                for (c, zc) in z.iter_mut().enumerate() {
-                    *zc += self.output_weights[c * HIDDEN + u] * h;
-                }
+        for (u, &au) in a.iter().enumerate() {
+            // A missing value (NaN) must not pass for a silent unit.
+            let h = if au < 0.0 { 0.0 } else { au };
+            for (c, zc) in z.iter_mut().enumerate() {
+                *zc += self.output_weights[c * HIDDEN + u] * h;
             }
         }
         z
+    }
+
+    /// The hidden units' inputs `W₁·x + b₁`, into `a`.
+    fn hidden_sums(&self, x: &[f64; FEATURES], a: &mut [f64; HIDDEN]) {
+        for (block, rows) in self.hidden_weights.chunks_exact(4 * FEATURES).enumerate() {
+            for (k, sum) in dot4(rows, x).into_iter().enumerate() {
+                let u = 4 * block + k;
+                a[u] = self.hidden_biases[u] + sum;
+            }
+        }
+    }
+
+    /// A network of zeros (the shape of a gradient and of Adam's moments).
+    fn zeros() -> Self {
+        Self {
+            hidden_weights: alloc::vec![0.0; HIDDEN * FEATURES],
+            hidden_biases: alloc::vec![0.0; HIDDEN],
+            output_weights: alloc::vec![0.0; CASES * HIDDEN],
+            output_biases: [0.0; CASES],
+        }
+    }
+
+    /// The four parts, `W₁`, `b₁`, `W₂`, `b₂`.
+    fn parts(&self) -> [&[f64]; 4] {
+        [&self.hidden_weights, &self.hidden_biases, &self.output_weights, &self.output_biases]
+    }
+
+    /// [`Network::parts`], to change.
+    fn parts_mut(&mut self) -> [&mut [f64]; 4] {
+        [&mut self.hidden_weights, &mut self.hidden_biases, &mut self.output_weights, &mut self.output_biases]
     }
 
     /// Every weight and bias through `f` (the limit file's rounding).
@@ -116,6 +144,18 @@ impl Network {
         (self.hidden_weights.capacity() + self.hidden_biases.capacity() + self.output_weights.capacity())
             * core::mem::size_of::<f64>()
     }
+}
+
+/// The mean `[front, rear]` log-odds of `networks` (NaN for none) on standardised features `x`.
+pub fn mean_axle_log_odds<'a>(networks: impl Iterator<Item = &'a Network>, x: &[f64; FEATURES]) -> [f64; 2] {
+    let (mut sum, mut n) = ([0.0; 2], 0_u32);
+    for net in networks {
+        let [f, r] = axle_log_odds(&net.logits(x));
+        sum[0] += f;
+        sum[1] += r;
+        n += 1;
+    }
+    sum.map(|s| s / f64::from(n))
 }
 
 /// `[front, rear]` log-odds of each axle being worn from the four cases' logits: the cases that include the
@@ -186,9 +226,9 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
         output_weights: (0..CASES * HIDDEN).map(|_| uniform(output_limit)).collect(),
         output_biases: [0.0; CASES],
     };
-    let mut gradient = Gradient::zero();
-    let mut first = Gradient::zero();
-    let mut second = Gradient::zero();
+    let mut gradient = Network::zeros();
+    let mut first = Network::zeros();
+    let mut second = Network::zeros();
     let mut order: Vec<usize> = (0..n).collect();
     let decay = training.weight_decay / n as f64;
     let mut steps = 0_i32;
@@ -200,16 +240,15 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
             order.swap(i, j);
         }
         for batch in order.chunks(training.batch) {
-            gradient.clear();
+            for part in gradient.parts_mut() {
+                part.fill(0.0);
+            }
             let share = 1.0 / batch.len() as f64;
             for &i in batch {
                 let (x, case) = example(i);
-                for (block, rows) in net.hidden_weights.chunks_exact(4 * FEATURES).enumerate() {
-                    for (k, sum) in dot4(rows, &x).into_iter().enumerate() {
-                        let u = 4 * block + k;
-                        a[u] = net.hidden_biases[u] + sum;
-                        h[u] = a[u].max(0.0);
-                    }
+                net.hidden_sums(&x, &mut a);
+                for (hu, au) in h.iter_mut().zip(&a) {
+                    *hu = au.max(0.0);
                 }
                 let mut z = net.output_biases;
                 for (zc, sum) in z.iter_mut().zip(dot4(&net.output_weights, &h)) {
@@ -249,56 +288,18 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
             steps += 1;
             let step = training.learning_rate * libm::sqrt(1.0 - libm::pow(ADAM_BETA2, f64::from(steps)))
                 / (1.0 - libm::pow(ADAM_BETA1, f64::from(steps)));
-            let adam = |w: &mut [f64], g: &[f64], m: &mut [f64], v: &mut [f64]| {
+            for (((w, g), m), v) in
+                net.parts_mut().into_iter().zip(gradient.parts()).zip(first.parts_mut()).zip(second.parts_mut())
+            {
                 for (((w, g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
                     *m = ADAM_BETA1 * *m + (1.0 - ADAM_BETA1) * g;
                     *v = ADAM_BETA2 * *v + (1.0 - ADAM_BETA2) * g * g;
                     *w -= step * *m / (libm::sqrt(*v) + ADAM_EPSILON);
                 }
-            };
-            adam(
-                &mut net.hidden_weights,
-                &gradient.hidden_weights,
-                &mut first.hidden_weights,
-                &mut second.hidden_weights,
-            );
-            adam(&mut net.hidden_biases, &gradient.hidden_biases, &mut first.hidden_biases, &mut second.hidden_biases);
-            adam(
-                &mut net.output_weights,
-                &gradient.output_weights,
-                &mut first.output_weights,
-                &mut second.output_weights,
-            );
-            adam(&mut net.output_biases, &gradient.output_biases, &mut first.output_biases, &mut second.output_biases);
+            }
         }
     }
     net
-}
-
-/// A network's worth of values: a gradient, or Adam's moments.
-struct Gradient {
-    hidden_weights: Vec<f64>,
-    hidden_biases: Vec<f64>,
-    output_weights: Vec<f64>,
-    output_biases: [f64; CASES],
-}
-
-impl Gradient {
-    fn zero() -> Self {
-        Self {
-            hidden_weights: alloc::vec![0.0; HIDDEN * FEATURES],
-            hidden_biases: alloc::vec![0.0; HIDDEN],
-            output_weights: alloc::vec![0.0; CASES * HIDDEN],
-            output_biases: [0.0; CASES],
-        }
-    }
-
-    fn clear(&mut self) {
-        self.hidden_weights.fill(0.0);
-        self.hidden_biases.fill(0.0);
-        self.output_weights.fill(0.0);
-        self.output_biases = [0.0; CASES];
-    }
 }
 
 #[cfg(test)]

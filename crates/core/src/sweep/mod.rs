@@ -738,7 +738,7 @@ struct LabelledCrossing {
     features: [f64; FEATURES],
     case: u8,
     /// The crossing's parameter set ([`Job::set`]): the fit holds sets out, not crossings.
-    set: u32,
+    set: usize,
 }
 
 /// Adds the `seen`-th item of a stream to `items`, a uniform sample of at most [`MAX_LABELLED`] of them
@@ -761,7 +761,7 @@ fn reservoir_push<T>(items: &mut Vec<T>, seen: &mut usize, item: T, rng: &mut cr
 }
 
 /// Collects the criterion values of labelled axles and the features of crossings with both axles labelled
-/// (rows themselves are not kept; at most [`MAX_LABELLED`] of each, 16 and 424 bytes apiece) and derives the
+/// (rows themselves are not kept; at most [`MAX_LABELLED`] of each, 16 and 576 bytes apiece) and derives the
 /// limits.
 #[derive(Clone, Debug)]
 pub struct LimitDerivation {
@@ -836,7 +836,7 @@ impl LimitDerivation {
             let item = LabelledCrossing {
                 features: features(front, rear, floor_band_energies),
                 case: u8::from(f) + 2 * u8::from(r),
-                set: u32::try_from(set).unwrap_or(u32::MAX),
+                set,
             };
             reservoir_push(&mut self.crossings, &mut self.crossings_seen, item, &mut self.crossing_reservoir);
         }
@@ -973,8 +973,8 @@ impl LimitDerivation {
         self.fit(runner, &TRAINING)
     }
 
-    /// [`LimitDerivation::fit_combined_with`] with fold `i`'s network trained as `training` with the seed
-    /// `training.seed + i`.
+    /// [`LimitDerivation::fit_combined_with`] with each network trained as `training`, fit `i` (without
+    /// fold `i mod` the folds) with the seed `training.seed + i`.
     fn fit(&self, runner: &dyn FitRunner, training: &Training) -> Result<(CombinedModel, [AxleLimit; 2])> {
         let missing = |name: &str| {
             Error::InvalidParameter {
@@ -993,35 +993,32 @@ impl LimitDerivation {
         standardise(data, &mut model);
         let folds = fold_of(data);
         let fold_count = folds.iter().copied().max().map_or(0, |f| f + 1);
-        let scaling = model.clone();
-        let standardised = |d: &LabelledCrossing| (scaling.standardised(&d.features), usize::from(d.case));
+        let standardised = |d: &LabelledCrossing| (model.standardised(&d.features), usize::from(d.case));
         // Fit i leaves out fold i mod fold_count.
-        model.networks = runner.run(fold_count * NETWORKS_PER_FOLD, &|i| {
+        let networks = runner.run(fold_count * NETWORKS_PER_FOLD, &|i| {
             let fold = i % fold_count;
             let rows: Vec<&LabelledCrossing> =
                 data.iter().zip(&folds).filter(|&(_, &f)| f != fold).map(|(d, _)| d).collect();
             let training = Training { seed: training.seed + i as u64, ..*training };
             crate::network::train(rows.len(), |j| standardised(rows[j]), &training)
         });
-        let held_out = |d: &LabelledCrossing, fold: usize| {
-            let x = standardised(d).0;
-            let mut sum = [0.0; 2];
-            for net in model.networks.iter().skip(fold).step_by(fold_count) {
-                let [f, r] = crate::network::axle_log_odds(&net.logits(&x));
-                sum[0] += f;
-                sum[1] += r;
-            }
-            sum.map(|v| v / NETWORKS_PER_FOLD as f64)
-        };
+        let held_out: Vec<[f64; 2]> = data
+            .iter()
+            .zip(&folds)
+            .map(|(d, &fold)| {
+                let fits = networks.iter().skip(fold).step_by(fold_count);
+                crate::network::mean_axle_log_odds(fits, &standardised(d).0)
+            })
+            .collect();
+        model.networks = networks;
         let mut limits = [None, None];
         for axle in 0..2 {
             let (mut intact, mut degraded) = (Vec::new(), Vec::new());
-            for (d, &fold) in data.iter().zip(&folds) {
-                let s = held_out(d, fold)[axle];
+            for (d, s) in data.iter().zip(&held_out) {
                 if (d.case >> axle) & 1 == 1 {
-                    degraded.push(s);
+                    degraded.push(s[axle]);
                 } else {
-                    intact.push(s);
+                    intact.push(s[axle]);
                 }
             }
             let name = if axle == 0 { "front" } else { "rear" };
@@ -1060,7 +1057,7 @@ fn standardise(data: &[LabelledCrossing], model: &mut CombinedModel) {
 /// Each crossing's fold: its parameter set's rank among the sets present, modulo the folds there can be
 /// (at most [`FOLDS`]); with a single set, its own position instead.
 fn fold_of(data: &[LabelledCrossing]) -> Vec<usize> {
-    let mut sets: Vec<u32> = data.iter().map(|d| d.set).collect();
+    let mut sets: Vec<usize> = data.iter().map(|d| d.set).collect();
     sets.sort_unstable();
     sets.dedup();
     if sets.len() < 2 {
@@ -1180,7 +1177,7 @@ mod tests {
             .map(|i| {
                 let features: [f64; FEATURES] = core::array::from_fn(|_| rng.uniform());
                 let case = u8::from(features[2] > 0.6) + 2 * u8::from(features[9] > 0.6);
-                LabelledCrossing { features, case, set: (i % 20) as u32 }
+                LabelledCrossing { features, case, set: i % 20 }
             })
             .collect()
     }
