@@ -116,8 +116,8 @@ pub struct SweepArgs {
     /// Ramp length of a trapezoid bump, mm (with --nominal-conditions).
     #[arg(long, allow_negative_numbers = true, default_value_t = 150.0, requires = "nominal_conditions")]
     pub bump_ramp_mm: f64,
-    /// Simulate an ideal box instead of a real one (misalignment, bias, noise, vibration, 16 bits; crossing i
-    /// uses seed --seed + i).
+    /// Simulate an ideal box instead of real ones (by default crossing i is recorded by its own box drawn
+    /// from the envelope with seed --seed + i: misalignment, bias, noise, vibration, 16 bits).
     #[arg(long)]
     pub ideal_box: bool,
     /// Draws of the stations' conditions per set, angle and level (default: 3, or 1 with

@@ -6,9 +6,8 @@
 use alloc::string::String;
 use alloc::vec::Vec;
 
-use super::{AxleLimit, LimitDerivation, SweepSpec};
+use super::{AxleLimit, Boxes, LimitDerivation, SweepSpec};
 use crate::criterion::{CombinedModel, FEATURE_NAMES};
-use crate::sensor::SensorModel;
 
 /// Four significant digits, as a number (the limit file's precision: robust to last-bit differences of the
 /// platform's maths library).
@@ -137,7 +136,7 @@ impl LimitsFile {
             score_gap: sig(l.separation),
         };
         let derivation_text = alloc::format!(
-            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {} box, {}: \
+            "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {}, {}: \
              {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
              both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
              the combined method is {} neural networks of the four cases (intact, {:?}) on the crossing's \
@@ -151,7 +150,11 @@ impl LimitsFile {
             spec.speeds_kmh,
             spec.angles_deg,
             spec.friction_factors,
-            if spec.sensor == SensorModel::ideal() { "ideal" } else { "noisy" },
+            match spec.boxes {
+                _ if spec.boxes.is_ideal() => "ideal box".into(),
+                Boxes::One(_) => "one noisy box".into(),
+                Boxes::Envelope { seed } => alloc::format!("each crossing's own box from the envelope (seed {seed})"),
+            },
             match spec.envelope_seed {
                 Some(seed) => alloc::format!(
                     "stations' conditions from the envelope (seed {seed}, {} draws per set, angle and level)",

@@ -46,8 +46,44 @@ pub const DEFAULT_ANGLES_DEG: [f64; 3] = [80.0, 85.0, 90.0];
 /// stations' 5–12 km/h.
 pub const DEFAULT_SPEEDS_KMH: [f64; 3] = [6.0, NOMINAL_SPEED_KMH, 11.0];
 
-/// The seed of the default sweep's box (crossing `i` uses `DEFAULT_NOISE_SEED + i`).
+/// The seed of the default sweep's boxes (crossing `i` is recorded by
+/// [`SensorModel::envelope`]`(DEFAULT_NOISE_SEED + i)`, see [`Boxes::Envelope`]).
 pub const DEFAULT_NOISE_SEED: u64 = 1;
+
+/// The measuring boxes a sweep's crossings are recorded with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Boxes {
+    /// One box for every crossing (the paper's sweep: the ideal one); if it has noise, crossing `i` draws it
+    /// from the seed `seed + i`.
+    One(SensorModel),
+    /// Each crossing its own box from the operating envelope, [`SensorModel::envelope`]`(seed + i)`: its own
+    /// misalignment, gyro bias, noise levels and engine vibration, as every station's box and mounting
+    /// differ. With one box drawn for the whole sweep (seed 1's), the default sweep's intact crossings
+    /// spanned only −9.35 to −7.88 in ln energy of the floor's 16–30 Hz band late after the rear crossing
+    /// (1st to 99th percentile), where the development set's intact cars (`vdamp simulate --random 800 --seed
+    /// 77`) span −10.35 to −6.2; the combined method, never shown another box, took the unseen ones for wear:
+    /// seed 3's sweep failed 13 intact axles of the development set and the 3000 (`--random 3000 --seed
+    /// 555`). With a box per crossing, the sweeps of seeds 1–3 fail none there at the same false-fail weight.
+    Envelope {
+        /// The seed of crossing 0's box.
+        seed: u64,
+    },
+}
+
+impl Boxes {
+    /// The box that records crossing `index`.
+    pub fn of(&self, index: usize) -> SensorModel {
+        match *self {
+            Self::One(box_) => SensorModel { seed: box_.seed.wrapping_add(index as u64), ..box_ },
+            Self::Envelope { seed } => SensorModel::envelope(seed.wrapping_add(index as u64)),
+        }
+    }
+
+    /// Whether every crossing is recorded by the ideal box.
+    pub fn is_ideal(&self) -> bool {
+        *self == Self::One(SensorModel::ideal())
+    }
+}
 
 /// Draws of the stations' conditions per set, angle and level in the default sweep. The combined method's
 /// thresholds sit in the tails of its scores, which one draw places by chance. On the goal's cost (10 ×
@@ -189,8 +225,8 @@ pub struct SweepSpec {
     pub friction_factors: Vec<f64>,
     /// The bump.
     pub bump: Bump,
-    /// The box; [`SensorModel::ideal`] by default. With noise, crossing `i` uses the seed `seed + i`.
-    pub sensor: SensorModel,
+    /// The boxes the crossings are recorded with; by default the ideal one for all.
+    pub boxes: Boxes,
     /// Stations' conditions from the operating envelope: with a seed, each group of crossings of one set,
     /// angle and level (its cases, friction factors and speeds) gets its own variation of the vehicle
     /// ([`crate::validation::vary_within_envelope`]: friction, spring and damper shapes, the box's
@@ -243,7 +279,7 @@ impl SweepSpec {
             angles_deg: alloc::vec![90.0],
             friction_factors: alloc::vec![1.0],
             bump: Bump::default(),
-            sensor: SensorModel::ideal(),
+            boxes: Boxes::One(SensorModel::ideal()),
             envelope_seed: None,
             draws: 1,
             criterion: CriterionConfig::default(),
@@ -289,7 +325,11 @@ impl SweepSpec {
                     .validate()?;
             }
         }
-        self.sensor.validate()
+        match self.boxes {
+            Boxes::One(box_) => box_.validate(),
+            // The envelope's boxes are valid by construction.
+            Boxes::Envelope { .. } => Ok(()),
+        }
     }
 
     /// Number of crossings.
@@ -410,7 +450,8 @@ pub struct SweepOptions {
     pub both: bool,
     /// The bump.
     pub bump: Bump,
-    /// Sensor effects of a real box with this seed (crossing `i` uses `seed + i`); `None`: the ideal box.
+    /// Each crossing recorded by its own real box from the envelope, drawn from this seed ([`Boxes::Envelope`]);
+    /// `None`: the ideal box.
     pub noise_seed: Option<u64>,
     /// Stations' conditions drawn from the envelope with this seed ([`SweepSpec::envelope_seed`]); `None`:
     /// the estimate on [`SweepOptions::bump`].
@@ -423,8 +464,8 @@ pub struct SweepOptions {
 
 impl Default for SweepOptions {
     /// The default of `vdamp sweep`: the paper's sweep extended to what stations see and the combined method
-    /// needs to learn: [`DEFAULT_ANGLES_DEG`], [`DEFAULT_SPEEDS_KMH`], the case of both axles oil-empty and a
-    /// real box (sensor effects seeded from [`DEFAULT_NOISE_SEED`]).
+    /// needs to learn: [`DEFAULT_ANGLES_DEG`], [`DEFAULT_SPEEDS_KMH`], the case of both axles oil-empty and
+    /// real boxes (each crossing's own, seeded from [`DEFAULT_NOISE_SEED`]).
     fn default() -> Self {
         Self {
             levels: LevelKind::ALL.to_vec(),
@@ -494,7 +535,7 @@ impl SweepOptions {
         spec.friction_factors.clone_from(&self.friction_factors);
         spec.bump = self.bump.clone();
         if let Some(seed) = self.noise_seed {
-            spec.sensor = SensorModel::envelope(seed);
+            spec.boxes = Boxes::Envelope { seed };
         }
         spec.envelope_seed = self.envelope_seed;
         spec.draws = self.draws.unwrap_or(if self.envelope_seed.is_some() { DEFAULT_DRAWS } else { 1 });
@@ -639,8 +680,7 @@ impl Worker {
             + (vehicle.wheelbase_m + cfg.excitation_distance_m) / scenario.speed_mps()
             + cfg.rear_oscillation_s
             + 1.0;
-        let mut sensor = spec.sensor;
-        sensor.seed = sensor.seed.wrapping_add(index as u64);
+        let sensor = spec.boxes.of(index);
         let sim = Simulation::with_road_cache(vehicle, &scenario, &sensor, &mut self.roads)?;
         let n = sim.len();
         if n > self.samples.len() {
@@ -901,18 +941,17 @@ impl LimitDerivation {
 
 /// How many false passes one false fail of the combined method's threshold weighs on the sweep. The goal
 /// allows 0.3 % false fails (specificity 99.7 %) against 3 % false passes (sensitivity 97 %), a weight of
-/// 10 on the cars judged; but an intact car the sweep has not seen scores high more often than the sweep's
-/// own intact crossings, even held out by set (the held-out sets are still the registry's: 650–2110 kg, most
-/// of them 1000–1500 kg, where the operating envelope's cars, `vdamp simulate --random`, weigh up to 2600
-/// kg).
+/// 10 on the cars judged; an intact car the sweep has not seen still scores high more often than the
+/// sweep's own intact crossings, even held out by set, so the sweep's false fails weigh more.
 /// Chosen on the goal's cost (10 × false fails + false passes) on the development set (`--random 800
-/// --seed 77`) and the 3000 together, with real default sweeps of seeds 1, 2 and 3 (the networks of this
-/// build, two per fold; each weight's thresholds placed on the same held-out scores): weight 40 cost 106 /
-/// 178 / 255, 70 73 / 192 / 255, 100 100 / 164 / 255, 150 100 / 121 / 202, 200 148 / 124 / 222, 300 218 /
-/// 136 / 197 (with one network per fold: 40 92 / 361 / 260, 100 101 / 203 / 208, 150 126 / 123 / 216, 200
-/// 126 / 123 / 228). The logistic regression this model replaced cost 229 / 225 / 336 at its best weight,
-/// 40.
-pub const FALSE_FAIL_WEIGHT: usize = 150;
+/// --seed 77`) and the 3000 (`--random 3000 --seed 555`) together, with real default sweeps of seeds 1, 2
+/// and 3 (each weight's thresholds placed on the same held-out scores): weight 20 cost 54 / 112 / 71, 30
+/// 57 / 99 / 84, 40 64 / 99 / 99, 70 80 / 106 / 106, 100 96 / 125 / 149, 150 96 / 143 / 165. At 30 each
+/// seed meets the goal there on both axles (specificity 99.89–99.95 %, sensitivity 97.2–99.4 %); at 20
+/// seed 2 fails 7 intact rears (99.63 %), from 100 up the rear's sensitivity falls below 97 %. With one
+/// box for the whole sweep (before [`Boxes::Envelope`]) the best weight was 150, at a cost of 100 / 121 /
+/// 202.
+pub const FALSE_FAIL_WEIGHT: usize = 30;
 
 /// The combined method's networks: the sweep's parameter sets are dealt into this many folds (set `i` into
 /// fold `i mod FOLDS`), and [`NETWORKS_PER_FOLD`] networks are trained without each fold. The thresholds

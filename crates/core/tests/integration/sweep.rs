@@ -2,10 +2,36 @@
 
 use vdamp_core::estimate::Level;
 use vdamp_core::fleet::{ParameterSpace, Registry};
-use vdamp_core::sweep::{SweepOptions, MAX_BLOCK};
+use vdamp_core::sensor::SensorModel;
+use vdamp_core::sweep::{Boxes, SweepOptions, SweepSpec, DEFAULT_NOISE_SEED, MAX_BLOCK};
 use vdamp_core::{Bump, Error};
 
 const REGISTRY: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/fleet/registry.csv"));
+
+#[test]
+fn each_crossing_of_the_default_sweep_has_a_box_of_its_own() {
+    let sets = ParameterSpace::new(&Registry::parse(REGISTRY).unwrap()).top(2).to_vec();
+    let spec = SweepOptions::default().spec(sets).unwrap();
+    assert_eq!(spec.boxes, Boxes::Envelope { seed: DEFAULT_NOISE_SEED });
+    let boxes: Vec<SensorModel> = (0..50).map(|i| spec.boxes.of(i)).collect();
+    assert_eq!(boxes[7], SensorModel::envelope(DEFAULT_NOISE_SEED + 7));
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            assert_ne!(a.misalignment_rad, b.misalignment_rad);
+            assert_ne!(a.accel_noise_m_s2, b.accel_noise_m_s2);
+            assert_ne!(a.vibration_m_s2, b.vibration_m_s2);
+        }
+    }
+    // Within the envelope's ranges, and spread across them (not one corner of it).
+    let vibration: Vec<f64> = boxes.iter().map(|b| b.vibration_m_s2).collect();
+    assert!(vibration.iter().all(|v| (0.0..=0.1).contains(v)));
+    assert!(vibration.iter().any(|&v| v < 0.03) && vibration.iter().any(|&v| v > 0.07));
+    // One box: the same box for every crossing, only its noise stream moves on.
+    let one = SensorModel::envelope(5);
+    assert_eq!(Boxes::One(one).of(3), SensorModel { seed: one.seed + 3, ..one });
+    assert!(SweepSpec::paper(Vec::new()).boxes.is_ideal());
+    assert!(!Boxes::One(one).is_ideal());
+}
 
 #[test]
 fn stations_conditions_vary_per_group_and_are_shared_within_it() {
