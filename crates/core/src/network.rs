@@ -188,6 +188,46 @@ fn dot4(rows: &[f64], x: &[f64]) -> [f64; 4] {
     sums
 }
 
+/// Hidden units summed side by side in training's forward pass ([`hidden_sums_pair`]).
+const UNIT_BLOCK: usize = 8;
+
+const _: () = assert!(HIDDEN % UNIT_BLOCK == 0);
+
+/// The hidden weights feature by feature (`columns[i·HIDDEN + u]` is unit `u`'s weight of feature `i`), so
+/// that training's forward pass loads the weights of [`UNIT_BLOCK`] units with one feature at once.
+fn transpose_hidden(net: &Network, columns: &mut [f64]) {
+    for (u, row) in net.hidden_weights.chunks_exact(FEATURES).enumerate() {
+        for (i, &w) in row.iter().enumerate() {
+            columns[i * HIDDEN + u] = w;
+        }
+    }
+}
+
+/// The hidden units' inputs `W₁·x + b₁` of two crossings, from the weights of [`transpose_hidden`]. Each sum
+/// runs over the features in order from −0.0, as [`Network::hidden_sums`] does, so each has its bits; the
+/// 16 sums of one block of units advance side by side (a sum's additions wait on each other, 16 at once
+/// keep the processor busy).
+fn hidden_sums_pair(columns: &[f64], biases: &[f64], x: [&[f64; FEATURES]; 2], a: [&mut [f64; HIDDEN]; 2]) {
+    let [a0, a1] = a;
+    for block in 0..HIDDEN / UNIT_BLOCK {
+        let (mut s0, mut s1) = ([-0.0_f64; UNIT_BLOCK], [-0.0_f64; UNIT_BLOCK]);
+        for (i, column) in columns.chunks_exact(HIDDEN).enumerate() {
+            let w: &[f64; UNIT_BLOCK] =
+                column[block * UNIT_BLOCK..(block + 1) * UNIT_BLOCK].try_into().expect("a block of units");
+            let (x0, x1) = (x[0][i], x[1][i]);
+            for j in 0..UNIT_BLOCK {
+                s0[j] += w[j] * x0;
+                s1[j] += w[j] * x1;
+            }
+        }
+        for j in 0..UNIT_BLOCK {
+            let u = block * UNIT_BLOCK + j;
+            a0[u] = biases[u] + s0[j];
+            a1[u] = biases[u] + s1[j];
+        }
+    }
+}
+
 /// How a [`Network`] is trained.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Training {
@@ -232,7 +272,8 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
     let mut order: Vec<usize> = (0..n).collect();
     let decay = training.weight_decay / n as f64;
     let mut steps = 0_i32;
-    let mut a = [0.0; HIDDEN];
+    let mut columns = alloc::vec![0.0; HIDDEN * FEATURES];
+    let mut pair = [[0.0; HIDDEN]; 2];
     let mut h = [0.0; HIDDEN];
     for _ in 0..training.epochs {
         for i in (1..n).rev() {
@@ -244,38 +285,49 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
                 part.fill(0.0);
             }
             let share = 1.0 / batch.len() as f64;
-            for &i in batch {
-                let (x, case) = example(i);
-                net.hidden_sums(&x, &mut a);
-                for (hu, au) in h.iter_mut().zip(&a) {
-                    *hu = au.max(0.0);
-                }
-                let mut z = net.output_biases;
-                for (zc, sum) in z.iter_mut().zip(dot4(&net.output_weights, &h)) {
-                    *zc += sum;
-                }
-                let top = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let e = z.map(|zc| libm::exp(zc - top));
-                let total: f64 = e.iter().sum();
-                // The cross-entropy's gradient by the logits, this crossing's share of the batch mean.
-                let dz: [f64; CASES] =
-                    core::array::from_fn(|c| (e[c] / total - if c == case { 1.0 } else { 0.0 }) * share);
-                for c in 0..CASES {
-                    gradient.output_biases[c] += dz[c];
-                    let row = &mut gradient.output_weights[c * HIDDEN..(c + 1) * HIDDEN];
-                    for (g, hu) in row.iter_mut().zip(&h) {
-                        *g += dz[c] * hu;
+            transpose_hidden(&net, &mut columns);
+            let mut examples = batch.iter().map(|&i| example(i));
+            while let Some(first) = examples.next() {
+                let second = examples.next();
+                let [p0, p1] = &mut pair;
+                hidden_sums_pair(
+                    &columns,
+                    &net.hidden_biases,
+                    [&first.0, second.as_ref().map_or(&first.0, |s| &s.0)],
+                    [p0, p1],
+                );
+                for (slot, (x, case)) in core::iter::once(first).chain(second).enumerate() {
+                    let a = &pair[slot];
+                    for (hu, au) in h.iter_mut().zip(a) {
+                        *hu = au.max(0.0);
                     }
-                }
-                for u in 0..HIDDEN {
-                    if a[u] <= 0.0 {
-                        continue;
+                    let mut z = net.output_biases;
+                    for (zc, sum) in z.iter_mut().zip(dot4(&net.output_weights, &h)) {
+                        *zc += sum;
                     }
-                    let da: f64 = (0..CASES).map(|c| net.output_weights[c * HIDDEN + u] * dz[c]).sum();
-                    gradient.hidden_biases[u] += da;
-                    let row = &mut gradient.hidden_weights[u * FEATURES..(u + 1) * FEATURES];
-                    for (g, xi) in row.iter_mut().zip(&x) {
-                        *g += da * xi;
+                    let top = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    let e = z.map(|zc| libm::exp(zc - top));
+                    let total: f64 = e.iter().sum();
+                    // The cross-entropy's gradient by the logits, this crossing's share of the batch mean.
+                    let dz: [f64; CASES] =
+                        core::array::from_fn(|c| (e[c] / total - if c == case { 1.0 } else { 0.0 }) * share);
+                    for c in 0..CASES {
+                        gradient.output_biases[c] += dz[c];
+                        let row = &mut gradient.output_weights[c * HIDDEN..(c + 1) * HIDDEN];
+                        for (g, hu) in row.iter_mut().zip(&h) {
+                            *g += dz[c] * hu;
+                        }
+                    }
+                    for u in 0..HIDDEN {
+                        if a[u] <= 0.0 {
+                            continue;
+                        }
+                        let da: f64 = (0..CASES).map(|c| net.output_weights[c * HIDDEN + u] * dz[c]).sum();
+                        gradient.hidden_biases[u] += da;
+                        let row = &mut gradient.hidden_weights[u * FEATURES..(u + 1) * FEATURES];
+                        for (g, xi) in row.iter_mut().zip(&x) {
+                            *g += da * xi;
+                        }
                     }
                 }
             }
@@ -336,6 +388,25 @@ mod tests {
         assert!(wrong(1) < 100, "rear misjudged {} of 2000", wrong(1));
         // The same seed trains the same network, bit for bit.
         assert_eq!(train(data.len(), |i| data[i], &training), net);
+    }
+
+    #[test]
+    fn trainings_forward_pass_has_the_bits_of_inferences() {
+        let data = example_data(3);
+        let net = train(
+            data.len(),
+            |i| data[i],
+            &Training { epochs: 2, batch: 2, learning_rate: 1e-2, weight_decay: 1.0, seed: 5 },
+        );
+        let mut columns = alloc::vec![0.0; HIDDEN * FEATURES];
+        transpose_hidden(&net, &mut columns);
+        let (mut a0, mut a1) = ([0.0; HIDDEN], [0.0; HIDDEN]);
+        hidden_sums_pair(&columns, &net.hidden_biases, [&data[1].0, &data[2].0], [&mut a0, &mut a1]);
+        for (x, a) in [(&data[1].0, a0), (&data[2].0, a1)] {
+            let mut want = [0.0; HIDDEN];
+            net.hidden_sums(x, &mut want);
+            assert_eq!(a.map(f64::to_bits), want.map(f64::to_bits));
+        }
     }
 
     #[test]
