@@ -139,7 +139,7 @@ def test_a_box_on_the_right_judges_the_mirrored_car_like_the_car(tmp_path: Path)
 def test_floor_band_energies_are_a_windows_by_bands_array() -> None:
     intact, rear_worn = vdamp.check(["fixtures/logs/intact.csv", "fixtures/logs/rear_degraded.csv"])
     assert intact.floor_band_energies is not None and rear_worn.floor_band_energies is not None
-    assert intact.floor_band_energies.shape == (7, 6)
+    assert intact.floor_band_energies.shape == (9, 6)
     assert intact.floor_band_energies.tolist() == intact.to_dict()["floor_band_energies"]
     # An oil-empty rear leaves the rear end swinging after its climb: the rear free window's 1-2 Hz band.
     assert rear_worn.floor_band_energies[3, 1] > intact.floor_band_energies[3, 1] + 1.0

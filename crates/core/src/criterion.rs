@@ -173,7 +173,13 @@ pub const FEATURES: usize = 2 * AXLE_FEATURES + 4 + FLOOR_FEATURES;
 /// floor shows the front's motion faintly and the front end shows it whole. Prototype cross-validation on the
 /// development set and seed 555's 3000 (logistic regression, 5 folds, three fold seeds): worn axles passed
 /// at the intact ones' 99.5 % quantile fell from 14 to 8 (front) and from 51 to 40 (rear) with these two
-/// windows; with all five windows at their own axle's end instead of the box, they rose to 36 and 84.
+/// windows; with all five windows at their own axle's end instead of the box, they rose to 36 and 84. Last,
+/// the body's rear end in the front's free window and its front end in the rear's free window (0.2–1.2 s
+/// after the rear excitation): an oil-empty end keeps swinging while the other axle's evidence is read, and
+/// the box mixes that swing with the other end's own motion. The intact axles the combined method failed
+/// were nearly all such: a stiff, weakly damped car's (1.6–1.8 Hz, ζ 0.20–0.25) with the other axle worn.
+/// On the development set and the 3000, default sweeps of seeds 1 / 2 / 3 cost 56 / 93 / 73 with these two
+/// windows against 57 / 99 / 84 without (10 × false fails + false passes).
 pub const FLOOR_WINDOW_NAMES: [&str; FLOOR_WINDOWS] = [
     "front_excitation",
     "front_free",
@@ -182,10 +188,12 @@ pub const FLOOR_WINDOW_NAMES: [&str; FLOOR_WINDOWS] = [
     "rear_late",
     "front_end_excitation",
     "front_end_free",
+    "rear_end_front_free",
+    "front_end_rear_free",
 ];
 
 /// Number of windows of the floor's spectrum.
-pub const FLOOR_WINDOWS: usize = 7;
+pub const FLOOR_WINDOWS: usize = 9;
 
 /// The octave bands of the floor's spectrum, Hz (`[lo, hi)`): the body modes in the first three, the
 /// wheels' climb and hop above. While its wheels climb, an intact damper passes more of their fast motion
@@ -291,6 +299,18 @@ pub const FLOOR_FEATURE_NAMES: [&str; FLOOR_FEATURES] = [
     "ln_floor_front_end_free_4_8_hz",
     "ln_floor_front_end_free_8_16_hz",
     "ln_floor_front_end_free_16_30_hz",
+    "ln_floor_rear_end_front_free_0.3_1_hz",
+    "ln_floor_rear_end_front_free_1_2_hz",
+    "ln_floor_rear_end_front_free_2_4_hz",
+    "ln_floor_rear_end_front_free_4_8_hz",
+    "ln_floor_rear_end_front_free_8_16_hz",
+    "ln_floor_rear_end_front_free_16_30_hz",
+    "ln_floor_front_end_rear_free_0.3_1_hz",
+    "ln_floor_front_end_rear_free_1_2_hz",
+    "ln_floor_front_end_rear_free_2_4_hz",
+    "ln_floor_front_end_rear_free_4_8_hz",
+    "ln_floor_front_end_rear_free_8_16_hz",
+    "ln_floor_front_end_rear_free_16_30_hz",
 ];
 
 /// `a` followed by `b` (for constant tables of names).
@@ -1156,16 +1176,19 @@ impl Evaluator {
         let front_excitation =
             Range { start_s: r.front_excitation.start_s - 0.1, end_s: r.front_excitation.end_s + 0.2 };
         let front_free = Range { start_s: r.front_excitation.end_s + 0.2, end_s: r.rear_excitation.start_s };
-        let front_lever = self.cfg.end_levers_m(wheelbase_m)[0];
+        let rear_free = Range { start_s: after + 0.2, end_s: after + 1.2 };
+        let [front_lever, rear_lever] = self.cfg.end_levers_m(wheelbase_m);
         // Each window with the lever, behind the box, of the point whose vertical acceleration it reads.
         let windows = [
             (front_excitation, 0.0),
             (front_free, 0.0),
             (Range { start_s: r.rear_excitation.start_s - 0.1, end_s: after + 0.2 }, 0.0),
-            (Range { start_s: after + 0.2, end_s: after + 1.2 }, 0.0),
+            (rear_free, 0.0),
             (Range { start_s: after + 1.2, end_s: after + 2.2 }, 0.0),
             (front_excitation, front_lever),
             (front_free, front_lever),
+            (front_free, rear_lever),
+            (rear_free, front_lever),
         ];
         let pitch_accel = &self.pitch_accel[..samples.len()];
         let df = self.floor_plan.df();

@@ -488,9 +488,10 @@ impl PyCheckResult {
         self.evaluation.map(|e| e.noise_rad_s)
     }
 
-    /// ln of the floor's band energies, (m/s²)²·s, shape `(7, 6)`: windows (front excitation, front free,
+    /// ln of the floor's band energies, (m/s²)²·s, shape `(9, 6)`: windows (front excitation, front free,
     /// rear excitation, rear free, rear late at the box, then front excitation and front free at the body's
-    /// front end) × octave bands 0.3–1, 1–2, 2–4, 4–8, 8–16, 16–30 Hz; NaN without `az`.
+    /// front end, front free at its rear end and rear free at its front end) × octave bands 0.3–1, 1–2, 2–4,
+    /// 4–8, 8–16, 16–30 Hz; NaN without `az`.
     #[getter]
     fn floor_band_energies(&self, py: Python<'_>) -> PyResult<Option<Py<PyArray2<f64>>>> {
         self.evaluation

@@ -950,7 +950,9 @@ impl LimitDerivation {
 /// seed meets the goal there on both axles (specificity 99.89–99.95 %, sensitivity 97.2–99.4 %); at 20
 /// seed 2 fails 7 intact rears (99.63 %), from 100 up the rear's sensitivity falls below 97 %. With one
 /// box for the whole sweep (before [`Boxes::Envelope`]) the best weight was 150, at a cost of 100 / 121 /
-/// 202.
+/// 202. These were measured before the other end's two windows of the floor's spectrum
+/// ([`crate::criterion::FLOOR_WINDOW_NAMES`]); with them: 20 52 / 94 / 75, 30 56 / 93 / 73, 40 56 / 93 /
+/// 78, 70 56 / 93 / 93, 100 95 / 137 / 101.
 pub const FALSE_FAIL_WEIGHT: usize = 30;
 
 /// The combined method's networks: the sweep's parameter sets are dealt into this many folds (set `i` into

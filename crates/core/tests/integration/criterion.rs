@@ -500,6 +500,27 @@ fn an_oil_empty_end_passes_less_of_its_climb_and_rings_on_in_the_floor_spectrum(
 }
 
 #[test]
+fn the_other_ends_windows_show_an_empty_end_swinging_while_the_other_axle_is_read() {
+    // Window 7 is the body's rear end in the front's free window, 8 its front end in the rear's free window:
+    // an oil-empty end swings on there, while the box's own windows mix it with the other end's motion.
+    each_worn_axle_against_intact(|friction_n, worn, e, intact| {
+        let (e, intact) = (e.floor_band_energies, intact.floor_band_energies);
+        let rise = |w: usize, b: usize| e[w][b] - intact[w][b];
+        if worn == 1 {
+            // The oil-empty rear's slow swing after the front wheels' climb, at the rear end more than at the
+            // box (at 80 N +0.97 against +0.25 in ln energy, at 250 N +0.98 against +0.06).
+            assert!(rise(7, 0) > rise(1, 0) + 0.6, "{friction_n} N: {e:?} vs {intact:?}");
+        } else {
+            // The oil-empty front's swing and hop after the rear wheels' climb, at the front end more than at
+            // the box, 1–16 Hz (at 250 N by 0.49–0.73).
+            for b in 1..5 {
+                assert!(rise(8, b) > rise(3, b) + 0.4, "{friction_n} N, band {b}: {e:?} vs {intact:?}");
+            }
+        }
+    });
+}
+
+#[test]
 fn the_front_end_windows_show_the_front_the_box_barely_sees() {
     // Windows 0 and 1 are the floor at the box in the front excitation and the front's free motion, 5 and 6
     // the same of the body's front end. The box behind the driver sits near the point the front wheels'
