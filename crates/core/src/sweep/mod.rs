@@ -63,7 +63,8 @@ pub enum Boxes {
     /// (1st to 99th percentile), where the development set's intact cars (`vdamp simulate --random 800 --seed
     /// 77`) span −10.35 to −6.2; the combined method, never shown another box, took the unseen ones for wear:
     /// seed 3's sweep failed 13 intact axles of the development set and the 3000 (`--random 3000 --seed
-    /// 555`). With a box per crossing, the sweeps of seeds 1–3 fail none there at the same false-fail weight.
+    /// 555`). With a box per crossing, the sweeps of seeds 1–3 fail none there at the false-fail weight then
+    /// shipped, 150 (see [`FALSE_FAIL_WEIGHT`]: it is now lower).
     Envelope {
         /// The seed of crossing 0's box.
         seed: u64,
