@@ -267,8 +267,8 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
         output_biases: [0.0; CASES],
     };
     let mut gradient = Network::zeros();
-    let mut first = Network::zeros();
-    let mut second = Network::zeros();
+    let mut first_moment = Network::zeros();
+    let mut second_moment = Network::zeros();
     let mut order: Vec<usize> = (0..n).collect();
     let decay = training.weight_decay / n as f64;
     let mut steps = 0_i32;
@@ -340,8 +340,12 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
             steps += 1;
             let step = training.learning_rate * libm::sqrt(1.0 - libm::pow(ADAM_BETA2, f64::from(steps)))
                 / (1.0 - libm::pow(ADAM_BETA1, f64::from(steps)));
-            for (((w, g), m), v) in
-                net.parts_mut().into_iter().zip(gradient.parts()).zip(first.parts_mut()).zip(second.parts_mut())
+            for (((w, g), m), v) in net
+                .parts_mut()
+                .into_iter()
+                .zip(gradient.parts())
+                .zip(first_moment.parts_mut())
+                .zip(second_moment.parts_mut())
             {
                 for (((w, g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
                     *m = ADAM_BETA1 * *m + (1.0 - ADAM_BETA1) * g;

@@ -293,7 +293,6 @@ struct OnAllCores;
 
 impl FitRunner for OnAllCores {
     fn run(&self, fits: usize, fit: &(dyn Fn(usize) -> Network + Sync)) -> Vec<Network> {
-        use rayon::prelude::*;
         (0..fits).into_par_iter().map(fit).collect()
     }
 }

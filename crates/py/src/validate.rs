@@ -39,8 +39,9 @@ fn validate<'py>(
             return Err(labels_error(py, &source, r.row, r.file_column, &message, "MissingLog"));
         }
     }
+    let method_name = method.name();
     let tally = py.detach(|| {
-        let mut evaluator = evaluator(&limits_file, method.clone(), vdamp_core::criterion::CriterionConfig::default());
+        let mut evaluator = evaluator(&limits_file, method, vdamp_core::criterion::CriterionConfig::default());
         let mut tally = Tally::default();
         for (r, path) in rows.iter().zip(&paths) {
             let outcome = read_file(path, &ReadOptions::default()).and_then(|log| judge(&log, None, &mut evaluator));
@@ -62,7 +63,7 @@ fn validate<'py>(
         }
         tally
     });
-    let report = Report::new(&tally, method.name(), &limits_source, &source);
+    let report = Report::new(&tally, method_name, &limits_source, &source);
     let json = serde_json::to_string(&report).map_err(|e| parameter(e.to_string()))?;
     Ok((crate::convert::from_json(py, &json)?, report_text(&tally)))
 }

@@ -326,11 +326,8 @@ impl SweepSpec {
                     .validate()?;
             }
         }
-        match self.boxes {
-            Boxes::One(box_) => box_.validate(),
-            // The envelope's boxes are valid by construction.
-            Boxes::Envelope { .. } => Ok(()),
-        }
+        // Crossings differ only in their boxes' seeds under one box; envelope boxes are valid by construction.
+        self.boxes.of(0).validate()
     }
 
     /// Number of crossings.
