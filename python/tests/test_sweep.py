@@ -93,12 +93,33 @@ def test_pickles_threads_progress_and_pandas(whole: vdamp.SweepResult) -> None:
     assert set(frame["case"]) >= {"intact", "front_50pct", "rr_oil_empty"}
 
 
+def test_a_paper_esd_sweep_has_the_papers_limits_and_no_model(cli: Path, tmp_path: Path) -> None:
+    small: dict[str, Any] = {
+        "top": 3, "speeds_kmh": (8.73,), "angles_deg": (90.0,), "both": False, "noise_seed": None, "conditions_seed": None
+    }
+    paper = vdamp.sweep(**small, method="paper_esd")
+    combined = vdamp.sweep(**small)
+    assert paper.limits is not None and combined.limits is not None
+    assert paper.limits["method"] == "paper_esd" and "combined" not in paper.limits
+    assert "combined_rear" not in paper.limits["selection"]
+    assert (paper.limits["front"], paper.limits["rear"]) == (combined.limits["front"], combined.limits["rear"])
+    args = ["--top", "3", "--speeds-kmh", "8.73", "--angles-deg", "90", "--no-both", "--ideal-box"]
+    out = cli_sweep(cli, tmp_path / "cli", *args, "--nominal-conditions", "--method", "paper_esd")
+    assert paper.limits == json.loads((out / "limits.json").read_text())
+    assert paper.derive_limits() == paper.limits
+    judged = vdamp.check(ROOT / "fixtures/logs/front_degraded.csv", limits=paper.limits)
+    assert judged.method == "paper_esd" and judged.front.score is None
+    with pytest.raises(vdamp.ParameterError, match="paper_esd"):
+        vdamp.check(ROOT / "fixtures/logs/intact.csv", limits=paper.limits, method="combined")
+
+
 def test_bad_options_raise_parameter_error() -> None:
     for kwargs, name in [
         ({"top": 0}, "top"),
         ({"shard": (3, 3)}, "shard"),
         ({"levels": ("huge",)}, "levels"),
         ({"bump": "square"}, "bump"),
+        ({"method": "neural"}, "method"),
     ]:
         with pytest.raises(vdamp.ParameterError) as info:
             vdamp.sweep(**{"top": 1, **kwargs})

@@ -116,11 +116,12 @@ def sweep(
     bump_length_mm: float = 500.0,
     bump_ramp_mm: float = 150.0,
     draws: Optional[int] = None,
+    method: str = "combined",
 ) -> SweepResult:
     """Simulates the ``top`` most common parameter sets of a registry (default: the shipped one) intact and with
     worn dampers and judges every crossing: the rows and limits of ``vdamp sweep`` with the same options
     (``noise_seed`` and ``conditions_seed`` as ``--seed``, ``noise_seed=None`` as ``--ideal-box``,
-    ``conditions_seed=None`` as ``--nominal-conditions``, which the ``bump*`` arguments need; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``; ``draws`` as ``--draws``, by default 3 under the stations' conditions and 1 with ``conditions_seed=None``). Runs on ``threads`` threads
+    ``conditions_seed=None`` as ``--nominal-conditions``, which the ``bump*`` arguments need; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``; ``draws`` as ``--draws``, by default 3 under the stations' conditions and 1 with ``conditions_seed=None``; ``method="paper_esd"`` as ``--method paper_esd``, limits of the paper's method alone without the combined method's fit). Runs on ``threads`` threads
     (default: all cores) without the GIL; ``progress(done, total)`` is called now and then."""
     options: dict[str, Any] = {
         "registry": None if registry is None else os.fspath(registry),
@@ -139,6 +140,7 @@ def sweep(
         "noise_seed": noise_seed,
         "envelope_seed": conditions_seed,
         "draws": None if draws is None else int(draws),
+        "method": method,
     }
     raw = _vdamp.sweep(options, shard, threads, progress)
     limits = None if raw["limits"] is None else json.loads(raw["limits"])

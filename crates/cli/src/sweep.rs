@@ -5,7 +5,8 @@
 //! - `crossings.csv`: one row per crossing in index order (columns: [`CSV_HEADER`]), streamed as the
 //!   crossings finish, so memory stays flat whatever the sweep's size;
 //! - `limits.json`: the limit values (the format `vdamp check --limits` reads), with how they were chosen
-//!   and the separation margins (not for a `--shard`: a shard's limits would be the shard's alone);
+//!   and the separation margins, and the combined method's model unless `--method paper_esd` (not for a
+//!   `--shard`: a shard's limits would be the shard's alone);
 //! - `summary.txt`: what is also printed on stdout.
 //!
 //! Parallel on all cores (rayon) and deterministic: a crossing's row depends only on the sweep's options
@@ -29,6 +30,7 @@ use vdamp_core::sweep::{
     DEFAULT_SETS,
 };
 
+use crate::check::MethodArg;
 use crate::error::{CliError, CliResult};
 use crate::simulate::BumpKind;
 
@@ -126,6 +128,11 @@ pub struct SweepArgs {
     /// three-draw ones 288–549 (measured before the climb values; five draws did not do better).
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
     pub draws: Option<usize>,
+    /// The limits file's method: `combined` (default) fits the combined method's networks on the crossings
+    /// as well as the paper's limits; `paper_esd` derives the paper's limits of K alone, without the fit
+    /// (most of a small sweep's time), and writes a file of that method.
+    #[arg(long, value_enum, default_value = "combined")]
+    pub method: MethodArg,
     /// Seed of the sensor effects and of the stations' conditions.
     #[arg(long, default_value_t = vdamp_core::sweep::DEFAULT_NOISE_SEED)]
     pub seed: u64,
@@ -351,9 +358,13 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
     }
     let limits = if args.shard.is_none() {
         let limits = derivation.derive().map_err(|e| CliError::input(format!("cannot derive limits: {e}")))?;
-        let (model, fit) = pool
-            .install(|| derivation.fit_combined_with(&OnAllCores))
-            .map_err(|e| CliError::input(format!("cannot fit the combined method: {e}")))?;
+        let combined = match args.method {
+            MethodArg::Combined => Some(
+                pool.install(|| derivation.fit_combined_with(&OnAllCores))
+                    .map_err(|e| CliError::input(format!("cannot fit the combined method: {e}")))?,
+            ),
+            MethodArg::PaperEsd => None,
+        };
         for (name, l) in ["front", "rear"].iter().zip(&limits) {
             let _ = writeln!(
                 summary,
@@ -370,7 +381,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
                 sig(l.margin),
             );
         }
-        for (name, l) in ["front", "rear"].iter().zip(&fit) {
+        for (name, l) in ["front", "rear"].iter().zip(combined.iter().flat_map(|(_, fit)| fit)) {
             let _ = writeln!(
                 summary,
                 "{name} combined, held-out scores: specificity {:.1} % ({}/{}), sensitivity {:.1} % ({}/{}), score gap {} (oil-empty min \
@@ -384,13 +395,19 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
                 sig(l.separation),
             );
         }
-        Some((limits, model, fit))
+        Some((limits, combined))
     } else {
         let _ = writeln!(summary, "shard: no limits (derive them from the whole sweep)");
         None
     };
-    if let Some((limits, model, fit)) = limits {
-        let file = LimitsFile::new(&spec, &registry_name, &derivation, &limits, &model, &fit);
+    if let Some((limits, combined)) = limits {
+        let file = LimitsFile::new(
+            &spec,
+            &registry_name,
+            &derivation,
+            &limits,
+            combined.as_ref().map(|(model, fit)| (model, fit)),
+        );
         let text = limits_json(&file).map_err(|e| CliError::output(format!("limits.json: {e}")))?;
         crate::error::write_file(&args.out.join("limits.json"), text.as_bytes(), stdout)?;
     }

@@ -493,6 +493,48 @@ fn sweep_output_does_not_depend_on_threads_or_shards() {
 }
 
 #[test]
+fn a_paper_esd_sweep_writes_the_papers_limits_without_the_combined_model() {
+    let args = [
+        "--top",
+        "3",
+        "--speeds-kmh",
+        "8.73",
+        "--angles-deg",
+        "90",
+        "--no-both",
+        "--ideal-box",
+        "--nominal-conditions",
+    ];
+    let combined = sweep("sweep-method-combined", &args);
+    let paper = sweep("sweep-method-paper", &[&args[..], &["--method", "paper_esd"]].concat());
+    assert_eq!(read(&paper, "crossings.csv"), read(&combined, "crossings.csv"), "the method changes no crossing");
+    let json = |dir: &PathBuf| -> serde_json::Value { serde_json::from_str(&read(dir, "limits.json")).unwrap() };
+    let (p, c) = (json(&paper), json(&combined));
+    assert_eq!(p["method"], "paper_esd");
+    assert_eq!(c["method"], "combined");
+    assert!(p.get("combined").is_none() && c.get("combined").is_some());
+    assert!(p["selection"].get("combined_front").is_none() && c["selection"].get("combined_front").is_some());
+    for key in ["front", "rear"] {
+        assert_eq!(p[key], c[key], "the paper's limits do not depend on the fit");
+        assert_eq!(p["selection"][key], c["selection"][key]);
+    }
+    assert!(read(&paper, "summary.txt").contains("front limit"));
+    assert!(!read(&paper, "summary.txt").contains("combined"), "{}", read(&paper, "summary.txt"));
+    assert!(read(&combined, "summary.txt").contains("front combined"));
+    // `vdamp check` reads the file and judges by the paper's criterion; the combined method needs a model.
+    let limits = paper.join("limits.json");
+    let limits = limits.to_str().unwrap();
+    let run = vdamp_at_root(&["check", "--format", "json", "--limits", limits, "fixtures/logs/front_degraded.csv"]);
+    assert!(matches!(run.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&run.stderr));
+    let out: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(out["method"], "paper_esd", "{out}");
+    assert!(out["results"][0]["front"]["score"].is_null(), "{out}");
+    let run = vdamp_at_root(&["check", "--method", "combined", "--limits", limits, "fixtures/logs/intact.csv"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--method paper_esd"));
+}
+
+#[test]
 fn sweep_refuses_bad_options() {
     for (args, needle) in [
         (vec!["--top", "0"], "--top must be at least 1"),

@@ -43,6 +43,7 @@ struct Options {
     noise_seed: Option<u64>,
     envelope_seed: Option<u64>,
     draws: Option<usize>,
+    method: String,
 }
 
 /// The spec of the options, with the registry's name.
@@ -84,6 +85,14 @@ fn spec(py: Python<'_>, o: &Options) -> PyResult<(SweepSpec, String)> {
         envelope_seed: o.envelope_seed,
         draws: o.draws,
     };
+    if !matches!(o.method.as_str(), "combined" | "paper_esd") {
+        return Err(parameter_named(
+            py,
+            format!("unknown method {:?} (known: combined, paper_esd)", o.method),
+            "method",
+            o.method.as_str(),
+        ));
+    }
     let (name, registry) = crate::fleet::load_registry(py, o.registry.as_deref())?;
     let spec = py
         .detach(|| options.spec(ParameterSpace::new(&registry).top(o.top).to_vec()))
@@ -91,20 +100,27 @@ fn spec(py: Python<'_>, o: &Options) -> PyResult<(SweepSpec, String)> {
     Ok((spec, name))
 }
 
-/// The limit file's text, as `vdamp sweep` writes it.
-/// The combined method's network fits are the long part: they run on `pool` with the interpreter detached.
+/// The limit file's text, as `vdamp sweep` writes it, of `method` (`combined` or `paper_esd`, checked by
+/// [`spec`]). The combined method's network fits are the long part: they run on `pool` with the interpreter
+/// detached.
 fn limits_text(
     py: Python<'_>,
     spec: &SweepSpec,
     registry: &str,
     derivation: &LimitDerivation,
+    method: &str,
     pool: &rayon::ThreadPool,
 ) -> PyResult<String> {
     let limits = derivation.derive().map_err(|e| parameter(format!("cannot derive limits: {e}")))?;
-    let (model, fit) = py
-        .detach(|| pool.install(|| derivation.fit_combined_with(&OnAllCores)))
-        .map_err(|e| parameter(format!("cannot fit the combined method: {e}")))?;
-    let file = LimitsFile::new(spec, registry, derivation, &limits, &model, &fit);
+    let combined = if method == "combined" {
+        Some(
+            py.detach(|| pool.install(|| derivation.fit_combined_with(&OnAllCores)))
+                .map_err(|e| parameter(format!("cannot fit the combined method: {e}")))?,
+        )
+    } else {
+        None
+    };
+    let file = LimitsFile::new(spec, registry, derivation, &limits, combined.as_ref().map(|(model, fit)| (model, fit)));
     let value = serde_json::to_value(&file).map_err(|e| parameter(e.to_string()))?;
     let mut text = serde_json::to_string_pretty(&value).map_err(|e| parameter(e.to_string()))?;
     text.push('\n');
@@ -215,7 +231,11 @@ fn sweep<'py>(
             record
         })
         .collect();
-    let limits = if shard.is_none() { Some(limits_text(py, &spec, &registry, &derivation, &pool)?) } else { None };
+    let limits = if shard.is_none() {
+        Some(limits_text(py, &spec, &registry, &derivation, &options.method, &pool)?)
+    } else {
+        None
+    };
     let out = PyDict::new(py);
     out.set_item("columns", columns(py, &records)?)?;
     out.set_item("csv", csv)?;
@@ -285,7 +305,7 @@ fn derive_limits(py: Python<'_>, options: Options, columns: Bound<'_, PyDict>) -
         }
     }
     let pool = rayon::ThreadPoolBuilder::new().build().map_err(|e| parameter(e.to_string()))?;
-    limits_text(py, &spec, &registry, &derivation, &pool)
+    limits_text(py, &spec, &registry, &derivation, &options.method, &pool)
 }
 
 /// The combined method's fits on the rayon pool in use; they come back in fold order.

@@ -5,6 +5,7 @@
 
 use alloc::string::String;
 use alloc::vec::Vec;
+use core::fmt::Write as _;
 
 use super::{AxleLimit, Boxes, LimitDerivation, SweepSpec};
 use crate::criterion::{CombinedModel, FEATURE_NAMES};
@@ -82,17 +83,19 @@ pub struct Selection {
     pub front: AxleSelection,
     /// Rear axle limit.
     pub rear: AxleSelection,
-    /// Front axle combined threshold.
-    pub combined_front: FitSelection,
-    /// Rear axle combined threshold.
-    pub combined_rear: FitSelection,
+    /// Front axle combined threshold (absent from a file of the paper's method alone).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub combined_front: Option<FitSelection>,
+    /// Rear axle combined threshold (absent from a file of the paper's method alone).
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub combined_rear: Option<FitSelection>,
 }
 
 /// The limit file.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LimitsFile {
-    /// The default method of the file: `combined`.
+    /// The default method of the file: `combined`, or `paper_esd` for a file without the combined model.
     pub method: String,
     /// Front limit of K ([`sig`]).
     pub front: f64,
@@ -102,20 +105,21 @@ pub struct LimitsFile {
     pub derivation: String,
     /// The figures of the choice.
     pub selection: Selection,
-    /// The combined model ([`round_model`]).
-    pub combined: CombinedModel,
+    /// The combined model ([`round_model`]); `None` for the paper's method alone.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub combined: Option<CombinedModel>,
 }
 
 impl LimitsFile {
-    /// The file of a whole sweep: `limits` from [`LimitDerivation::derive`] and `model` and `fit` from
-    /// [`LimitDerivation::fit_combined`]; `registry` names the registry the sets come from.
+    /// The file of a whole sweep: `limits` from [`LimitDerivation::derive`] and, for the combined method,
+    /// the model and its thresholds' choice from [`LimitDerivation::fit_combined`] (`None`: a file of the
+    /// paper's method alone, `"method": "paper_esd"`); `registry` names the registry the sets come from.
     pub fn new(
         spec: &SweepSpec,
         registry: &str,
         derivation: &LimitDerivation,
         limits: &[AxleLimit; 2],
-        model: &CombinedModel,
-        fit: &[AxleLimit; 2],
+        combined: Option<(&CombinedModel, &[AxleLimit; 2])>,
     ) -> Self {
         let axle = |l: &AxleLimit| AxleSelection {
             limit: sig(l.limit),
@@ -135,15 +139,10 @@ impl LimitsFile {
             false_passes: l.false_passes,
             score_gap: sig(l.separation),
         };
-        let derivation_text = alloc::format!(
+        let mut derivation_text = alloc::format!(
             "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {}, {}: \
              {} crossings judged, {} refused; each axle's limit misjudges the fewest labelled crossings (intact or \
-             both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap; \
-             the combined method is {} neural networks of the four cases (intact, {:?}) on the crossing's \
-             standardised features {:?} ({} rectified units, softmax; Adam, {} epochs, batches of {}, step {}, \
-             weight decay {}), each trained without one fold of the parameter sets; each axle's threshold on its \
-             mean log-odds of being worn placed the same way on the held-out log-odds (each crossing's by the \
-             networks that did not see its set), but with a false fail counting {} false passes",
+             both absorbers oil-empty; ties: fewer intact axles failed) and sits at the geometric midpoint of its gap",
             spec.sets.len(),
             spec.levels.iter().map(|l| l.name()).collect::<Vec<_>>().join("/"),
             spec.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join("/"),
@@ -164,28 +163,42 @@ impl LimitsFile {
             },
             derivation.judged(),
             derivation.refused(),
-            model.networks.len(),
-            crate::criterion::WORN_CASES,
-            FEATURE_NAMES,
-            crate::network::HIDDEN,
-            super::TRAINING.epochs,
-            super::TRAINING.batch,
-            super::TRAINING.learning_rate,
-            super::TRAINING.weight_decay,
-            super::FALSE_FAIL_WEIGHT,
         );
+        match combined {
+            Some((model, _)) => {
+                // Writing to a String cannot fail.
+                let _ = write!(
+                    derivation_text,
+                    "; the combined method is {} neural networks of the four cases (intact, {:?}) on the crossing's \
+                 standardised features {:?} ({} rectified units, softmax; Adam, {} epochs, batches of {}, step {}, \
+                 weight decay {}), each trained without one fold of the parameter sets; each axle's threshold on its \
+                 mean log-odds of being worn placed the same way on the held-out log-odds (each crossing's by the \
+                 networks that did not see its set), but with a false fail counting {} false passes",
+                    model.networks.len(),
+                    crate::criterion::WORN_CASES,
+                    FEATURE_NAMES,
+                    crate::network::HIDDEN,
+                    super::TRAINING.epochs,
+                    super::TRAINING.batch,
+                    super::TRAINING.learning_rate,
+                    super::TRAINING.weight_decay,
+                    super::FALSE_FAIL_WEIGHT,
+                );
+            }
+            None => derivation_text.push_str("; the paper's method alone (no combined model fitted)"),
+        }
         LimitsFile {
-            method: "combined".into(),
+            method: if combined.is_some() { "combined" } else { "paper_esd" }.into(),
             front: sig(limits[0].limit),
             rear: sig(limits[1].limit),
             derivation: derivation_text,
             selection: Selection {
                 front: axle(&limits[0]),
                 rear: axle(&limits[1]),
-                combined_front: fitted(&fit[0]),
-                combined_rear: fitted(&fit[1]),
+                combined_front: combined.map(|(_, fit)| fitted(&fit[0])),
+                combined_rear: combined.map(|(_, fit)| fitted(&fit[1])),
             },
-            combined: round_model(model),
+            combined: combined.map(|(model, _)| round_model(model)),
         }
     }
 }
@@ -214,7 +227,7 @@ pub enum LimitsError {
     #[error("method combined needs a `combined` model")]
     MissingModel,
     /// The combined method was asked for a file without a model.
-    #[error("the combined method needs a `combined` model (vdamp sweep writes one)")]
+    #[error("the combined method needs a `combined` model (vdamp sweep writes one unless --method paper_esd)")]
     CombinedUnavailable,
     /// A K limit that is not a finite positive number.
     #[error("`{axle}` must be a finite number > 0, not {value}")]
