@@ -18,6 +18,12 @@ def test_fixture_set_equals_the_cli_json(cli: Path) -> None:
     assert (result.logs, result.judged, result.refused) == (report["logs"], report["judged"], report["refused"])
     assert result.confusion == report["confusion"] and result.schema == "vdamp-validate-1"
     assert "accuracy (verdict = truth, of judged logs)" in result.to_text()
+    # Every rate carries its exact 95 % interval (Clopper-Pearson): for all hits, the closed form 0.025^(1/n).
+    rate = result.axles["front"]["specificity"]
+    low, high = rate["interval_95"]
+    assert low <= rate["rate"] <= high <= 1.0
+    if rate["hits"] == rate["total"]:
+        assert abs(low - 0.025 ** (1 / rate["total"])) < 1e-12 and high == 1.0
 
 
 def test_random_set_and_options_equal_the_cli_json(cli: Path, tmp_path: Path) -> None:

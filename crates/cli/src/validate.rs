@@ -24,7 +24,9 @@
 //!   `refused`); for judged logs `k` (`[front, rear]` criterion values) and `speed_kmh` (detected), for
 //!   refused logs `kind` and `reason`.
 //!
-//! Every rate is an object `{"hits": n, "total": n, "rate": hits / total or null when total is 0}`.
+//! Every rate is an object `{"hits": n, "total": n, "rate": hits / total, "interval_95": [low, high]}`, the
+//! last two null when total is 0: `interval_95` is the true share's exact (Clopper–Pearson) two-sided 95 %
+//! interval, which the text report shows beside each rate, in %.
 
 use std::path::PathBuf;
 

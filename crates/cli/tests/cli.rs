@@ -366,6 +366,12 @@ fn validate_counts_every_log_of_a_random_set() {
         let a = &json["axles"][axle];
         let totals = a["specificity"]["total"].as_u64().unwrap() + a["sensitivity"]["total"].as_u64().unwrap();
         assert_eq!(totals, judged);
+        // Each rate with its exact 95 % interval around it.
+        for rate in [&a["specificity"], &a["sensitivity"]] {
+            let [lo, hi] = [0, 1].map(|i| rate["interval_95"][i].as_f64().unwrap());
+            let share = rate["rate"].as_f64().unwrap();
+            assert!(0.0 <= lo && lo < share && share <= hi && hi <= 1.0, "{rate}");
+        }
     }
     assert_eq!(json["accuracy"]["total"].as_u64().unwrap(), judged);
     let results = json["results"].as_array().unwrap();

@@ -410,6 +410,88 @@ impl Rate {
     pub fn fraction(self) -> Option<f64> {
         (self.total > 0).then(|| self.hits as f64 / self.total as f64)
     }
+
+    /// The exact (Clopper–Pearson) two-sided interval of the true share at `confidence` (e.g. 0.95), `None`
+    /// when nothing was counted: the shares whose binomial chance of at least `hits` (for the lower end)
+    /// or at most `hits` (for the upper) of `total` is `(1 − confidence) / 2`; 0 and 1 where there were no
+    /// hits or no misses. Conservative: it holds the true share at least `confidence` of the time, where
+    /// normal approximations fail for shares near 1, as a specificity of 99.7 % is. With 987 of 987 it is
+    /// 99.63–100 %: the one-sided 97.5 % bound. For a goal like "≥ 99.7 %" it says how far a set of that
+    /// size can show it.
+    pub fn interval(self, confidence: f64) -> Option<(f64, f64)> {
+        if self.total == 0 || !(0.0..1.0).contains(&confidence) {
+            return None;
+        }
+        let (hits, n) = (self.hits, self.total);
+        let tail = (1.0 - confidence) / 2.0;
+        // P(X ≥ hits) grows with p, P(X ≤ hits) falls: each end is the root of a monotone function.
+        let lo = if hits == 0 { 0.0 } else { bisect(|p| binomial_tail_at_least(n, hits, p) < tail) };
+        let hi = if hits == n { 1.0 } else { bisect(|p| binomial_tail_at_least(n, hits + 1, p) < 1.0 - tail) };
+        Some((lo, hi))
+    }
+}
+
+/// The `p` in (0, 1) where `below(p)` turns false (`below` true for small `p`, false for large), by
+/// bisection to the last bit.
+fn bisect(below: impl Fn(f64) -> bool) -> f64 {
+    let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if below(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// `P(X ≥ k)` for `X` binomial with `n` trials of chance `p` (`k ≤ n`, `0 < p < 1`). The tail away from
+/// the distribution's mode is summed (`P(X ≥ k)` itself above the mode, else `1 − P(X < k)`), from its
+/// largest term (by the log-gamma function) outwards, each next term by the ratio of neighbouring ones,
+/// until they no longer count: no term underflows that matters, none is summed in vain.
+fn binomial_tail_at_least(n: usize, k: usize, p: f64) -> f64 {
+    if k == 0 {
+        return 1.0;
+    }
+    let nf = n as f64;
+    let ln_term = |i: usize| {
+        let i = i as f64;
+        libm::lgamma(nf + 1.0) - libm::lgamma(i + 1.0) - libm::lgamma(nf - i + 1.0)
+            + i * crate::math::ln(p)
+            + (nf - i) * libm::log1p(-p)
+    };
+    let odds = p / (1.0 - p);
+    let above_mode = k as f64 > (nf + 1.0) * p;
+    let mut i = if above_mode { k } else { k - 1 };
+    let (mut term, mut sum) = (crate::math::exp(ln_term(i)), 0.0);
+    loop {
+        sum += term;
+        let next = if above_mode {
+            if i == n {
+                break;
+            }
+            term * (nf - i as f64) / (i as f64 + 1.0) * odds
+        } else {
+            if i == 0 {
+                break;
+            }
+            term * i as f64 / (nf - i as f64 + 1.0) / odds
+        };
+        if next < sum * 1e-17 {
+            break;
+        }
+        term = next;
+        i = if above_mode { i + 1 } else { i - 1 };
+    }
+    if above_mode {
+        sum.min(1.0)
+    } else {
+        (1.0 - sum).max(0.0)
+    }
 }
 
 /// Per-axle rates of a [`Confusion`].
@@ -482,6 +564,54 @@ impl Confusion {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `P(X ≥ k)` summed naively, term by term as products (an independent reference for small `n`).
+    fn naive_tail_at_least(n: usize, k: usize, p: f64) -> f64 {
+        (k..=n)
+            .map(|i| {
+                let choose = (0..i).fold(1.0, |c, j| c * (n - j) as f64 / (j + 1) as f64);
+                choose * p.powi(i as i32) * (1.0 - p).powi((n - i) as i32)
+            })
+            .sum()
+    }
+
+    #[test]
+    fn binomial_tails_match_the_naive_sum() {
+        for n in [1, 2, 7, 30, 100] {
+            for k in 0..=n {
+                for p in [1e-3, 0.05, 0.3, 0.5, 0.9, 0.997] {
+                    let (got, want) = (binomial_tail_at_least(n, k, p), naive_tail_at_least(n, k, p));
+                    assert!((got - want).abs() < 1e-12, "n {n} k {k} p {p}: {got} against {want}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn exact_intervals_match_closed_forms_and_the_tables() {
+        let interval = |hits, total| Rate { hits, total }.interval(0.95).unwrap();
+        // No misses (or no hits): the ends are closed forms.
+        let (lo, hi) = interval(987, 987);
+        assert!((lo - 0.025_f64.powf(1.0 / 987.0)).abs() < 1e-12 && hi == 1.0, "{lo} {hi}");
+        assert!((lo - 0.996_270).abs() < 1e-6, "{lo}");
+        let (lo, hi) = interval(0, 20);
+        assert!(lo == 0.0 && (hi - (1.0 - 0.025_f64.powf(1.0 / 20.0))).abs() < 1e-12, "{hi}");
+        // The tables' 5 of 10 (0.187–0.813) and 1 of 20 (0.0013–0.2487).
+        let (lo, hi) = interval(5, 10);
+        assert!((lo - 0.187_086).abs() < 1e-6 && (hi - 0.812_914).abs() < 1e-6, "{lo} {hi}");
+        let (lo, hi) = interval(1, 20);
+        assert!((lo - 0.001_265).abs() < 1e-6 && (hi - 0.248_733).abs() < 1e-6, "{lo} {hi}");
+        // Each end is where its tail is 2.5 %, also for large counts, and the share lies between them.
+        for (hits, total) in [(995, 996), (944, 968), (28_219, 28_234), (3, 60_000)] {
+            let (lo, hi) = interval(hits, total);
+            let share = hits as f64 / total as f64;
+            assert!(lo < share && share < hi, "{hits}/{total}: {lo}..{hi}");
+            assert!((binomial_tail_at_least(total, hits, lo) - 0.025).abs() < 1e-9, "{hits}/{total}");
+            assert!((1.0 - binomial_tail_at_least(total, hits + 1, hi) - 0.025).abs() < 1e-9, "{hits}/{total}");
+        }
+        assert_eq!(Rate { hits: 0, total: 0 }.interval(0.95), None);
+        assert_eq!(Rate { hits: 1, total: 2 }.interval(1.0), None);
+    }
 
     #[test]
     fn confusion_rates_from_hand_made_counts() {

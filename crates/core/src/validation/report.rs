@@ -187,7 +187,8 @@ impl Tally {
     }
 }
 
-/// A rate in the report: `rate` is `hits / total`, `None` (null) when nothing was counted.
+/// A rate in the report: `rate` is `hits / total` and `interval_95` its exact 95 % interval
+/// ([`Rate::interval`]), `None` (null) when nothing was counted.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct RateReport {
@@ -197,11 +198,21 @@ pub struct RateReport {
     pub total: usize,
     /// `hits / total`.
     pub rate: Option<f64>,
+    /// The true share's exact (Clopper–Pearson) 95 % interval, `[low, high]`.
+    pub interval_95: Option<[f64; 2]>,
 }
+
+/// The confidence of the reports' intervals.
+pub const CONFIDENCE: f64 = 0.95;
 
 impl From<Rate> for RateReport {
     fn from(r: Rate) -> Self {
-        Self { hits: r.hits, total: r.total, rate: r.fraction() }
+        Self {
+            hits: r.hits,
+            total: r.total,
+            rate: r.fraction(),
+            interval_95: r.interval(CONFIDENCE).map(<[f64; 2]>::from),
+        }
     }
 }
 
@@ -330,11 +341,13 @@ impl<'a> Report<'a> {
     }
 }
 
-/// `12.5 % (1/8)`, or `n/a (0/0)`.
+/// `12.5 % (1/8), 95 %: 0.32–52.65`, or `n/a (0/0)`.
 fn percent(r: Rate) -> String {
-    match r.fraction() {
-        Some(f) => format!("{:.1} % ({}/{})", 100.0 * f, r.hits, r.total),
-        None => format!("n/a ({}/{})", r.hits, r.total),
+    match (r.fraction(), r.interval(CONFIDENCE)) {
+        (Some(f), Some((lo, hi))) => {
+            format!("{:.1} % ({}/{}), 95 %: {:.2}–{:.2}", 100.0 * f, r.hits, r.total, 100.0 * lo, 100.0 * hi)
+        }
+        _ => format!("n/a ({}/{})", r.hits, r.total),
     }
 }
 
@@ -359,12 +372,13 @@ pub fn report_text(tally: &Tally) -> String {
         let _ = write!(s, "{:>15}", c.counts.iter().map(|row| row[v]).sum::<usize>());
     }
     let _ = writeln!(s, "{:>8}\n", c.total());
-    let _ = writeln!(s, "{:<7}{:<36}sensitivity (degraded axle fails)", "axle", "specificity (intact axle passes)");
+    let _ = writeln!(s, "{:<7}{:<44}sensitivity (degraded axle fails)", "axle", "specificity (intact axle passes)");
     for (i, name) in ["front", "rear"].into_iter().enumerate() {
         let a = c.axle(i);
-        let _ = writeln!(s, "{name:<7}{:<36}{}", percent(a.specificity), percent(a.sensitivity));
+        let _ = writeln!(s, "{name:<7}{:<44}{}", percent(a.specificity), percent(a.sensitivity));
     }
     let _ = writeln!(s, "accuracy (verdict = truth, of judged logs): {}", percent(c.accuracy()));
+    let _ = writeln!(s, "(95 %: the true share's exact Clopper–Pearson interval, in %)");
     let _ = writeln!(s, "judged {} of {} logs, refused {}", c.judged(), c.total(), c.refused());
     for (kind, n) in tally.by_reason() {
         let _ = writeln!(s, "  {kind:<20}{n:>6}");
@@ -406,11 +420,11 @@ mod tests {
         tally.add(&label("b.csv", Condition::FrontDegraded, 3), Ok((Condition::Intact, [1.0, 2.0], 8.7)));
         tally.add(&label("x.csv", Condition::RearDegraded, 4), Err(("truncated", Some("too short".into()))));
         let text = report_text(&tally);
-        assert!(text.contains("front  100.0 % (1/1)"), "{text}");
-        assert!(text.contains("0.0 % (0/1)"), "{text}");
-        assert!(text.contains("rear   100.0 % (2/2)"), "{text}");
+        assert!(text.contains("front  100.0 % (1/1), 95 %: 2.50–100.00"), "{text}");
+        assert!(text.contains("0.0 % (0/1), 95 %: 0.00–97.50"), "{text}");
+        assert!(text.contains("rear   100.0 % (2/2), 95 %: 15.81–100.00"), "{text}");
         assert!(text.contains("n/a (0/0)"), "{text}");
-        assert!(text.contains("accuracy (verdict = truth, of judged logs): 50.0 % (1/2)"), "{text}");
+        assert!(text.contains("accuracy (verdict = truth, of judged logs): 50.0 % (1/2), 95 %: 1.26–98.74"), "{text}");
         assert!(text.contains("  truncated                1\n"), "{text}");
         assert!(text.contains("  x.csv (rear_degraded): too short\n"), "{text}");
         let report = Report::new(&tally, "combined", "built-in", "labels.csv");
