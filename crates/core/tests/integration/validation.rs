@@ -121,3 +121,36 @@ fn a_case_is_rebuilt_alone_and_sets_are_prefixes() {
     assert_eq!(alone.labels.index, 37);
     assert_eq!(alone.labels.set_seed, SEED);
 }
+
+mod intervals {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+    use vdamp_core::validation::Rate;
+
+    fn config() -> Config {
+        Config { cases: 256, rng_seed: RngSeed::Fixed(0xC1_0BE5), ..Config::default() }
+    }
+
+    proptest! {
+        #![proptest_config(config())]
+
+        /// The interval holds the observed share, stays in [0, 1], and widens with the confidence; more
+        /// counts at the same share narrow it.
+        #[test]
+        fn an_interval_holds_its_share_and_widens_with_confidence(total in 1_usize..20_000, pick in 0.0_f64..=1.0) {
+            let hits = ((total as f64) * pick).round() as usize;
+            let rate = Rate { hits, total };
+            let share = rate.fraction().unwrap();
+            let mut previous = (share, share);
+            for confidence in [0.5, 0.9, 0.95, 0.99] {
+                let (lo, hi) = rate.interval(confidence).unwrap();
+                prop_assert!((0.0..=share).contains(&lo) && (share..=1.0).contains(&hi), "{hits}/{total}: {lo}..{hi}");
+                prop_assert!(lo <= previous.0 && hi >= previous.1, "{hits}/{total} at {confidence}");
+                previous = (lo, hi);
+            }
+            let (lo, hi) = rate.interval(0.95).unwrap();
+            let (lo4, hi4) = Rate { hits: 4 * hits, total: 4 * total }.interval(0.95).unwrap();
+            prop_assert!(hi4 - lo4 < hi - lo, "{hits}/{total}: {lo4}..{hi4} against {lo}..{hi}");
+        }
+    }
+}
