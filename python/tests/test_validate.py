@@ -26,6 +26,22 @@ def test_fixture_set_equals_the_cli_json(cli: Path) -> None:
         assert abs(low - 0.025 ** (1 / rate["total"])) < 1e-12 and high == 1.0
 
 
+def test_breakdown_by_a_labels_column_equals_the_cli_json(cli: Path) -> None:
+    result = vdamp.validate("fixtures/validation", by="speed_kmh", bins=2)
+    report = run_cli(cli, "validate", "fixtures/validation", "--format", "json", "--by", "speed_kmh", "--bins", "2")
+    assert result.to_dict() == report
+    assert result.by is not None and [g["label"] for g in result.by["groups"]] == ["7.079–7.247", "7.947–10.814"]
+    assert sum(g["judged"] for g in result.by["groups"]) == result.judged
+    assert "by speed_kmh (bins of equal counts, judged logs):" in result.to_text()
+    assert vdamp.validate("fixtures/validation").by is None
+    with pytest.raises(vdamp.LogFormatError) as info:
+        vdamp.validate("fixtures/validation", by="colour")
+    assert (info.value.row, info.value.column) == (1, 1) and "no `colour` column" in str(info.value)
+    with pytest.raises(vdamp.ParameterError) as bad:
+        vdamp.validate("fixtures/validation", by="speed_kmh", bins=0)
+    assert bad.value.name == "bins"
+
+
 def test_random_set_and_options_equal_the_cli_json(cli: Path, tmp_path: Path) -> None:
     done = subprocess.run(
         [str(cli), "--quiet", "simulate", "--random", "8", "--seed", "7", "--out", str(tmp_path)],

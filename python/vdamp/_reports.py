@@ -50,10 +50,12 @@ class ValidationResult:
     accuracy: dict[str, Any]
     refusals: dict[str, Any]
     results: list[dict[str, Any]]
+    by: Optional[dict[str, Any]]
 
     def __init__(self, report: Mapping[str, Any], text: str) -> None:
         self._report = dict(report)
         self._text = text
+        self.by = None
         for key, value in self._report.items():
             setattr(self, key, value)
 
@@ -97,8 +99,11 @@ def validate(
     labels: Union[str, os.PathLike[str], None] = None,
     limits: Union[Mapping[str, Any], str, os.PathLike[str], None] = None,
     method: Optional[str] = None,
+    by: Optional[str] = None,
+    bins: int = 5,
 ) -> ValidationResult:
     """Judges every log of a labelled set (``dir/labels.csv`` unless ``labels``) through the check path and
-    compares the verdicts with the truth, as ``vdamp validate``."""
-    report, text = _vdamp.validate(dir, labels=labels, limits=limits, method=method)
+    compares the verdicts with the truth, as ``vdamp validate``; ``by`` (``--by``) also groups the judged logs
+    by a labels column (numbers into ``bins`` bins of equal counts, names one group each), as ``.by``."""
+    report, text = _vdamp.validate(dir, labels=labels, limits=limits, method=method, by=by, bins=bins)
     return ValidationResult(report, text)

@@ -281,7 +281,13 @@ def sweep(
 ) -> dict[str, Any]: ...
 def derive_limits(options: Mapping[str, Any], columns: dict[str, Any]) -> str: ...
 def validate(
-    dir: _Path, *, labels: Optional[_Path] = None, limits: _Limits = None, method: Optional[str] = None
+    dir: _Path,
+    *,
+    labels: Optional[_Path] = None,
+    limits: _Limits = None,
+    method: Optional[str] = None,
+    by: Optional[str] = None,
+    bins: int = 5,
 ) -> tuple[dict[str, Any], str]: ...
 def sensitivity(
     condition: Union[str, Sequence[str], None] = None,

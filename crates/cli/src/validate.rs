@@ -24,6 +24,10 @@
 //!   `refused`); for judged logs `k` (`[front, rear]` criterion values) and `speed_kmh` (detected), for
 //!   refused logs `kind` and `reason`.
 //!
+//! - `by` (with `--by COLUMN`): `column`, `numeric` (bins of equal counts, or one group per name) and
+//!   `groups`, each with `label` (`low–high` as the cells read, or the name), `range` (`[low, high]`, null
+//!   for a name), `judged`, `axles` and `accuracy` as above, of the group's judged logs.
+//!
 //! Every rate is an object `{"hits": n, "total": n, "rate": hits / total, "interval_95": [low, high]}`, the
 //! last two null when total is 0: `interval_95` is the true share's exact (Clopper–Pearson) two-sided 95 %
 //! interval, which the text report shows beside each rate, in %.
@@ -32,8 +36,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 use vdamp_core::log::ReadOptions;
+use vdamp_core::validation::report::{breakdown_text, label_column, Breakdown, LabelsError, Report};
 pub use vdamp_core::validation::report::{report_text, LabelRow, Tally};
-use vdamp_core::validation::report::{LabelsError, Report};
 
 use crate::check::{load_limits, Checker, Format};
 use crate::error::{CliError, CliResult, EXIT_OK};
@@ -53,6 +57,13 @@ pub struct ValidateArgs {
     /// Method (default: the limits file's): `combined` or `paper_esd`.
     #[arg(long, value_enum)]
     pub method: Option<crate::check::MethodArg>,
+    /// Also break the judged logs down by this labels column (e.g. `speed_kmh`, `mass_kg`, `bump_shape`):
+    /// numbers into `--bins` bins of equal counts, names one group each; each group's rates per axle.
+    #[arg(long, value_name = "COLUMN")]
+    pub by: Option<String>,
+    /// Bins of `--by` for a numeric column.
+    #[arg(long, default_value_t = 5, requires = "by", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
+    pub bins: usize,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
@@ -72,6 +83,13 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
     let text =
         std::fs::read_to_string(&labels_path).map_err(|e| CliError::input(format!("{source}: cannot read: {e}")))?;
     let rows = parse_labels(&text, &source)?;
+    let by = match &args.by {
+        Some(column) => Some((
+            column.as_str(),
+            label_column(&text, column).map_err(|e: LabelsError| CliError::input(format!("{source}:{e} (--by)")))?,
+        )),
+        None => None,
+    };
     // Every listed log must be there before anything is judged: a set with holes is not the set it claims.
     let paths: Vec<PathBuf> = rows.iter().map(|r| args.dir.join(&r.file)).collect();
     for (r, path) in rows.iter().zip(&paths) {
@@ -107,9 +125,13 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
     }
     let write_err = |e: std::io::Error| CliError::output(format!("stdout: {e}"));
     let method = checker.method().name();
+    let breakdown = by.map(|(column, cells)| Breakdown::new(&tally, &cells, column, args.bins));
     match args.format {
         Format::Json => {
-            let json = Report::new(&tally, method, &limits_source, &source);
+            let mut json = Report::new(&tally, method, &limits_source, &source);
+            if let Some(b) = &breakdown {
+                json = json.with_breakdown(b);
+            }
             let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::output(e.to_string()))?;
             writeln!(stdout, "{text}").map_err(write_err)?;
         }
@@ -121,6 +143,9 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
             );
             stdout.write_all(header.as_bytes()).map_err(write_err)?;
             stdout.write_all(report_text(&tally).as_bytes()).map_err(write_err)?;
+            if let Some(b) = &breakdown {
+                stdout.write_all(breakdown_text(b).as_bytes()).map_err(write_err)?;
+            }
         }
     }
     Ok(EXIT_OK)

@@ -393,6 +393,41 @@ fn validate_text_golden_on_the_committed_set() {
 }
 
 #[test]
+fn validate_breaks_the_judged_logs_down_by_a_labels_column() {
+    // Speeds 7.079, 7.247, 7.947 and 10.814 km/h in two bins; two bump shapes.
+    let run = vdamp_at_root(&["validate", "--quiet", "fixtures/validation", "--by", "speed_kmh", "--bins", "2"]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let text = String::from_utf8(run.stdout).unwrap();
+    assert!(text.contains("by speed_kmh (bins of equal counts, judged logs):"), "{text}");
+    assert!(text.contains("  7.079–7.247 ") && text.contains("  7.947–10.814 "), "{text}");
+    let run = vdamp_at_root(&["validate", "--quiet", "--format", "json", "fixtures/validation", "--by", "bump_shape"]);
+    let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let by = &json["by"];
+    assert_eq!((by["column"].as_str(), by["numeric"].as_bool()), (Some("bump_shape"), Some(false)));
+    let groups = by["groups"].as_array().unwrap();
+    assert_eq!(groups.iter().map(|g| g["label"].as_str().unwrap()).collect::<Vec<_>>(), ["cosine", "trapezoid"]);
+    // The groups split the judged logs and each axle's counts.
+    let judged: u64 = groups.iter().map(|g| g["judged"].as_u64().unwrap()).sum();
+    assert_eq!(judged, json["judged"].as_u64().unwrap());
+    for axle in ["front", "rear"] {
+        for rate in ["specificity", "sensitivity"] {
+            let total: u64 = groups.iter().map(|g| g["axles"][axle][rate]["total"].as_u64().unwrap()).sum();
+            assert_eq!(total, json["axles"][axle][rate]["total"].as_u64().unwrap(), "{axle} {rate}");
+        }
+    }
+    assert!(groups[0]["range"].is_null());
+    let plain = vdamp_at_root(&["validate", "--quiet", "--format", "json", "fixtures/validation"]);
+    assert!(serde_json::from_slice::<serde_json::Value>(&plain.stdout).unwrap().get("by").is_none());
+    // A column the labels do not have: exit 2, naming the file, row and column; --bins needs --by.
+    let run = vdamp_at_root(&["validate", "fixtures/validation", "--by", "colour"]);
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("fixtures/validation/labels.csv:1:1: the header has no `colour` column"), "{err}");
+    assert!(run.stdout.is_empty());
+    assert_eq!(vdamp_at_root(&["validate", "fixtures/validation", "--bins", "3"]).status.code(), Some(2));
+}
+
+#[test]
 fn validate_refuses_bad_labels_with_row_and_column_and_counts_unjudgeable_logs() {
     let dir = tmp("validate-labels");
     std::fs::create_dir_all(&dir).unwrap();

@@ -7,16 +7,18 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use vdamp_core::log::ReadOptions;
-use vdamp_core::validation::report::{parse_labels, refusal_kind, report_text, Report, Tally};
+use vdamp_core::validation::report::{
+    breakdown_text, label_column, parse_labels, refusal_kind, report_text, Breakdown, Report, Tally,
+};
 
 use crate::check::{evaluator, judge, limits_with_source};
-use crate::errors::{labels_error, os_error, parameter};
+use crate::errors::{labels_error, os_error, parameter, parameter_named};
 use crate::log::{read_file, Failure};
 
 /// Validates the set in `dir`; returns `(report, text)`: the JSON report as a dict and the text report
 /// after its header lines.
 #[pyfunction]
-#[pyo3(signature = (dir, *, labels = None, limits = None, method = None))]
+#[pyo3(signature = (dir, *, labels = None, limits = None, method = None, by = None, bins = 5))]
 #[allow(clippy::needless_pass_by_value)] // pyo3 passes extracted arguments by value
 fn validate<'py>(
     py: Python<'py>,
@@ -24,13 +26,25 @@ fn validate<'py>(
     labels: Option<PathBuf>,
     limits: Option<&Bound<'py, PyAny>>,
     method: Option<&str>,
+    by: Option<String>,
+    bins: usize,
 ) -> PyResult<(Bound<'py, PyAny>, String)> {
+    if by.is_some() && !(1..=100).contains(&bins) {
+        return Err(parameter_named(py, format!("bins {bins}: needs 1 to 100"), "bins", bins));
+    }
     let (limits_file, limits_source) = limits_with_source(limits)?;
     let method = crate::check::judging_method(py, &limits_file, method)?;
     let labels_path = labels.unwrap_or_else(|| dir.join("labels.csv"));
     let source = labels_path.display().to_string();
     let text = std::fs::read_to_string(&labels_path).map_err(|e| os_error(&e, &source))?;
     let rows = parse_labels(&text).map_err(|e| labels_error(py, &source, e.row, e.column, &e.message, "Labels"))?;
+    let cells = match &by {
+        Some(column) => Some(
+            label_column(&text, column)
+                .map_err(|e| labels_error(py, &source, e.row, e.column, &e.message, "Labels"))?,
+        ),
+        None => None,
+    };
     // Every listed log must be there before anything is judged, as in `vdamp validate`.
     let paths: Vec<PathBuf> = rows.iter().map(|r| dir.join(&r.file)).collect();
     for (r, path) in rows.iter().zip(&paths) {
@@ -63,9 +77,15 @@ fn validate<'py>(
         }
         tally
     });
-    let report = Report::new(&tally, method_name, &limits_source, &source);
+    let mut report = Report::new(&tally, method_name, &limits_source, &source);
+    let mut text = report_text(&tally);
+    if let (Some(column), Some(cells)) = (&by, &cells) {
+        let breakdown = Breakdown::new(&tally, cells, column, bins);
+        text.push_str(&breakdown_text(&breakdown));
+        report = report.with_breakdown(&breakdown);
+    }
     let json = serde_json::to_string(&report).map_err(|e| parameter(e.to_string()))?;
-    Ok((crate::convert::from_json(py, &json)?, report_text(&tally)))
+    Ok((crate::convert::from_json(py, &json)?, text))
 }
 
 /// Adds `validate`.

@@ -94,6 +94,188 @@ pub fn parse_labels(text: &str) -> Result<Vec<LabelRow>, LabelsError> {
     Ok(rows)
 }
 
+/// The cells of column `name` of a labels file's text, one per row of [`parse_labels`] (which the text must
+/// pass), e.g. for [`Breakdown::new`].
+///
+/// # Errors
+/// [`LabelsError`] at the header when it has no such column.
+pub fn label_column(text: &str, name: &str) -> Result<Vec<String>, LabelsError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+    let (header_row, header) = lines.next().unwrap_or((1, ""));
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let at = names.iter().position(|n| *n == name).ok_or_else(|| LabelsError {
+        row: header_row,
+        column: 1,
+        message: format!("the header has no `{name}` column (it has: {})", names.join(", ")),
+    })?;
+    Ok(lines.map(|(_, line)| line.split(',').nth(at).unwrap_or("").trim().to_string()).collect())
+}
+
+/// The judged logs of a run grouped by one labels column: where the misjudged ones gather.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Breakdown {
+    /// The column.
+    pub column: String,
+    /// Whether its cells are numbers (grouped into bins of equal counts) or names (one group per name).
+    pub numeric: bool,
+    /// The groups, by value.
+    pub groups: Vec<Group>,
+}
+
+/// One group of a [`Breakdown`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Group {
+    /// `low–high` of a bin (as the cells read), or the name.
+    pub label: String,
+    /// Smallest and largest value of a bin.
+    pub range: Option<[f64; 2]>,
+    /// Truth × verdict of its judged logs.
+    pub confusion: Confusion,
+}
+
+impl Breakdown {
+    /// Groups the judged logs of `tally` by `cells` (the column `column` of the labels, in labels order,
+    /// as [`label_column`] gives them): into `bins` bins of equal counts (the last ones one log more where
+    /// they do not divide; ties may straddle two bins) if every judged log's cell is a finite number, else
+    /// one group per distinct cell. Refused logs are left out, as from the rates.
+    pub fn new(tally: &Tally, cells: &[String], column: &str, bins: usize) -> Self {
+        let judged: Vec<(&LogOutcome, &str)> =
+            tally.logs.iter().zip(cells).filter(|(l, _)| l.kind.is_none()).map(|(l, c)| (l, c.as_str())).collect();
+        let count = |members: &[&(&LogOutcome, &str)]| {
+            let mut c = Confusion::default();
+            for (log, _) in members {
+                c.add(condition_from_name(log.truth).unwrap_or(Condition::Intact), condition_from_name(log.verdict));
+            }
+            c
+        };
+        let values: Option<Vec<f64>> =
+            judged.iter().map(|(_, c)| c.parse::<f64>().ok().filter(|v| v.is_finite())).collect();
+        let groups: Vec<Group> = match values {
+            Some(values) if !values.is_empty() => {
+                let mut order: Vec<usize> = (0..judged.len()).collect();
+                order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+                let bins = bins.clamp(1, order.len());
+                (0..bins)
+                    .map(|b| {
+                        let part = &order[b * order.len() / bins..(b + 1) * order.len() / bins];
+                        let members: Vec<&(&LogOutcome, &str)> = part.iter().map(|&i| &judged[i]).collect();
+                        let (first, last) = (judged[part[0]].1, judged[part[part.len() - 1]].1);
+                        Group {
+                            label: format!("{first}–{last}"),
+                            range: Some([values[part[0]], values[part[part.len() - 1]]]),
+                            confusion: count(&members),
+                        }
+                    })
+                    .collect()
+            }
+            _ => {
+                let mut names: BTreeMap<&str, Vec<&(&LogOutcome, &str)>> = BTreeMap::new();
+                for j in &judged {
+                    names.entry(j.1).or_default().push(j);
+                }
+                names
+                    .into_iter()
+                    .map(|(name, members)| Group { label: name.to_string(), range: None, confusion: count(&members) })
+                    .collect()
+            }
+        };
+        let numeric = groups.first().is_some_and(|g| g.range.is_some());
+        Breakdown { column: column.to_string(), numeric, groups }
+    }
+}
+
+/// A group of the breakdown in the report.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct GroupReport {
+    /// `low–high` of a bin, or the name.
+    pub label: String,
+    /// `[low, high]` of a bin, null for a name.
+    pub range: Option<[f64; 2]>,
+    /// Judged logs in the group.
+    pub judged: usize,
+    /// `front` and `rear` rates of the group.
+    pub axles: BTreeMap<&'static str, AxleReport>,
+    /// Its logs judged exactly.
+    pub accuracy: RateReport,
+}
+
+/// The breakdown in the report (`by`).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct BreakdownReport {
+    /// The labels column.
+    pub column: String,
+    /// Bins of equal counts (`true`) or one group per name.
+    pub numeric: bool,
+    /// The groups.
+    pub groups: Vec<GroupReport>,
+}
+
+impl From<&Breakdown> for BreakdownReport {
+    fn from(b: &Breakdown) -> Self {
+        let groups = b
+            .groups
+            .iter()
+            .map(|g| GroupReport {
+                label: g.label.clone(),
+                range: g.range,
+                judged: g.confusion.judged(),
+                axles: axle_reports(&g.confusion),
+                accuracy: g.confusion.accuracy().into(),
+            })
+            .collect();
+        Self { column: b.column.clone(), numeric: b.numeric, groups }
+    }
+}
+
+/// The `front` and `rear` rates of `c`.
+fn axle_reports(c: &Confusion) -> BTreeMap<&'static str, AxleReport> {
+    ["front", "rear"]
+        .into_iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let a = c.axle(i);
+            (name, AxleReport { specificity: a.specificity.into(), sensitivity: a.sensitivity.into() })
+        })
+        .collect()
+}
+
+/// The breakdown's text: a row per group, its judged logs, the axles' rates and its misjudged logs.
+pub fn breakdown_text(b: &Breakdown) -> String {
+    let mut s = String::new();
+    let kind = if b.numeric { "bins of equal counts" } else { "one group per value" };
+    let _ = writeln!(s, "\nby {} ({kind}, judged logs):", b.column);
+    let width = b.groups.iter().map(|g| g.label.chars().count()).max().unwrap_or(0).max(b.column.len()).max(5);
+    let _ = writeln!(
+        s,
+        "  {:<width$}{:>7}  {:<20}{:<20}{:<20}{:<20}{:>10}",
+        b.column, "judged", "front spec.", "front sens.", "rear spec.", "rear sens.", "misjudged"
+    );
+    let cell = |r: Rate| match r.fraction() {
+        Some(f) => format!("{:.1} % ({}/{})", 100.0 * f, r.hits, r.total),
+        None => "n/a".into(),
+    };
+    for g in &b.groups {
+        let c = &g.confusion;
+        let (f, r) = (c.axle(0), c.axle(1));
+        let misjudged = c.judged() - c.accuracy().hits;
+        let _ = writeln!(
+            s,
+            "  {:<width$}{:>7}  {:<20}{:<20}{:<20}{:<20}{:>10}",
+            g.label,
+            c.judged(),
+            cell(f.specificity),
+            cell(f.sensitivity),
+            cell(r.specificity),
+            cell(r.sensitivity),
+            misjudged
+        );
+    }
+    s
+}
+
 /// The short kind of a refusal, as reports count them (`truncated`, `only_one_axle`, ...).
 pub fn refusal_kind(r: &Refusal) -> &'static str {
     match r {
@@ -292,6 +474,9 @@ pub struct Report<'a> {
     pub refusals: Refusals<'a>,
     /// Every log in labels order.
     pub results: &'a [LogOutcome],
+    /// The judged logs grouped by a labels column, when asked for ([`Report::with_breakdown`]).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub by: Option<BreakdownReport>,
 }
 
 /// Column names of the confusion matrix: the four verdicts and `refused`.
@@ -316,14 +501,7 @@ impl<'a> Report<'a> {
                 total: row.iter().sum(),
             })
             .collect();
-        let axles = ["front", "rear"]
-            .into_iter()
-            .enumerate()
-            .map(|(i, name)| {
-                let a = c.axle(i);
-                (name, AxleReport { specificity: a.specificity.into(), sensitivity: a.sensitivity.into() })
-            })
-            .collect();
+        let axles = axle_reports(c);
         Report {
             schema: "vdamp-validate-1",
             method,
@@ -337,7 +515,15 @@ impl<'a> Report<'a> {
             accuracy: c.accuracy().into(),
             refusals: Refusals { by_reason: tally.by_reason(), logs: tally.refused().collect() },
             results: &tally.logs,
+            by: None,
         }
+    }
+
+    /// The report with the judged logs grouped as `breakdown` groups them (`by` in the JSON).
+    #[must_use]
+    pub fn with_breakdown(mut self, breakdown: &Breakdown) -> Self {
+        self.by = Some(breakdown.into());
+        self
     }
 }
 
@@ -410,6 +596,59 @@ mod tests {
         assert!(err("file,condition\n,intact\n").starts_with("2:1: empty `file` cell"));
         assert!(err("").starts_with("1:1: empty labels file"));
         assert!(err("file,condition\n").starts_with("2:1: no logs listed"));
+    }
+
+    #[test]
+    fn a_breakdown_bins_numbers_by_equal_counts_and_groups_names() {
+        let text = "file,speed_kmh,condition,shape\n\
+                    a.csv,9.5,intact,cosine\nb.csv,6.0,intact,circular\nc.csv,7.25,front_degraded,cosine\n\
+                    d.csv,11,rear_degraded,cosine\ne.csv,8,intact,circular\n";
+        let rows = parse_labels(text).unwrap();
+        let mut tally = Tally::default();
+        let verdicts = [
+            Ok((Condition::Intact, [1.0, 1.0], 9.5)),
+            Ok((Condition::FrontDegraded, [1.0, 1.0], 6.0)),
+            Ok((Condition::Intact, [1.0, 1.0], 7.3)),
+            Err(("truncated", None)),
+            Ok((Condition::Intact, [1.0, 1.0], 8.0)),
+        ];
+        for (r, v) in rows.iter().zip(verdicts) {
+            tally.add(r, v);
+        }
+        let speeds = label_column(text, "speed_kmh").unwrap();
+        assert_eq!(speeds, ["9.5", "6.0", "7.25", "11", "8"]);
+        // Four judged logs (d is refused) in two bins: 6.0 and 7.25, then 8 and 9.5.
+        let b = Breakdown::new(&tally, &speeds, "speed_kmh", 2);
+        assert!(b.numeric);
+        assert_eq!(b.groups.iter().map(|g| g.label.as_str()).collect::<Vec<_>>(), ["6.0–7.25", "8–9.5"]);
+        assert_eq!(b.groups[0].range, Some([6.0, 7.25]));
+        let low = &b.groups[0].confusion;
+        assert_eq!(
+            (low.judged(), low.axle(0).specificity, low.axle(0).sensitivity),
+            (2, Rate { hits: 0, total: 1 }, Rate { hits: 0, total: 1 })
+        );
+        assert_eq!(b.groups[1].confusion.accuracy(), Rate { hits: 2, total: 2 });
+        // More bins than logs: one log a bin.
+        assert_eq!(Breakdown::new(&tally, &speeds, "speed_kmh", 9).groups.len(), 4);
+        let shapes = label_column(text, "shape").unwrap();
+        let b = Breakdown::new(&tally, &shapes, "shape", 5);
+        assert!(!b.numeric);
+        assert_eq!(
+            b.groups.iter().map(|g| (g.label.as_str(), g.confusion.judged())).collect::<Vec<_>>(),
+            [("circular", 2), ("cosine", 2)]
+        );
+        let out = breakdown_text(&b);
+        assert!(out.contains("by shape (one group per value, judged logs):"), "{out}");
+        assert!(out.contains("circular") && out.contains("0.0 % (0/1)"), "{out}");
+        let report = Report::new(&tally, "combined", "built-in", "labels.csv").with_breakdown(&b);
+        assert_eq!(report.by.as_ref().unwrap().groups[1].judged, 2);
+        let err = label_column(text, "mass_kg").unwrap_err();
+        assert_eq!((err.row, err.column), (1, 1));
+        assert!(
+            err.message.contains("no `mass_kg` column (it has: file, speed_kmh, condition, shape)"),
+            "{}",
+            err.message
+        );
     }
 
     #[test]
