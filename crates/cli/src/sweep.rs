@@ -401,13 +401,7 @@ pub fn run(args: &SweepArgs, quiet: bool, stdout: &mut dyn Write) -> CliResult<(
         None
     };
     if let Some((limits, combined)) = limits {
-        let file = LimitsFile::new(
-            &spec,
-            &registry_name,
-            &derivation,
-            &limits,
-            combined.as_ref().map(|(model, fit)| (model, fit)),
-        );
+        let file = LimitsFile::new(&spec, &registry_name, &derivation, &limits, combined.as_ref());
         let text = limits_json(&file).map_err(|e| CliError::output(format!("limits.json: {e}")))?;
         crate::error::write_file(&args.out.join("limits.json"), text.as_bytes(), stdout)?;
     }

@@ -120,7 +120,7 @@ fn limits_text(
     } else {
         None
     };
-    let file = LimitsFile::new(spec, registry, derivation, &limits, combined.as_ref().map(|(model, fit)| (model, fit)));
+    let file = LimitsFile::new(spec, registry, derivation, &limits, combined.as_ref());
     let value = serde_json::to_value(&file).map_err(|e| parameter(e.to_string()))?;
     let mut text = serde_json::to_string_pretty(&value).map_err(|e| parameter(e.to_string()))?;
     text.push('\n');

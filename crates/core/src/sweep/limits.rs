@@ -119,7 +119,7 @@ impl LimitsFile {
         registry: &str,
         derivation: &LimitDerivation,
         limits: &[AxleLimit; 2],
-        combined: Option<(&CombinedModel, &[AxleLimit; 2])>,
+        combined: Option<&(CombinedModel, [AxleLimit; 2])>,
     ) -> Self {
         let axle = |l: &AxleLimit| AxleSelection {
             limit: sig(l.limit),

@@ -42,15 +42,20 @@ impl core::fmt::Display for LabelsError {
     }
 }
 
+/// The non-empty lines of a labels file's text with their 1-based numbers, trimmed, after a byte-order mark.
+fn label_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty())
+}
+
 /// Parses a labels file's text: CSV without quoting, a header naming at least `file` and `condition`
 /// (other columns ignored), one row per log, no file twice.
 ///
 /// # Errors
 /// [`LabelsError`] naming the row and column at fault.
 pub fn parse_labels(text: &str) -> Result<Vec<LabelRow>, LabelsError> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let bad = |row: usize, column: usize, message: String| LabelsError { row, column, message };
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+    let mut lines = label_lines(text);
     let Some((header_row, header)) = lines.next() else {
         return Err(bad(1, 1, "empty labels file: needs a header with `file` and `condition`".into()));
     };
@@ -100,8 +105,7 @@ pub fn parse_labels(text: &str) -> Result<Vec<LabelRow>, LabelsError> {
 /// # Errors
 /// [`LabelsError`] at the header when it has no such column.
 pub fn label_column(text: &str, name: &str) -> Result<Vec<String>, LabelsError> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+    let mut lines = label_lines(text);
     let (header_row, header) = lines.next().unwrap_or((1, ""));
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let at = names.iter().position(|n| *n == name).ok_or_else(|| LabelsError {
@@ -117,9 +121,7 @@ pub fn label_column(text: &str, name: &str) -> Result<Vec<String>, LabelsError> 
 pub struct Breakdown {
     /// The column.
     pub column: String,
-    /// Whether its cells are numbers (grouped into bins of equal counts) or names (one group per name).
-    pub numeric: bool,
-    /// The groups, by value.
+    /// The groups, by value: bins of a column of numbers (each with its range), or one per name.
     pub groups: Vec<Group>,
 }
 
@@ -139,19 +141,23 @@ impl Breakdown {
     /// as [`label_column`] gives them): into `bins` bins of equal counts (the last ones one log more where
     /// they do not divide; ties may straddle two bins) if every judged log's cell is a finite number, else
     /// one group per distinct cell. Refused logs are left out, as from the rates.
+    ///
+    /// # Panics
+    /// If a log's `truth` is not a condition's name (a [`LogOutcome`] that [`Tally::add`] did not make).
     pub fn new(tally: &Tally, cells: &[String], column: &str, bins: usize) -> Self {
         let judged: Vec<(&LogOutcome, &str)> =
             tally.logs.iter().zip(cells).filter(|(l, _)| l.kind.is_none()).map(|(l, c)| (l, c.as_str())).collect();
-        let count = |members: &[&(&LogOutcome, &str)]| {
+        let count = |members: &mut dyn Iterator<Item = &LogOutcome>| {
             let mut c = Confusion::default();
-            for (log, _) in members {
-                c.add(condition_from_name(log.truth).unwrap_or(Condition::Intact), condition_from_name(log.verdict));
+            for log in members {
+                let truth = condition_from_name(log.truth).expect("a log's truth is a condition's name");
+                c.add(truth, condition_from_name(log.verdict));
             }
             c
         };
         let values: Option<Vec<f64>> =
             judged.iter().map(|(_, c)| c.parse::<f64>().ok().filter(|v| v.is_finite())).collect();
-        let groups: Vec<Group> = match values {
+        let groups = match values {
             Some(values) if !values.is_empty() => {
                 let mut order: Vec<usize> = (0..judged.len()).collect();
                 order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
@@ -159,29 +165,36 @@ impl Breakdown {
                 (0..bins)
                     .map(|b| {
                         let part = &order[b * order.len() / bins..(b + 1) * order.len() / bins];
-                        let members: Vec<&(&LogOutcome, &str)> = part.iter().map(|&i| &judged[i]).collect();
-                        let (first, last) = (judged[part[0]].1, judged[part[part.len() - 1]].1);
+                        let (first, last) = (part[0], part[part.len() - 1]);
                         Group {
-                            label: format!("{first}–{last}"),
-                            range: Some([values[part[0]], values[part[part.len() - 1]]]),
-                            confusion: count(&members),
+                            label: format!("{}–{}", judged[first].1, judged[last].1),
+                            range: Some([values[first], values[last]]),
+                            confusion: count(&mut part.iter().map(|&i| judged[i].0)),
                         }
                     })
                     .collect()
             }
             _ => {
-                let mut names: BTreeMap<&str, Vec<&(&LogOutcome, &str)>> = BTreeMap::new();
-                for j in &judged {
-                    names.entry(j.1).or_default().push(j);
+                let mut names: BTreeMap<&str, Vec<&LogOutcome>> = BTreeMap::new();
+                for &(log, cell) in &judged {
+                    names.entry(cell).or_default().push(log);
                 }
                 names
                     .into_iter()
-                    .map(|(name, members)| Group { label: name.to_string(), range: None, confusion: count(&members) })
+                    .map(|(name, members)| Group {
+                        label: name.to_string(),
+                        range: None,
+                        confusion: count(&mut members.into_iter()),
+                    })
                     .collect()
             }
         };
-        let numeric = groups.first().is_some_and(|g| g.range.is_some());
-        Breakdown { column: column.to_string(), numeric, groups }
+        Breakdown { column: column.to_string(), groups }
+    }
+
+    /// Whether the column's cells are numbers, grouped into bins of equal counts (else one group per name).
+    pub fn numeric(&self) -> bool {
+        self.groups.first().is_some_and(|g| g.range.is_some())
     }
 }
 
@@ -226,7 +239,7 @@ impl From<&Breakdown> for BreakdownReport {
                 accuracy: g.confusion.accuracy().into(),
             })
             .collect();
-        Self { column: b.column.clone(), numeric: b.numeric, groups }
+        Self { column: b.column.clone(), numeric: b.numeric(), groups }
     }
 }
 
@@ -245,7 +258,7 @@ fn axle_reports(c: &Confusion) -> BTreeMap<&'static str, AxleReport> {
 /// The breakdown's text: a row per group, its judged logs, the axles' rates and its misjudged logs.
 pub fn breakdown_text(b: &Breakdown) -> String {
     let mut s = String::new();
-    let kind = if b.numeric { "bins of equal counts" } else { "one group per value" };
+    let kind = if b.numeric() { "bins of equal counts" } else { "one group per value" };
     let _ = writeln!(s, "\nby {} ({kind}, judged logs):", b.column);
     let width = b.groups.iter().map(|g| g.label.chars().count()).max().unwrap_or(0).max(b.column.len()).max(5);
     let _ = writeln!(
@@ -253,10 +266,7 @@ pub fn breakdown_text(b: &Breakdown) -> String {
         "  {:<width$}{:>7}  {:<20}{:<20}{:<20}{:<20}{:>10}",
         b.column, "judged", "front spec.", "front sens.", "rear spec.", "rear sens.", "misjudged"
     );
-    let cell = |r: Rate| match r.fraction() {
-        Some(f) => format!("{:.1} % ({}/{})", 100.0 * f, r.hits, r.total),
-        None => "n/a".into(),
-    };
+    let cell = |r: Rate| share(r).unwrap_or_else(|| "n/a".into());
     for g in &b.groups {
         let c = &g.confusion;
         let (f, r) = (c.axle(0), c.axle(1));
@@ -527,12 +537,15 @@ impl<'a> Report<'a> {
     }
 }
 
+/// `12.5 % (1/8)`, or `None` when nothing was counted.
+fn share(r: Rate) -> Option<String> {
+    r.fraction().map(|f| format!("{:.1} % ({}/{})", 100.0 * f, r.hits, r.total))
+}
+
 /// `12.5 % (1/8), 95 %: 0.32–52.65`, or `n/a (0/0)`.
 fn percent(r: Rate) -> String {
-    match (r.fraction(), r.interval(CONFIDENCE)) {
-        (Some(f), Some((lo, hi))) => {
-            format!("{:.1} % ({}/{}), 95 %: {:.2}–{:.2}", 100.0 * f, r.hits, r.total, 100.0 * lo, 100.0 * hi)
-        }
+    match (share(r), r.interval(CONFIDENCE)) {
+        (Some(share), Some((lo, hi))) => format!("{share}, 95 %: {:.2}–{:.2}", 100.0 * lo, 100.0 * hi),
         _ => format!("n/a ({}/{})", r.hits, r.total),
     }
 }
@@ -619,7 +632,7 @@ mod tests {
         assert_eq!(speeds, ["9.5", "6.0", "7.25", "11", "8"]);
         // Four judged logs (d is refused) in two bins: 6.0 and 7.25, then 8 and 9.5.
         let b = Breakdown::new(&tally, &speeds, "speed_kmh", 2);
-        assert!(b.numeric);
+        assert!(b.numeric());
         assert_eq!(b.groups.iter().map(|g| g.label.as_str()).collect::<Vec<_>>(), ["6.0–7.25", "8–9.5"]);
         assert_eq!(b.groups[0].range, Some([6.0, 7.25]));
         let low = &b.groups[0].confusion;
@@ -632,7 +645,7 @@ mod tests {
         assert_eq!(Breakdown::new(&tally, &speeds, "speed_kmh", 9).groups.len(), 4);
         let shapes = label_column(text, "shape").unwrap();
         let b = Breakdown::new(&tally, &shapes, "shape", 5);
-        assert!(!b.numeric);
+        assert!(!b.numeric());
         assert_eq!(
             b.groups.iter().map(|g| (g.label.as_str(), g.confusion.judged())).collect::<Vec<_>>(),
             [("circular", 2), ("cosine", 2)]
