@@ -408,6 +408,9 @@ fn validate_counts_every_log_of_a_random_set() {
     let (judged, refused) = (json["judged"].as_u64().unwrap(), json["refused"].as_u64().unwrap());
     assert_eq!(judged + refused, 8);
     assert_eq!(json["refusals"]["logs"].as_array().unwrap().len() as u64, refused);
+    let by_condition = json["refusals"]["by_condition"].as_array().unwrap();
+    assert_eq!(by_condition.iter().map(|r| r["logs"].as_u64().unwrap()).collect::<Vec<_>>(), [2, 2, 2, 2]);
+    assert_eq!(by_condition.iter().map(|r| r["refused"].as_u64().unwrap()).sum::<u64>(), refused);
     // Each axle is intact in half the judged logs' truths and degraded in the other half.
     for axle in ["front", "rear"] {
         let a = &json["axles"][axle];

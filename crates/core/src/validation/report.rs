@@ -372,6 +372,42 @@ impl Tally {
         self.logs.iter().filter(|l| l.kind.is_some())
     }
 
+    /// Refusals per true condition, in [`CONDITIONS`] order: a refusal that falls on worn cars more often than on
+    /// intact ones is systematic (a worn car then never gets a verdict), so each condition's share is compared
+    /// with the intact cars'.
+    pub fn refusals_by_condition(&self) -> Vec<ConditionRefusals> {
+        let mut rows: Vec<ConditionRefusals> = CONDITIONS
+            .iter()
+            .map(|c| ConditionRefusals {
+                truth: c.name(),
+                logs: 0,
+                refused: 0,
+                share: None,
+                times_intact: None,
+                by_reason: BTreeMap::new(),
+            })
+            .collect();
+        for log in &self.logs {
+            let Some(row) = rows.iter_mut().find(|r| r.truth == log.truth) else { continue };
+            row.logs += 1;
+            if let Some(kind) = log.kind {
+                row.refused += 1;
+                *row.by_reason.entry(kind).or_insert(0) += 1;
+            }
+        }
+        for row in &mut rows {
+            row.share = (row.logs > 0).then(|| row.refused as f64 / row.logs as f64);
+        }
+        let intact = rows[0].share;
+        for row in &mut rows {
+            row.times_intact = match (row.share, intact) {
+                (Some(share), Some(intact)) if intact > 0.0 => Some(share / intact),
+                _ => None,
+            };
+        }
+        rows
+    }
+
     /// Refusals counted by kind.
     pub fn by_reason(&self) -> BTreeMap<&'static str, usize> {
         let mut map = BTreeMap::new();
@@ -449,12 +485,32 @@ pub struct ConfusionRow {
     pub total: usize,
 }
 
+/// One true condition's refusals ([`Tally::refusals_by_condition`]).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct ConditionRefusals {
+    /// The true condition.
+    pub truth: &'static str,
+    /// Its logs.
+    pub logs: usize,
+    /// Those refused.
+    pub refused: usize,
+    /// `refused / logs` (null without logs).
+    pub share: Option<f64>,
+    /// `share` over the intact cars' share (null when no intact car was refused).
+    pub times_intact: Option<f64>,
+    /// Its refusals by kind.
+    pub by_reason: BTreeMap<&'static str, usize>,
+}
+
 /// The refusals of the report.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Refusals<'a> {
     /// Refused logs by kind.
     pub by_reason: BTreeMap<&'static str, usize>,
+    /// Refusals per true condition.
+    pub by_condition: Vec<ConditionRefusals>,
     /// The refused logs.
     pub logs: Vec<&'a LogOutcome>,
 }
@@ -526,7 +582,11 @@ impl<'a> Report<'a> {
             confusion,
             axles,
             accuracy: c.accuracy().into(),
-            refusals: Refusals { by_reason: tally.by_reason(), logs: tally.refused().collect() },
+            refusals: Refusals {
+                by_reason: tally.by_reason(),
+                by_condition: tally.refusals_by_condition(),
+                logs: tally.refused().collect(),
+            },
             results: &tally.logs,
             by: None,
         }
@@ -586,6 +646,15 @@ pub fn report_text(tally: &Tally) -> String {
         let _ = writeln!(s, "  {kind:<20}{n:>6}");
     }
     if tally.refused().next().is_some() {
+        let _ = writeln!(s, "refused by condition (share of its logs; times the intact cars' share):");
+        for row in tally.refusals_by_condition().iter().filter(|r| r.logs > 0) {
+            let share = row.share.map_or_else(String::new, |f| format!("{:.1} %", 100.0 * f));
+            let times = row.times_intact.map_or_else(|| "–".to_string(), |x| format!("{x:.1}×"));
+            let reasons: Vec<String> = row.by_reason.iter().map(|(k, n)| format!("{k} {n}")).collect();
+            let counts = format!("{}/{}", row.refused, row.logs);
+            let line = format!("  {:<16}{counts:>9}{share:>9}{times:>8}  {}", row.truth, reasons.join(", "));
+            let _ = writeln!(s, "{}", line.trim_end());
+        }
         let _ = writeln!(s, "refused logs:");
         for r in tally.refused() {
             let _ = writeln!(s, "  {} ({}): {}", r.file, r.truth, r.reason.as_deref().unwrap_or_default());
@@ -685,5 +754,28 @@ mod tests {
         let report = Report::new(&tally, "combined", "built-in", "labels.csv");
         assert_eq!((report.logs, report.judged, report.refused), (3, 2, 1));
         assert_eq!(report.refusals.logs.len(), 1);
+        assert!(text.contains("  rear_degraded         1/1  100.0 %       –  truncated 1\n"), "{text}");
+    }
+
+    #[test]
+    fn refusals_by_condition_compare_each_with_the_intact_cars() {
+        let mut tally = Tally::default();
+        let label = |truth, row| LabelRow { file: format!("{row}.csv"), truth, row, file_column: 1 };
+        let judged = Ok((Condition::Intact, [1.0, 1.0], 8.0));
+        for row in 0..4 {
+            let intact = if row == 0 { Err(("only_one_axle", None)) } else { judged.clone() };
+            tally.add(&label(Condition::Intact, row), intact);
+            let worn = if row < 3 { Err(("speed_out_of_range", None)) } else { judged.clone() };
+            tally.add(&label(Condition::BothDegraded, 10 + row), worn);
+        }
+        let rows = tally.refusals_by_condition();
+        assert_eq!(rows.iter().map(|r| r.truth).collect::<Vec<_>>(), CONDITIONS.map(Condition::name));
+        assert_eq!((rows[0].refused, rows[0].logs, rows[0].share, rows[0].times_intact), (1, 4, Some(0.25), Some(1.0)));
+        assert_eq!((rows[3].refused, rows[3].share, rows[3].times_intact), (3, Some(0.75), Some(3.0)));
+        assert_eq!(rows[3].by_reason.get("speed_out_of_range"), Some(&3));
+        assert_eq!((rows[1].logs, rows[1].share, rows[1].times_intact), (0, None, None));
+        let text = report_text(&tally);
+        assert!(text.contains("  both_degraded         3/4   75.0 %    3.0×  speed_out_of_range 3\n"), "{text}");
+        assert!(!text.contains("0/0"), "{text}");
     }
 }
