@@ -58,7 +58,7 @@ def test_push_many_equals_batch_and_reset_starts_over(path: object, method: str)
 
 
 def test_streaming_refusal_returns_or_raises() -> None:
-    log = vdamp.read_log("fixtures/bad/speed_out_of_range.csv")
+    log = vdamp.read_log("fixtures/bad/too_fast.csv")
     assert log.wheelbase_m is not None
     result = vdamp.Evaluator(log.wheelbase_m).push_many(*channels(log))
     assert result is not None and result.refused and isinstance(result.error, vdamp.RefusedCrossing)

@@ -74,9 +74,9 @@ pub struct SweepArgs {
     /// Estimation levels of every set.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "minimum,average,maximum")]
     pub levels: Vec<LevelArg>,
-    /// Crossing speeds, km/h (comma-separated). The default spans the stations' 5–12 km/h: trained at the
+    /// Crossing speeds, km/h (comma-separated). The default spans the judged 5–15 km/h: trained at the
     /// nominal speed only, the combined method misjudges slow and fast crossings more often.
-    #[arg(long, value_delimiter = ',', default_value = "6,8.73,11", allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', default_value = "6,8.73,11,14", allow_negative_numbers = true)]
     pub speeds_kmh: Vec<f64>,
     /// Crossing angles, degrees (comma-separated; 90 = square on). The default spans the stations' 80–90°:
     /// trained square on only, the combined method takes an intact car crossing at 85° for a worn one.

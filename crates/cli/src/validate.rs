@@ -18,7 +18,7 @@
 //!   `sensitivity` (truly degraded axles of judged logs that fail);
 //! - `accuracy`: judged logs whose verdict is exactly the true condition;
 //! - `refusals`: `by_reason` (an object: refusal kind → count; kinds as in the criterion's refusals, e.g.
-//!   `truncated`, `only_one_axle`, `speed_out_of_range`, or `unreadable` / `bad_log`), `by_condition` (one
+//!   `truncated`, `only_one_axle`, `too_slow`, `too_fast`, or `unreadable` / `bad_log`), `by_condition` (one
 //!   entry per true condition: `truth`, `logs`, `refused`, `share` = refused / logs, `times_intact` = that
 //!   share over the intact cars' (null when none of them was refused), `by_reason`) and `logs` (the `results`
 //!   entries of the refused logs);

@@ -537,8 +537,8 @@ fn default_sweep_reproduces_the_compiled_in_limits() {
         "regenerate with `vdamp sweep --out DIR` and copy DIR/limits.json"
     );
     let csv = read(&dir, "crossings.csv");
-    // 178 parameter sets x 3 angles x 3 draws x 3 levels x 4 cases x 3 speeds, plus the header.
-    assert_eq!(csv.lines().count(), 178 * 3 * 3 * 3 * 4 * 3 + 1);
+    // 178 parameter sets x 3 angles x 3 draws x 3 levels x 4 cases x 4 speeds, plus the header.
+    assert_eq!(csv.lines().count(), 178 * 3 * 3 * 3 * 4 * 4 + 1);
     assert!(read(&dir, "summary.txt").contains("front limit"));
 }
 

@@ -59,7 +59,7 @@ impl Default for CriterionConfig {
             max_frequency_hz: 5.0,
             padded_samples: 512,
             min_speed_kmh: 5.0,
-            max_speed_kmh: 12.0,
+            max_speed_kmh: 15.0,
             quiet_s: 0.5,
             // Calibrated by least squares on simulated standard-bump crossings of the example car at
             // 5.3–11.7 km/h (crates/core/examples/detection_study.rs): residual within ±1 sample.

@@ -31,6 +31,7 @@ pub mod detect;
 pub mod ends;
 pub mod esd;
 pub mod floor;
+pub mod gate;
 pub mod ranges;
 mod refusal;
 mod verdict;
@@ -62,54 +63,6 @@ pub const MIN_WHEELBASE_M: f64 = 1.5;
 pub const MAX_WHEELBASE_M: f64 = 4.5;
 /// A log must hold this much after the quiet approach to hold a crossing, s.
 pub const MIN_CROSSING_S: f64 = 3.0;
-
-/// Before any verdict: no single sample of a channel may stand further from its neighbours' mean than a car
-/// body can move between two samples ([`refusal::SPIKE_RAD_S`], [`refusal::SPIKE_M_S2`]).
-///
-/// # Errors
-/// [`Refusal::Spike`] for the first such sample.
-fn check_spikes(samples: &[Sample]) -> Result<(), Refusal> {
-    type Channel = (&'static str, fn(&Sample) -> f64, f64);
-    const CHANNELS: [Channel; 6] = [
-        ("wy", |s| s.wy, refusal::SPIKE_RAD_S),
-        ("wx", |s| s.wx, refusal::SPIKE_RAD_S),
-        ("wz", |s| s.wz, refusal::SPIKE_RAD_S),
-        ("az", |s| s.az, refusal::SPIKE_M_S2),
-        ("ax", |s| s.ax, refusal::SPIKE_M_S2),
-        ("ay", |s| s.ay, refusal::SPIKE_M_S2),
-    ];
-    for (channel, value, limit) in CHANNELS {
-        // How far sample `i` stands from its neighbours' mean (NaN for a channel the log lacks: it passes).
-        let off = |i: usize| {
-            let neighbours = 0.5 * (value(&samples[i - 1]) + value(&samples[i + 1]));
-            (value(&samples[i]) - neighbours, neighbours)
-        };
-        let interior = 1..samples.len().saturating_sub(1);
-        if let Some(i) = interior.clone().find(|&i| off(i).0.abs() > limit) {
-            // A spike also lifts its neighbours' deviations by half its own: the spike is the larger one.
-            let at = if interior.contains(&(i + 1)) && off(i + 1).0.abs() > off(i).0.abs() { i + 1 } else { i };
-            let neighbours = off(at).1;
-            return Err(Refusal::Spike { channel, t_s: samples[at].t, value: value(&samples[at]), neighbours });
-        }
-    }
-    Ok(())
-}
-
-/// Before any verdict: a log with `az` must read gravity, +g along z, over its quiet approach.
-///
-/// # Errors
-/// [`Refusal::AccelerometerAtRest`], whose message says what to fix.
-fn check_accelerometer_at_rest(samples: &[Sample], quiet: usize) -> Result<(), Refusal> {
-    if !samples.iter().all(|s| s.az.is_finite()) {
-        return Ok(());
-    }
-    let at_rest = samples[..quiet].iter().map(|s| s.az).sum::<f64>() / quiet as f64;
-    if refusal::az_at_rest_is_gravity(at_rest) {
-        Ok(())
-    } else {
-        Err(Refusal::AccelerometerAtRest { az_m_s2: at_rest })
-    }
-}
 
 /// What the stages measure of one crossing, before a method turns it into a verdict.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -298,8 +251,9 @@ impl Stages {
         if !(approach.1 < detect::smoothing::MAX_APPROACH_NOISE_RAD_S) {
             return Err(Refusal::NoisyApproach { noise_rad_s: approach.1, window_s: self.cfg.quiet_s });
         }
-        check_spikes(samples)?;
-        check_accelerometer_at_rest(samples, self.cfg.quiet_samples())?;
+        gate::check_spikes(samples)?;
+        gate::check_accelerometer_at_rest(samples, self.cfg.quiet_samples())?;
+        gate::check_plateaus(samples, self.cfg.quiet_samples())?;
         let detection = self.detect(samples, wheelbase_m, speed_mps, approach)?;
         let (instants, rear_oscillation_shortened) = ranges::cut(&self.cfg, &detection, samples)?;
         let (mut front, mut rear) = self.paper_criterion(samples, &instants, wheelbase_m);

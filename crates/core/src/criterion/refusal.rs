@@ -46,8 +46,11 @@ pub enum Refusal {
     /// The front axle was found but not the rear axle.
     #[error("only one axle found: no rear-axle crossing within the wheelbase's time window")]
     OnlyOneAxle,
-    /// The crossing speed is outside the method's range.
-    #[error("speed {speed_kmh:.1} km/h is outside the method's {min_kmh}–{max_kmh} km/h")]
+    /// The crossing speed is outside the method's range: too slow or too fast.
+    #[error(
+        "{}: {speed_kmh:.1} km/h, where the method judges {min_kmh}–{max_kmh} km/h; drive again at 7–9 km/h",
+        if speed_kmh < min_kmh { "too slow" } else { "too fast" }
+    )]
     SpeedOutOfRange {
         /// Detected speed, km/h.
         speed_kmh: f64,
@@ -90,6 +93,22 @@ pub enum Refusal {
         value: f64,
         /// The mean of its two neighbours.
         neighbours: f64,
+    },
+    /// A channel holds its extreme for several samples ([`super::gate::PLATEAU_SAMPLES`]): a sensor at the end of
+    /// its range, whose clipped peaks would change the verdict.
+    #[error(
+        "`{channel}` is clipped: it holds {value:.3} for {samples} samples from {t_s:.2} s, the end of the sensor's \
+         range; set the box to a wider range (±2 g, ±250 °/s or more) and drive again"
+    )]
+    Clipped {
+        /// The channel.
+        channel: &'static str,
+        /// The value it holds.
+        value: f64,
+        /// Where the plateau starts, s.
+        t_s: f64,
+        /// Its length, samples.
+        samples: usize,
     },
     /// The accelerometer at rest does not read +g along z: a log in g, a unit option applied twice, a box
     /// mounted z-down or upside down.

@@ -48,9 +48,9 @@ pub const NOMINAL_SPEED_KMH: f64 = 8.73;
 /// The crossing angles of `vdamp sweep` by default, degrees: the stations' 80–90°.
 pub const DEFAULT_ANGLES_DEG: [f64; 3] = [80.0, 85.0, 90.0];
 
-/// The crossing speeds of the default sweep, km/h: the nominal one and two towards the ends of the
-/// stations' 5–12 km/h.
-pub const DEFAULT_SPEEDS_KMH: [f64; 3] = [6.0, NOMINAL_SPEED_KMH, 11.0];
+/// The crossing speeds of the default sweep, km/h: the nominal one and three spread over the rest of the
+/// judged 5–15 km/h.
+pub const DEFAULT_SPEEDS_KMH: [f64; 4] = [6.0, NOMINAL_SPEED_KMH, 11.0, 14.0];
 
 /// The seed of the default sweep's boxes (crossing `i` is recorded by
 /// [`SensorModel::envelope`]`(DEFAULT_NOISE_SEED + i)`, see [`Boxes::Envelope`]).

@@ -36,7 +36,7 @@
 //! | damper shape | compression knee 0.05–0.15 m/s with high-speed ratio 0.04–0.30, rebound knee 0.20–0.50 m/s with ratio 0.35–0.80, low-speed rebound/compression slope 0.8–2.0, per axle | more or less degressive and asymmetric dampers around the measured XC90 curve the estimation always takes; the damping figure stays normalised at 0.26 m/s, so the low-speed damping varies with the shape |
 //! | sensor position | 55–75 % of the wheelbase behind the front axle, 0.20–0.45 m left, 0.20–0.35 m above ground | "floor behind the driver's seat" on different cars |
 //! | driver | 60–110 kg | the estimation takes 75 kg |
-//! | speed | 70 %: 7–9 km/h, 30 %: 5.5–11.5 km/h | most drivers manage the nominal speed, some do not; inside the criterion's 5–12 km/h |
+//! | speed | 50 %: 7–9 km/h, 50 %: 5.5–14.5 km/h | most drivers manage the nominal speed, many are faster; inside the criterion's 5–15 km/h, clear of its ends by the detected speed's few per cent |
 //! | crossing angle | 80–90° | envelope |
 //! | bump | circular / trapezoid (ramps 25–45 % of the length) / cosine in equal shares, 40–80 mm high, 300–600 mm long | the stations' configurable bumps; the method should not depend on knowing it |
 //! | approach | 1–3 s | envelope |
@@ -218,7 +218,7 @@ pub fn random_case(seed: u64, index: u64) -> Case {
 
     vary_within_envelope(&mut vehicle, &mut r);
 
-    let speed_kmh = if r.uniform() < 0.7 { r.range(7.0, 9.0) } else { r.range(5.5, 11.5) };
+    let speed_kmh = if r.uniform() < 0.5 { r.range(7.0, 9.0) } else { r.range(5.5, 14.5) };
     let angle_deg = r.range(80.0, 90.0);
     let (bump, bump_ramp_mm) = envelope_bump(&mut r);
     let approach_s = r.range(1.0, 3.0);

@@ -296,11 +296,13 @@ pub fn refusal_kind(r: &Refusal) -> &'static str {
         Refusal::NoCrossing => "no_crossing",
         Refusal::WrongDirection => "wrong_direction",
         Refusal::OnlyOneAxle => "only_one_axle",
-        Refusal::SpeedOutOfRange { .. } => "speed_out_of_range",
+        Refusal::SpeedOutOfRange { speed_kmh, min_kmh, .. } if speed_kmh < min_kmh => "too_slow",
+        Refusal::SpeedOutOfRange { .. } => "too_fast",
         Refusal::Truncated { .. } => "truncated",
         Refusal::AccelerometerAtRest { .. } => "accelerometer_at_rest",
         Refusal::BadSample { .. } => "bad_sample",
         Refusal::Spike { .. } => "spike",
+        Refusal::Clipped { .. } => "clipped",
     }
 }
 
@@ -765,17 +767,17 @@ mod tests {
         for row in 0..4 {
             let intact = if row == 0 { Err(("only_one_axle", None)) } else { judged.clone() };
             tally.add(&label(Condition::Intact, row), intact);
-            let worn = if row < 3 { Err(("speed_out_of_range", None)) } else { judged.clone() };
+            let worn = if row < 3 { Err(("too_fast", None)) } else { judged.clone() };
             tally.add(&label(Condition::BothDegraded, 10 + row), worn);
         }
         let rows = tally.refusals_by_condition();
         assert_eq!(rows.iter().map(|r| r.truth).collect::<Vec<_>>(), CONDITIONS.map(Condition::name));
         assert_eq!((rows[0].refused, rows[0].logs, rows[0].share, rows[0].times_intact), (1, 4, Some(0.25), Some(1.0)));
         assert_eq!((rows[3].refused, rows[3].share, rows[3].times_intact), (3, Some(0.75), Some(3.0)));
-        assert_eq!(rows[3].by_reason.get("speed_out_of_range"), Some(&3));
+        assert_eq!(rows[3].by_reason.get("too_fast"), Some(&3));
         assert_eq!((rows[1].logs, rows[1].share, rows[1].times_intact), (0, None, None));
         let text = report_text(&tally);
-        assert!(text.contains("  both_degraded         3/4   75.0 %    3.0×  speed_out_of_range 3\n"), "{text}");
+        assert!(text.contains("  both_degraded         3/4   75.0 %    3.0×  too_fast 3\n"), "{text}");
         assert!(!text.contains("0/0"), "{text}");
     }
 }

@@ -148,10 +148,11 @@ fn refusals() {
     let flat = Scenario { bump: Bump { height_m: 0.0, ..Bump::default() }, ..Scenario::default() };
     let (quiet, _) = crossing(&vehicle, &flat, &SensorModel::envelope(3));
     assert_eq!(ev.evaluate(&quiet, l).unwrap_err(), Refusal::NoCrossing);
-    let (fast, _) = crossing(&vehicle, &Scenario { speed_kmh: 15.0, ..Scenario::default() }, &SensorModel::ideal());
+    let (fast, _) = crossing(&vehicle, &Scenario { speed_kmh: 17.0, ..Scenario::default() }, &SensorModel::ideal());
     assert!(matches!(ev.evaluate(&fast, l), Err(Refusal::SpeedOutOfRange { .. })), "{:?}", ev.evaluate(&fast, l));
     // A wrong wheelbase puts the computed speed out of range.
-    assert!(matches!(ev.evaluate(&samples, 4.4), Err(Refusal::SpeedOutOfRange { .. })));
+    let (brisk, _) = crossing(&vehicle, &Scenario { speed_kmh: 11.0, ..Scenario::default() }, &SensorModel::ideal());
+    assert!(matches!(ev.evaluate(&brisk, 4.4), Err(Refusal::SpeedOutOfRange { .. })));
 }
 
 #[test]
@@ -317,7 +318,10 @@ fn bad_crossing_fixtures_are_refused() {
         ("truncated.csv", "Truncated"),
         ("no_crossing.csv", "NoCrossing"),
         ("only_one_axle.csv", "OnlyOneAxle"),
-        ("speed_out_of_range.csv", "SpeedOutOfRange"),
+        ("too_fast.csv", "SpeedOutOfRange"),
+        ("too_slow.csv", "SpeedOutOfRange"),
+        ("clipped_az.csv", "Clipped"),
+        ("flat_top_wy.csv", "Clipped"),
         ("az_in_g.csv", "AccelerometerAtRest"),
         ("z_down.csv", "AccelerometerAtRest"),
         ("upside_down.csv", "AccelerometerAtRest"),

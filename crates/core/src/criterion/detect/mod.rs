@@ -50,9 +50,11 @@ const FASTEST_FOUND_FACTOR: f64 = 1.25;
 /// (which also asks for twice the noise threshold) misplaced 356 and refused 258.
 const PITCH_RISE_SHARE: f64 = 0.5;
 
-/// The rear search ends at the time the wheelbase takes at this share of the slowest accepted speed (a
-/// car slows on the bump; a crossing somewhat slower is still found, and refused as too slow).
-pub const SLOWEST_FOUND_FACTOR: f64 = 0.85;
+/// The rear search ends at the time the wheelbase takes at this share of the slowest accepted speed: a
+/// crossing at half of it (2.5 km/h) is still found at its own speed and refused as too slow, where a window
+/// ending at the slowest accepted speed would pair its front with a kick inside the window and judge it at a
+/// speed inside the range (`vdamp simulate --speed-kmh 3` was judged at 8.3 km/h with a window to 0.85 × 5 km/h).
+pub const SLOWEST_FOUND_FACTOR: f64 = 0.5;
 
 /// A kick of the floor counts when its jerk is this many times the approach's jerk noise.
 const KICK_NOISE_FACTOR: f64 = 6.0;

@@ -1,0 +1,175 @@
+//! The plausibility gate: what a log must show before any verdict, so that a faulty or misconfigured box is
+//! refused with its cause instead of judged. Each rule is physics the body and a box obey on every clean
+//! crossing of the operating envelope; [`super::Stages::measure`] runs them before the detection.
+
+use super::Refusal;
+use crate::sample::Sample;
+
+/// The channels of a sample with their names, in the log's column order.
+const CHANNEL_NAMES: [&str; 6] = ["ax", "ay", "az", "wx", "wy", "wz"];
+
+/// A channel that holds its largest (or smallest) value for this many consecutive samples is clipped: a
+/// sensor at the end of its range repeats one reading, where a real peak at 100 Hz with a box's noise and
+/// 16-bit resolution rarely repeats its value. On 600 random crossings of the envelope (`vdamp simulate
+/// --random 600 --seed 99`) the longest run at any channel's extreme is 2 samples; among the default sweep's
+/// 76,896 crossings (each channel, both extremes) 3 samples occur 10 times, by the 16-bit steps alone, and 4
+/// or more only where the simulated box's ±4 g accelerometer clips.
+pub const PLATEAU_SAMPLES: usize = 4;
+
+/// A plateau counts as clipping only this far (in the channel's unit) from the channel's mean over the quiet
+/// approach, and at least [`PLATEAU_NOISE_FACTOR`] times its noise there: a channel that reads a constant (a
+/// gyro axis that is all zeros, a constant bias) is quiet, not clipped.
+const PLATEAU_MIN_OFFSET: [f64; 6] = [0.5, 0.5, 0.5, 0.02, 0.02, 0.02];
+/// See [`PLATEAU_MIN_OFFSET`].
+const PLATEAU_NOISE_FACTOR: f64 = 4.0;
+
+/// Before any verdict: no channel may sit at its extreme for [`PLATEAU_SAMPLES`] samples or more (a sensor
+/// at the end of its range). The log reader refuses a clipped gyro at 0.5 rad/s or more with its row; this
+/// rule also finds a gyro clipped below that and a clipped accelerometer, in a log from any source.
+///
+/// # Errors
+/// [`Refusal::Clipped`] for the first such channel.
+pub fn check_plateaus(samples: &[Sample], quiet: usize) -> Result<(), Refusal> {
+    let quiet = quiet.min(samples.len());
+    if quiet == 0 {
+        return Ok(());
+    }
+    for (c, channel) in CHANNEL_NAMES.into_iter().enumerate() {
+        let value = |s: &Sample| s.channels()[c];
+        if !samples.iter().all(|s| value(s).is_finite()) {
+            continue;
+        }
+        let mean = samples[..quiet].iter().map(value).sum::<f64>() / quiet as f64;
+        let spread = samples[..quiet].iter().map(|s| (value(s) - mean).powi(2)).sum::<f64>() / quiet as f64;
+        let offset = PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * spread.sqrt());
+        let max = samples.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
+        let min = samples.iter().map(value).fold(f64::INFINITY, f64::min);
+        for extreme in [max, min] {
+            if (extreme - mean).abs() < offset {
+                continue;
+            }
+            let mut run = 0;
+            for (i, s) in samples.iter().enumerate() {
+                run = if value(s) == extreme { run + 1 } else { 0 };
+                if run == PLATEAU_SAMPLES {
+                    let start = i + 1 - run;
+                    let samples_at = samples[start..].iter().take_while(|s| value(s) == extreme).count();
+                    return Err(Refusal::Clipped {
+                        channel,
+                        value: extreme,
+                        t_s: samples[start].t,
+                        samples: samples_at,
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Before any verdict: no single sample of a channel may stand further from its neighbours' mean than a car
+/// body can move between two samples ([`super::refusal::SPIKE_RAD_S`], [`super::refusal::SPIKE_M_S2`]).
+///
+/// # Errors
+/// [`Refusal::Spike`] for the first such sample.
+pub fn check_spikes(samples: &[Sample]) -> Result<(), Refusal> {
+    type Channel = (&'static str, fn(&Sample) -> f64, f64);
+    const CHANNELS: [Channel; 6] = [
+        ("wy", |s| s.wy, super::refusal::SPIKE_RAD_S),
+        ("wx", |s| s.wx, super::refusal::SPIKE_RAD_S),
+        ("wz", |s| s.wz, super::refusal::SPIKE_RAD_S),
+        ("az", |s| s.az, super::refusal::SPIKE_M_S2),
+        ("ax", |s| s.ax, super::refusal::SPIKE_M_S2),
+        ("ay", |s| s.ay, super::refusal::SPIKE_M_S2),
+    ];
+    for (channel, value, limit) in CHANNELS {
+        // How far sample `i` stands from its neighbours' mean (NaN for a channel the log lacks: it passes).
+        let off = |i: usize| {
+            let neighbours = 0.5 * (value(&samples[i - 1]) + value(&samples[i + 1]));
+            (value(&samples[i]) - neighbours, neighbours)
+        };
+        let interior = 1..samples.len().saturating_sub(1);
+        if let Some(i) = interior.clone().find(|&i| off(i).0.abs() > limit) {
+            // A spike also lifts its neighbours' deviations by half its own: the spike is the larger one.
+            let at = if interior.contains(&(i + 1)) && off(i + 1).0.abs() > off(i).0.abs() { i + 1 } else { i };
+            let neighbours = off(at).1;
+            return Err(Refusal::Spike { channel, t_s: samples[at].t, value: value(&samples[at]), neighbours });
+        }
+    }
+    Ok(())
+}
+
+/// Before any verdict: a log with `az` must read gravity, +g along z, over its quiet approach.
+///
+/// # Errors
+/// [`Refusal::AccelerometerAtRest`], whose message says what to fix.
+pub fn check_accelerometer_at_rest(samples: &[Sample], quiet: usize) -> Result<(), Refusal> {
+    if !samples.iter().all(|s| s.az.is_finite()) {
+        return Ok(());
+    }
+    let at_rest = samples[..quiet].iter().map(|s| s.az).sum::<f64>() / quiet as f64;
+    if super::refusal::az_at_rest_is_gravity(at_rest) {
+        Ok(())
+    } else {
+        Err(Refusal::AccelerometerAtRest { az_m_s2: at_rest })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::G;
+
+    /// A quiet approach, then a half sine on `wy` and `az`.
+    fn crossing() -> Vec<Sample> {
+        (0..400)
+            .map(|i| {
+                let t = f64::from(i) * 0.01;
+                let bump = if (1.0..1.5).contains(&t) { (core::f64::consts::PI * (t - 1.0) / 0.5).sin() } else { 0.0 };
+                let noise = 0.001 * (f64::from(i) * 1.7).sin();
+                Sample {
+                    t,
+                    ax: noise,
+                    ay: noise,
+                    az: G + 4.0 * bump + noise,
+                    wx: noise,
+                    wy: -0.2 * bump + noise,
+                    wz: 0.0,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_channel_held_at_its_extreme_is_clipped_and_a_constant_one_is_not() {
+        let clean = crossing();
+        // wz is a constant 0 throughout: quiet, not clipped.
+        assert_eq!(check_plateaus(&clean, 50), Ok(()));
+        let mut gyro = clean.clone();
+        for s in &mut gyro {
+            s.wy = s.wy.max(-0.1);
+        }
+        match check_plateaus(&gyro, 50) {
+            Err(Refusal::Clipped { channel: "wy", value, t_s, samples }) => {
+                assert!(
+                    (value + 0.1).abs() < 1e-12 && (t_s - 1.09).abs() < 0.015 && samples > 20,
+                    "{value} {t_s} {samples}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        let mut accel = clean.clone();
+        for s in &mut accel {
+            s.az = s.az.min(G + 3.0);
+        }
+        assert!(matches!(check_plateaus(&accel, 50), Err(Refusal::Clipped { channel: "az", .. })));
+        // Three samples at the extreme are a peak, not a plateau.
+        let mut peak = clean;
+        peak[125].wy = -0.3;
+        peak[126].wy = -0.3;
+        peak[127].wy = -0.3;
+        assert_eq!(check_plateaus(&peak, 50), Ok(()));
+        peak[128].wy = -0.3;
+        assert!(matches!(check_plateaus(&peak, 50), Err(Refusal::Clipped { channel: "wy", samples: 4, .. })));
+    }
+}
