@@ -40,8 +40,8 @@ pub fn check_plateaus(samples: &[Sample], quiet: usize) -> Result<(), Refusal> {
             continue;
         }
         let mean = samples[..quiet].iter().map(value).sum::<f64>() / quiet as f64;
-        let spread = samples[..quiet].iter().map(|s| (value(s) - mean).powi(2)).sum::<f64>() / quiet as f64;
-        let offset = PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * spread.sqrt());
+        let spread = samples[..quiet].iter().map(|s| (value(s) - mean) * (value(s) - mean)).sum::<f64>() / quiet as f64;
+        let offset = PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * crate::math::sqrt(spread));
         let max = samples.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
         let min = samples.iter().map(value).fold(f64::INFINITY, f64::min);
         for extreme in [max, min] {
@@ -119,6 +119,7 @@ pub fn check_accelerometer_at_rest(samples: &[Sample], quiet: usize) -> Result<(
 mod tests {
     use super::*;
     use crate::math::G;
+    use alloc::vec::Vec;
 
     /// A quiet approach, then a half sine on `wy` and `az`.
     fn crossing() -> Vec<Sample> {
