@@ -72,6 +72,7 @@ def test_no_wheelbase_is_a_log_format_error_unless_one_is_given() -> None:
         ("too_slow", "SpeedOutOfRange"),
         ("clipped_az", "Clipped"),
         ("flat_top_wy", "Clipped"),
+        ("turned_about_z", "CrossingInRollAxis"),
         ("az_in_g", "AccelerometerAtRest"),
         ("z_down", "AccelerometerAtRest"),
         ("upside_down", "AccelerometerAtRest"),

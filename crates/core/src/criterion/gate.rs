@@ -2,6 +2,8 @@
 //! refused with its cause instead of judged. Each rule is physics the body and a box obey on every clean
 //! crossing of the operating envelope; [`super::Stages::measure`] runs them before the detection.
 
+use super::detect::first_excursion;
+use super::detect::smoothing::{approach_statistics, excursion_threshold, moving_average};
 use super::Refusal;
 use crate::sample::Sample;
 
@@ -113,6 +115,24 @@ pub fn check_accelerometer_at_rest(samples: &[Sample], quiet: usize) -> Result<(
     } else {
         Err(Refusal::AccelerometerAtRest { az_m_s2: at_rest })
     }
+}
+
+/// Where `wy` shows no crossing: whether `wx` shows one, a sustained excursion of either sign as the detection
+/// looks for it in `wy` (the box turned about z puts the pitch into `wx`). `raw` and `smooth` are scratch buffers of at
+/// least the log's length.
+pub fn crossing_in_wx(samples: &[Sample], quiet: usize, raw: &mut [f64], smooth: &mut [f64]) -> bool {
+    let n = samples.len();
+    if !samples.iter().all(|s| s.wx.is_finite()) || n <= quiet {
+        return false;
+    }
+    let (bias, _) = approach_statistics(samples.iter().map(|s| s.wx), quiet);
+    let (raw, smooth) = (&mut raw[..n], &mut smooth[..n]);
+    for (r, s) in raw.iter_mut().zip(samples) {
+        *r = s.wx - bias;
+    }
+    moving_average(raw, smooth);
+    let threshold = excursion_threshold(|i| smooth[i], quiet);
+    matches!(first_excursion(smooth, quiet, threshold), Ok(_) | Err(Refusal::WrongDirection))
 }
 
 #[cfg(test)]

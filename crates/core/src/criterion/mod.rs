@@ -254,7 +254,14 @@ impl Stages {
         gate::check_spikes(samples)?;
         gate::check_accelerometer_at_rest(samples, self.cfg.quiet_samples())?;
         gate::check_plateaus(samples, self.cfg.quiet_samples())?;
-        let detection = self.detect(samples, wheelbase_m, speed_mps, approach)?;
+        let detection = match self.detect(samples, wheelbase_m, speed_mps, approach) {
+            Err(Refusal::NoCrossing)
+                if gate::crossing_in_wx(samples, self.cfg.quiet_samples(), &mut self.jerk, &mut self.score) =>
+            {
+                return Err(Refusal::CrossingInRollAxis);
+            }
+            detection => detection?,
+        };
         let (instants, rear_oscillation_shortened) = ranges::cut(&self.cfg, &detection, samples)?;
         let (mut front, mut rear) = self.paper_criterion(samples, &instants, wheelbase_m);
         self.decays(samples, &instants, &detection, &mut front, &mut rear);

@@ -40,6 +40,12 @@ pub enum Refusal {
     /// No front-axle crossing found.
     #[error("no crossing found: the pitch rate never shows the nose-up excursion of a front axle climbing a bump")]
     NoCrossing,
+    /// No crossing in `wy`, but one in `wx`: the box is turned about its z axis.
+    #[error(
+        "no crossing in the pitch rate `wy`, but one in the roll rate `wx`: the box is turned about its z axis; mount it \
+         with x forward and y to the left, or map the columns (--columns)"
+    )]
+    CrossingInRollAxis,
     /// The first excursion is nose-down: axes inverted, or the car reversed over the bump.
     #[error("the first pitch excursion is nose-down: is the box's pitch axis inverted, or did the car reverse?")]
     WrongDirection,

@@ -7,7 +7,7 @@
 
 mod streaming;
 
-pub use streaming::StreamingEvaluator;
+pub use streaming::{first_attempt_s, StreamingEvaluator};
 
 use crate::combined::{features, CombinedModel};
 use crate::criterion::{Condition, CriterionConfig, Evaluation, Limits, Measurement, Refusal, Stages, Warnings};

@@ -20,6 +20,15 @@ const TRIGGER_SHARE: f64 = 0.9;
 const REAR_WINDOW_REACH_M: f64 = 0.55;
 const TRIGGER_SLACK_S: f64 = 0.3;
 
+/// How long after the front axle's trigger a stream first tries the evaluation, s: the rear axle's whole search
+/// window (to the slowest speed the detection finds, [`SLOWEST_FOUND_FACTOR`] × the slowest accepted), then the
+/// climb and landing at that speed. A stream's verdict comes no sooner, and no later than this or the end of the
+/// rear oscillation range, whichever is later.
+pub fn first_attempt_s(cfg: &CriterionConfig, wheelbase_m: f64) -> f64 {
+    let (_, lag_max) = rear_lag_window_s(cfg, wheelbase_m);
+    lag_max + REAR_WINDOW_REACH_M / (cfg.min_speed_kmh / 3.6 * SLOWEST_FOUND_FACTOR) + TRIGGER_SLACK_S
+}
+
 /// Streaming evaluator for the box: takes one sample at a time in fixed memory and emits the evaluation
 /// once the crossing is complete. It gives exactly the numbers of [`Evaluator::evaluate`] on the same log.
 #[derive(Clone, Debug)]
@@ -174,9 +183,7 @@ impl StreamingEvaluator {
             if self.above >= SUSTAINED_SAMPLES {
                 let front = self.len - SUSTAINED_SAMPLES;
                 self.front_at = Some(front);
-                let (_, lag_max) = rear_lag_window_s(&cfg, self.wheelbase_m);
-                let window = REAR_WINDOW_REACH_M / (cfg.min_speed_kmh / 3.6 * SLOWEST_FOUND_FACTOR);
-                self.next_attempt = front + ((lag_max + window + TRIGGER_SLACK_S) * SAMPLE_RATE_HZ) as usize;
+                self.next_attempt = front + (first_attempt_s(&cfg, self.wheelbase_m) * SAMPLE_RATE_HZ) as usize;
             }
             return None;
         }

@@ -303,6 +303,7 @@ pub fn refusal_kind(r: &Refusal) -> &'static str {
         Refusal::BadSample { .. } => "bad_sample",
         Refusal::Spike { .. } => "spike",
         Refusal::Clipped { .. } => "clipped",
+        Refusal::CrossingInRollAxis => "crossing_in_roll_axis",
     }
 }
 

@@ -177,8 +177,12 @@ fn streaming_gives_the_batch_numbers() {
         }
         let streamed = emitted.expect("a verdict").unwrap();
         assert_eq!(streamed, batch);
-        // It answers as soon as the rear oscillation range is complete, not at the end of the log.
-        assert!((at as f64) * 0.01 < batch.instants.rear_oscillation.end_s + 0.1);
+        // It answers once the rear oscillation range is complete and the rear axle's search window has passed,
+        // not at the end of the log.
+        let wait = vdamp_core::evaluator::first_attempt_s(&CriterionConfig::default(), vehicle.wheelbase_m);
+        let due = batch.instants.rear_oscillation.end_s.max(batch.instants.front_axle_s + wait);
+        assert!((at as f64) * 0.01 < due + 0.1, "at {at}, due {due}");
+        assert!((at as f64) * 0.01 < samples[samples.len() - 1].t - 0.5, "at {at}: the end of the log");
     }
 }
 
@@ -322,6 +326,7 @@ fn bad_crossing_fixtures_are_refused() {
         ("too_slow.csv", "SpeedOutOfRange"),
         ("clipped_az.csv", "Clipped"),
         ("flat_top_wy.csv", "Clipped"),
+        ("turned_about_z.csv", "CrossingInRollAxis"),
         ("az_in_g.csv", "AccelerometerAtRest"),
         ("z_down.csv", "AccelerometerAtRest"),
         ("upside_down.csv", "AccelerometerAtRest"),
@@ -434,7 +439,9 @@ fn a_small_climb_at_a_noisy_box_is_found_and_not_taken_for_a_reversed_crossing()
     assert!((e.instants.front_axle_s - truth.front_axle_at_bump_s).abs() < 0.1, "{:?} vs {truth:?}", e.instants);
     // The streaming trigger fires on the same excursion, and the stream gives the batch numbers.
     let mut stream = StreamingEvaluator::new(CriterionConfig::default(), LIMITS, case.vehicle.wheelbase_m, 1500);
-    let streamed = samples.iter().find_map(|s| stream.push(*s)).expect("a verdict").unwrap();
+    // The log ends before the stream's wait for the slowest rear arrival is over: `finish` judges what it has.
+    assert!(samples.iter().all(|s| stream.push(*s).is_none()));
+    let streamed = stream.finish().expect("a verdict").unwrap();
     assert_eq!(streamed, e);
 }
 

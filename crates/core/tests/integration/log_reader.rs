@@ -290,6 +290,7 @@ fn every_fixture_and_readme_row_has_a_test() {
             "too_slow.csv",
             "clipped_az.csv",
             "flat_top_wy.csv",
+            "turned_about_z.csv",
             "az_in_g.csv",
             "z_down.csv",
             "upside_down.csv",

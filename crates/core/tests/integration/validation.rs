@@ -21,7 +21,7 @@ fn two_hundred_draws_respect_the_envelope() {
     let mut front_concepts = HashSet::new();
     let mut rear_concepts = HashSet::new();
     let mut shapes = HashSet::new();
-    let mut nominal_speed = 0;
+    let (mut nominal_speed, mut fast) = (0, 0);
     let (mut min_mass, mut max_mass) = (f64::INFINITY, 0.0_f64);
     for i in 0..DRAWS {
         let c = random_case(SEED, i);
@@ -49,9 +49,12 @@ fn two_hundred_draws_respect_the_envelope() {
         rear_concepts.insert(v.rear.concept);
 
         let s = &c.scenario;
-        within("speed_kmh", s.speed_kmh, 5.5, 11.5);
+        within("speed_kmh", s.speed_kmh, 5.5, 14.5);
         if (7.0..=9.0).contains(&s.speed_kmh) {
             nominal_speed += 1;
+        }
+        if s.speed_kmh > 11.5 {
+            fast += 1;
         }
         within("angle_deg", s.angle_deg, 80.0, 90.0);
         within("bump.height_m", s.bump.height_m, 0.040, 0.080);
@@ -94,8 +97,10 @@ fn two_hundred_draws_respect_the_envelope() {
     assert_eq!(shapes.len(), 3);
     assert_eq!(rear_concepts.len(), AxleConcept::ALL.len(), "{rear_concepts:?}");
     assert!(front_concepts.len() >= 4, "{front_concepts:?}");
-    // Most crossings at the nominal speed, some outside it.
-    assert!(nominal_speed > 120 && nominal_speed < 180, "{nominal_speed} of {DRAWS} at 7-9 km/h");
+    // Half the crossings at the nominal speed, plus a ninth of the others' 5.5–14.5 km/h (61 %); a sixth of them
+    // above 11.5 km/h, where the judged range used to end.
+    assert!(nominal_speed > 100 && nominal_speed < 145, "{nominal_speed} of {DRAWS} at 7-9 km/h");
+    assert!(fast > 18 && fast < 50, "{fast} of {DRAWS} above 11.5 km/h");
 }
 
 #[test]
