@@ -112,6 +112,9 @@ pub struct Stages {
     score: Vec<f64>,
     /// Pitch acceleration (derivative of the smoothed pitch rate), rad/s².
     pitch_accel: Vec<f64>,
+    /// The same above the body modes ([`detect::KICK_HIGH_PASS_HZ`]): with `az_high`, the jerks of the body's
+    /// two ends at a kick.
+    pitch_accel_high: Vec<f64>,
     /// Band-pass of the end evidence, and its outputs: the vertical acceleration of the body's front and
     /// rear end over the band-passed stretch.
     band: BandPass,
@@ -154,6 +157,7 @@ impl Stages {
             kick: alloc::vec![0.0; capacity],
             score: alloc::vec![0.0; capacity],
             pitch_accel: alloc::vec![0.0; capacity],
+            pitch_accel_high: alloc::vec![0.0; capacity],
             band: BandPass::new(ends::BAND_SAMPLES, DT, BODY_BAND_HZ.0, BODY_BAND_HZ.1),
             front_end: alloc::vec![0.0; ends::BAND_SAMPLES],
             rear_end: alloc::vec![0.0; ends::BAND_SAMPLES],
@@ -206,6 +210,7 @@ impl Stages {
             &self.kick,
             &self.score,
             &self.pitch_accel,
+            &self.pitch_accel_high,
             &self.front_end,
             &self.rear_end,
             &self.front_swing,

@@ -10,7 +10,7 @@ pub mod smoothing;
 use crate::sample::Sample;
 
 use onset::{argmax, first_extremum, line_fit, tangent_onset};
-use pattern::front_pattern_rear;
+use pattern::{front_pattern_rear, FrontPassage};
 use smoothing::{excursion_threshold, jerk_of, moving_average, SUSTAINED_SAMPLES};
 
 use super::{CriterionConfig, Refusal, Stages, BODY_BAND_HZ, DT};
@@ -35,9 +35,17 @@ const REAR_KICK_SHARE: f64 = 0.15;
 /// arrivals by more than 0.1 s, 0.65 misplaced 71 and a score by the pitch rate's rise alone 154.
 const REAR_RISE_LEVER_SHARE: f64 = 0.65;
 
-/// A kick of the rear wheels jerks the body's rear end at least this share as hard as its front end; the
-/// kicks of a badly damped front (its wheels bouncing, its end ringing) jerk the front end harder.
-const REAR_END_JERK_SHARE: f64 = 0.5;
+/// A kick of the rear wheels jerks the body's rear end at least this share as hard as its front end, both
+/// taken above the body modes ([`KICK_HIGH_PASS_HZ`]); the kicks of a badly damped front (its wheels
+/// bouncing, its end ringing) jerk the front end harder. Above the body modes, because an oil-empty body's
+/// free swing after the front passage jerks its front end as hard as the rear climb jerks the rear.
+/// Chosen on the development set (`vdamp simulate --random 600 --seed 99`, with the front passage's repeat of
+/// [`FrontPassage::recurs_at`]), refused / rear arrivals misplaced by more than 0.1 s among those found: at
+/// 0.5 / 0.7 / 0.8 / 0.9 / 1.0 13 / 16, 14 / 14, 14 / 13, 13 / 14, 13 / 13; on 1000 more crossings (seed 555)
+/// 13 / 14, 10 / 13, 10 / 12, 11 / 10, 11 / 11. With the body modes in and a share of 0.5, and without the
+/// repeat, 18 / 18 and 17 / 22 (above the body modes at 0.5, without the repeat, 16 / 13 and 17 / 20): behind
+/// two oil-empty axles the true climb failed the test.
+const REAR_END_JERK_SHARE: f64 = 0.8;
 
 /// The rear search starts at the time the wheelbase takes at this multiple of the fastest accepted speed:
 /// a crossing up to that fast is still found, and refused as too fast, while the front wheels' own kicks at
@@ -175,6 +183,8 @@ impl Stages {
         self.kick_high_pass.apply_zero_phase(&mut self.az_high[..n]);
         let kick_noise = jerk_of(&self.az_high[..n], &mut self.kick[..n], quiet);
         self.pitch_acceleration(n);
+        self.pitch_accel_high[..n].copy_from_slice(&self.pitch_accel[..n]);
+        self.kick_high_pass.apply_zero_phase(&mut self.pitch_accel_high[..n]);
         self.climb_score(n, rest, wheelbase_m);
         if lo + 1 >= hi {
             return Err(Refusal::Truncated {
@@ -182,7 +192,7 @@ impl Stages {
                 got_s: samples[n - 1].t,
             });
         }
-        let rear = self.rear_kick(n, rest, wheelbase_m, front_kick, (lo, hi), kick_noise)?;
+        let rear = self.rear_kick(n, wheelbase_m, front_kick, (lo, hi), kick_noise)?;
         Ok((front_kick, rear, rest))
     }
 
@@ -245,24 +255,27 @@ impl Stages {
         }
     }
 
-    /// The rear wheels' climb in `lo..hi`: a kick of the floor while the body's rear rises, and which jerks
-    /// the rear end at least [`REAR_END_JERK_SHARE`] as hard as the front end. The first such peak of at
-    /// least [`REAR_KICK_SHARE`] of the window's strongest is taken: that skips the kick of the rear wheels
-    /// landing behind the bump (stronger with a worn rear) and the kicks of a badly damped front's wheels
-    /// and free oscillation (they jerk the front end, and its pitching does not lift the rear).
+    /// The rear wheels' climb in `lo..hi`: a kick of the floor (of at least [`KICK_NOISE_FACTOR`] times the
+    /// noise) while the body's rear rises, and which jerks the rear end at least [`REAR_END_JERK_SHARE`] as
+    /// hard as the front end. The first such peak of at least [`REAR_KICK_SHARE`] of the window's strongest
+    /// is taken, or an earlier one that repeats the front passage ([`FrontPassage::recurs_at`]): that skips
+    /// the kick of the rear wheels landing behind the bump and the bounces after it (stronger with a worn
+    /// rear) and the kicks of a badly damped front's wheels and free oscillation (they jerk the front end,
+    /// and its pitching does not lift the rear). Without such a peak, the strongest. Only one axle is found when
+    /// the floor's jerk at the strongest does not count.
     fn rear_kick(
         &self,
         n: usize,
-        rest: f64,
         wheelbase_m: f64,
         front_kick: f64,
         (lo, hi): (usize, usize),
         kick_noise: f64,
     ) -> Result<f64, Refusal> {
-        let (az, pitch_accel) = (&self.az_smooth[..n], &self.pitch_accel[..n]);
+        let (az_high, pitch_accel_high) = (&self.az_high[..n], &self.pitch_accel_high[..n]);
         let (kick, score) = (&self.kick[..n], &self.score[..n]);
-        // Vertical acceleration of the body at `lever` behind the box (nose-down pitch lowers the front).
-        let end_accel = |i: usize, lever: f64| az[i] - rest + lever * pitch_accel[i];
+        // Vertical acceleration of the body above the body modes at `lever` behind the box (nose-down pitch
+        // lowers the front).
+        let end_accel = |i: usize, lever: f64| az_high[i] + lever * pitch_accel_high[i];
         // Jerk of an end (7-sample means 6 samples apart), at a lever behind the box.
         let end_jerk = |i: usize, lever: f64| {
             let mean = |c: usize| (c - 3..=c + 3).map(|k| end_accel(k, lever)).sum::<f64>() / 7.0;
@@ -280,21 +293,25 @@ impl Stages {
             }
             rear >= REAR_END_JERK_SHARE * front
         };
+        // The kick of a score peak: the jerk maximum near it.
+        let kick_near = |i: usize| argmax(kick, i.saturating_sub(3), (i + 4).min(n));
+        let counts = |i: usize| kick_near(i).1 > KICK_NOISE_FACTOR * kick_noise;
         let strongest = argmax(score, lo, hi);
         let at = strongest.0 as usize;
         if !(kick[at] > KICK_NOISE_FACTOR * kick_noise) || !(strongest.1 > 0.0) {
             return Err(Refusal::OnlyOneAxle);
         }
-        let first = (lo.max(1)..hi)
-            .find(|&i| {
-                score[i] >= REAR_KICK_SHARE * strongest.1
-                    && score[i] >= score[i - 1]
-                    && score[i] >= score[i + 1]
-                    && rear_end_kick(i)
-            })
-            .unwrap_or(at);
-        // The kick itself: the jerk maximum near the score peak.
-        let rear = argmax(kick, first.saturating_sub(3), (first + 4).min(n)).0;
+        let passage = FrontPassage::of(kick, front_kick);
+        let repeats_front = |i: usize| passage.is_some_and(|p| p.recurs_at(kick, kick_near(i).0));
+        let first = (lo.max(1)..hi).find(|&i| {
+            score[i] > 0.0
+                && score[i] >= score[i - 1]
+                && score[i] >= score[i + 1]
+                && counts(i)
+                && rear_end_kick(i)
+                && (score[i] >= REAR_KICK_SHARE * strongest.1 || repeats_front(i))
+        });
+        let rear = kick_near(first.unwrap_or(at)).0;
         Ok(front_pattern_rear(kick, score, front_kick, rear, lo..hi).unwrap_or(rear))
     }
 

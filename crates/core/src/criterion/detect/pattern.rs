@@ -20,6 +20,62 @@ const LANDING_SEARCH: (usize, usize) = (8, 45);
 /// 2914 to 67 of 2948.
 const PATTERN_AGREEMENT: f64 = 0.5;
 
+/// A kick repeats the front passage ([`FrontPassage::recurs_at`]) when it is at least this share of the front
+/// climb's kick... Chosen on the development set (`vdamp simulate --random 600 --seed 99`), refused / rear
+/// arrivals misplaced by more than 0.1 s among those found: without the repeat 18 / 10, at 0.6 / 0.8 / 1.0
+/// 14 / 14, 14 / 13, 15 / 11; on 1000 more crossings (seed 555) 15 / 18, then 8 / 15, 10 / 12, 12 / 15.
+const REPEAT_CLIMB_SHARE: f64 = 0.8;
+/// ...and is followed, the front climb's lag to its landing kick later (± 2 samples), by at least this share
+/// of the front landing's kick. Measured as [`REPEAT_CLIMB_SHARE`]: at 0.3 / 0.5 / 0.7 14 / 13 each on the
+/// development set, 10 / 13, 10 / 12, 12 / 14 on seed 555.
+const REPEAT_LANDING_SHARE: f64 = 0.5;
+
+/// The front passage's two kicks in the high-passed jerk: the front wheels' climb and their landing behind
+/// the bump ([`LANDING_SEARCH`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct FrontPassage {
+    /// The climb's kick, the jerk's maximum beside the front kick.
+    pub climb: f64,
+    /// The landing's sample and kick.
+    pub landing: usize,
+    pub landing_kick: f64,
+    /// Samples from the front kick to the landing.
+    pub landing_lag: usize,
+}
+
+impl FrontPassage {
+    /// The passage of the front kick at `front` (fractional sample) in `kick`; `None` when the log ends
+    /// before its landing could be looked for.
+    pub(super) fn of(kick: &[f64], front: f64) -> Option<Self> {
+        let n = kick.len();
+        let front = (front + 0.5) as usize;
+        if front + LANDING_SEARCH.0 >= n {
+            return None;
+        }
+        let search = front + LANDING_SEARCH.0..(front + LANDING_SEARCH.1).min(n);
+        let mut landing = search.start;
+        for i in search {
+            if kick[i] > kick[landing] {
+                landing = i;
+            }
+        }
+        let climb = argmax(kick, front.saturating_sub(3), (front + 4).min(n)).1;
+        Some(Self { climb, landing, landing_kick: kick[landing], landing_lag: landing - front })
+    }
+
+    /// Whether the kick at `at` (fractional sample) repeats this passage: the rear wheels cross the same bump
+    /// at the same speed, so their climb kicks the floor about as hard as the front wheels' did, and their
+    /// landing follows it as the front wheels' did (see [`REPEAT_CLIMB_SHARE`]). The body's bounces behind
+    /// an oil-empty axle kick as hard, but are not followed by a landing at that lag.
+    pub(super) fn recurs_at(&self, kick: &[f64], at: f64) -> bool {
+        let at = (at + 0.5) as usize;
+        let land = at + self.landing_lag;
+        land + 3 <= kick.len()
+            && kick[at] >= REPEAT_CLIMB_SHARE * self.climb
+            && argmax(kick, land - 2, land + 3).1 >= REPEAT_LANDING_SHARE * self.landing_kick
+    }
+}
+
 /// The rear arrival the front passage's pattern points to, where it disagrees with `picked` (see
 /// [`PATTERN_AGREEMENT`]): the best match of the pattern in `window`, the high-passed jerk `kick`'s maximum
 /// beside it, provided the rear end rises there as the floor kicks (`score` above zero). `None` keeps
@@ -32,19 +88,8 @@ pub(super) fn front_pattern_rear(
     window: core::ops::Range<usize>,
 ) -> Option<f64> {
     let n = kick.len();
-    let front = (front + 0.5) as usize;
-    let start = front.checked_sub(PATTERN_LEAD)?;
-    if front + LANDING_SEARCH.0 >= n {
-        return None;
-    }
-    let search = front + LANDING_SEARCH.0..(front + LANDING_SEARCH.1).min(n);
-    let mut landing = search.start;
-    for i in search {
-        if kick[i] > kick[landing] {
-            landing = i;
-        }
-    }
-    let end = landing + PATTERN_TAIL;
+    let start = ((front + 0.5) as usize).checked_sub(PATTERN_LEAD)?;
+    let end = FrontPassage::of(kick, front)?.landing + PATTERN_TAIL;
     if end > n {
         return None;
     }
@@ -127,5 +172,29 @@ mod tests {
         assert_eq!(pick(230.0, &score), None);
         // A log that ends inside the front passage's pattern keeps the kick found.
         assert_eq!(front_pattern_rear(&kick[..65], &rising[..65], 40.0, 50.0, 45..60), None);
+    }
+
+    #[test]
+    fn a_kick_repeats_the_front_passage_when_its_landing_follows_at_the_front_lag() {
+        // Front climb 1 at 40, landing 3 at 60; a climb 0.9 at 160 with its landing 2 at 181; a bounce 2 at 230
+        // with nothing 20 samples later.
+        let mut kick = alloc::vec![0.0; 400];
+        for (at, v) in [(40, 1.0), (60, 3.0), (160, 0.9), (181, 2.0), (230, 2.0)] {
+            kick[at] = v;
+        }
+        let passage = FrontPassage::of(&kick, 40.0).unwrap();
+        assert_eq!((passage.climb, passage.landing, passage.landing_lag), (1.0, 60, 20));
+        assert!(passage.recurs_at(&kick, 160.0));
+        assert!(!passage.recurs_at(&kick, 230.0));
+        // Too weak a climb, or too weak a landing, is no repeat.
+        kick[160] = 0.7;
+        assert!(!passage.recurs_at(&kick, 160.0));
+        kick[160] = 0.9;
+        kick[181] = 1.4;
+        assert!(!passage.recurs_at(&kick, 160.0));
+        // Nor is a kick whose landing would fall after the log's end.
+        kick[181] = 2.0;
+        assert!(passage.recurs_at(&kick[..183], 160.0));
+        assert!(!passage.recurs_at(&kick[..182], 160.0));
     }
 }
