@@ -65,6 +65,7 @@ pub const MAX_WHEELBASE_M: f64 = 4.5;
 pub const MIN_CROSSING_S: f64 = 3.0;
 
 /// What the stages measure of one crossing, before a method turns it into a verdict.
+#[allow(clippy::struct_excessive_bools)] // independent observations, each reported as such
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurement {
     /// Front axle: K and its spectra, the decays and the end evidence; no limit, score or verdict yet.
@@ -87,6 +88,8 @@ pub struct Measurement {
     pub speed_column_disagrees: bool,
     /// The log ends inside the rear oscillation range (but after [`SHORTENED_FRACTION`] of it).
     pub rear_oscillation_shortened: bool,
+    /// A second crossing follows the judged one ([`detect`]'s test): the first is judged.
+    pub second_crossing: bool,
 }
 
 /// The criterion's stages with their buffers: planned once for logs of up to `capacity` samples, then
@@ -268,6 +271,8 @@ impl Stages {
             detection => detection?,
         };
         let (instants, rear_oscillation_shortened) = ranges::cut(&self.cfg, &detection, samples)?;
+        let second_crossing = detection.has_az
+            && self.second_crossing(n, &detection, sample_index(instants.rear_oscillation.end_s, samples[0].t, n));
         let (mut front, mut rear) = self.paper_criterion(samples, &instants, wheelbase_m);
         self.decays(samples, &instants, &detection, &mut front, &mut rear);
         let mut floor_band_energies = [[f64::NAN; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
@@ -286,6 +291,7 @@ impl Stages {
             has_az: detection.has_az,
             speed_column_disagrees: detection.speed_column_disagrees,
             rear_oscillation_shortened,
+            second_crossing,
         })
     }
 }

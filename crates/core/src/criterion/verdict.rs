@@ -135,6 +135,8 @@ pub struct Warnings {
     pub speed_column_disagrees: bool,
     /// The log ends inside the rear oscillation range (but after [`SHORTENED_FRACTION`](super::SHORTENED_FRACTION) of it).
     pub rear_oscillation_shortened: bool,
+    /// A second crossing follows in the log after the judged one's rear oscillation range: the first is judged.
+    pub second_crossing: bool,
     /// The combined method was asked for but the log has no `az`, which its evidence needs: the paper's
     /// criterion (K against the limits) judged instead.
     pub paper_method_without_az: bool,
@@ -154,6 +156,7 @@ impl Warnings {
                 self.paper_method_without_az,
                 "the log has no az, which the combined method needs: judged by the paper's criterion (K) instead",
             ),
+            (self.second_crossing, "a second crossing follows the first in the log: the first is judged"),
             (
                 self.rear_oscillation_shortened,
                 "the log ends inside the rear oscillation range: record at least 3 s after the rear axle's crossing",

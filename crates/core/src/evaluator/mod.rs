@@ -217,6 +217,7 @@ impl Evaluator {
                 large_gyro_bias: m.gyro_bias_rad_s.abs() > LARGE_GYRO_BIAS_RAD_S,
                 speed_column_disagrees: m.speed_column_disagrees,
                 rear_oscillation_shortened: m.rear_oscillation_shortened,
+                second_crossing: m.second_crossing,
                 paper_method_without_az: !m.has_az && matches!(self.method, Method::Combined(_)),
             },
         }

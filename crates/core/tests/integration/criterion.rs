@@ -622,3 +622,28 @@ fn the_front_end_windows_show_the_front_the_box_barely_sees() {
         }
     });
 }
+
+#[test]
+fn a_second_crossing_is_warned_of_and_the_first_judged() {
+    let vehicle = vdamp_core::estimate::passat_b8();
+    let mut ev = evaluator();
+    for (dampers, seed) in [([1.0; 4], 4), ([1.0, 1.0, 0.0, 0.0], 5), ([0.0; 4], 6)] {
+        let (first, _) = crossing(
+            &vehicle,
+            &Scenario { damper_state: dampers, ..Scenario::default() },
+            &SensorModel::envelope(seed),
+        );
+        let alone = ev.evaluate(&first, vehicle.wheelbase_m).unwrap();
+        assert!(!alone.warnings.second_crossing, "{dampers:?}: one crossing");
+        // A second car, slower, behind the first.
+        let scenario = Scenario { speed_kmh: 6.5, ..Scenario::default() };
+        let (second, _) = crossing(&vdamp_core::estimate::passat_b8(), &scenario, &SensorModel::envelope(seed + 10));
+        let shift = first[first.len() - 1].t + 0.01;
+        let both: Vec<Sample> =
+            first.iter().copied().chain(second.iter().map(|s| Sample { t: s.t + shift, ..*s })).collect();
+        let judged = ev.evaluate(&both, vehicle.wheelbase_m).unwrap();
+        assert!(judged.warnings.second_crossing, "{dampers:?}: two crossings");
+        assert_eq!(judged.condition, alone.condition);
+        assert!(judged.warnings.messages().any(|m| m.contains("second crossing")));
+    }
+}

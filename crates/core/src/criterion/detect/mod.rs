@@ -64,6 +64,19 @@ const PITCH_RISE_SHARE: f64 = 0.5;
 /// speed inside the range (`vdamp simulate --speed-kmh 3` was judged at 8.3 km/h with a window to 0.85 × 5 km/h).
 pub const SLOWEST_FOUND_FACTOR: f64 = 0.5;
 
+/// A second crossing ([`Stages::second_crossing`]) starts from a settled body: for this long before its
+/// climb, s, the smoothed pitch rate stays within this many times the approach's noise (and at least the
+/// last constant, rad/s). Behind oil-empty dampers on both axles the body still bounces on its springs' stops
+/// after the rear oscillation range.
+const SETTLED_S: f64 = 0.5;
+/// See [`SETTLED_S`].
+const SETTLED_NOISE_FACTOR: f64 = 6.0;
+/// See [`SETTLED_S`].
+const SETTLED_MIN_RAD_S: f64 = 0.015;
+/// A second crossing's nose-up peak reaches this share of the first one's; a body settling after oil-empty
+/// dampers pitches less.
+const SECOND_PEAK_SHARE: f64 = 0.5;
+
 /// A kick of the floor counts when its jerk is this many times the approach's jerk noise.
 const KICK_NOISE_FACTOR: f64 = 6.0;
 
@@ -95,6 +108,10 @@ pub(super) struct Detection {
     /// Whether the log has `az` (and the detection filled `az_smooth` and `pitch_accel`).
     pub has_az: bool,
     pub speed_column_disagrees: bool,
+    /// The approach's noise of the high-passed jerk `kick` (NaN without az).
+    pub kick_noise: f64,
+    /// The smoothed pitch rate at the front axle's nose-up peak, rad/s (negative).
+    pub front_peak_rad_s: f64,
 }
 
 /// Where the front crossing was found and the window the rear axle's is looked for in.
@@ -136,10 +153,11 @@ impl Stages {
         let swing = first_extremum(smooth, peak, 1.0, FRONT_PEAK_SEARCH.1);
         let front = Front { cross, peak, swing, lag_s: rear_lag_window_s(&cfg, wheelbase_m) };
         let has_az = samples.iter().all(|s| s.az.is_finite());
-        let (front_onset, rear_onset, az_rest) = if has_az {
+        let (front_onset, rear_onset, az_rest, kick_noise) = if has_az {
             self.onsets_from_floor(samples, wheelbase_m, &front)?
         } else {
-            self.onsets_from_pitch(samples, &front, threshold)?
+            let (front_onset, rear_onset, az_rest) = self.onsets_from_pitch(samples, &front, threshold)?;
+            (front_onset, rear_onset, az_rest, f64::NAN)
         };
         let (speed, speed_column_disagrees) = speed(&cfg, wheelbase_m, (front_onset, rear_onset), column)?;
         let lead = cfg.onset_lead_m / speed - cfg.onset_delay_s;
@@ -153,16 +171,41 @@ impl Stages {
             az_rest,
             has_az,
             speed_column_disagrees,
+            kick_noise,
+            front_peak_rad_s: self.smooth[peak],
         })
     }
 
-    /// The two onsets (fractional samples) from the floor's kicks, and the floor's mean at rest.
+    /// Whether a second crossing follows in the log from sample `after` (the end of the first one's rear
+    /// oscillation range): after [`SETTLED_S`] of a settled pitch rate, a sustained nose-up excursion as the
+    /// front axle's ([`first_excursion`]'s threshold) that comes with a kick of the floor and reaches
+    /// [`SECOND_PEAK_SHARE`] of the front axle's nose-up peak. Needs `az` and the buffers of the detection just
+    /// run.
+    pub(super) fn second_crossing(&self, n: usize, detection: &Detection, after: usize) -> bool {
+        let (kick, smooth) = (&self.kick[..n], &self.smooth[..n]);
+        let threshold = excursion_threshold(|i| smooth[i], self.cfg.quiet_samples());
+        let settled_samples = (SETTLED_S / DT) as usize;
+        let settled = (SETTLED_NOISE_FACTOR * detection.noise).max(SETTLED_MIN_RAD_S);
+        (after.max(settled_samples + 3)..n.saturating_sub(SUSTAINED_SAMPLES)).any(|i| {
+            (0..SUSTAINED_SAMPLES).all(|k| smooth[i + k] < -threshold)
+                && smooth[i - settled_samples..i - 3].iter().all(|p| p.abs() < settled)
+                && kick[i.saturating_sub(FRONT_KICK_SEARCH.0)..(i + FRONT_KICK_SEARCH.1).min(n)]
+                    .iter()
+                    .any(|&k| k > KICK_NOISE_FACTOR * detection.kick_noise)
+                && smooth[i..(i + FRONT_PEAK_SEARCH.0).min(n)]
+                    .iter()
+                    .any(|&p| p <= SECOND_PEAK_SHARE * detection.front_peak_rad_s)
+        })
+    }
+
+    /// The two onsets (fractional samples) from the floor's kicks, the floor's mean at rest and the noise of the
+    /// high-passed jerk.
     fn onsets_from_floor(
         &mut self,
         samples: &[Sample],
         wheelbase_m: f64,
         front: &Front,
-    ) -> Result<(f64, f64, f64), Refusal> {
+    ) -> Result<(f64, f64, f64, f64), Refusal> {
         let n = samples.len();
         let quiet = self.cfg.quiet_samples();
         // The floor's vertical jerk: an axle hitting the bump kicks the body up within a few samples,
@@ -193,7 +236,7 @@ impl Stages {
             });
         }
         let rear = self.rear_kick(n, wheelbase_m, front_kick, (lo, hi), kick_noise)?;
-        Ok((front_kick, rear, rest))
+        Ok((front_kick, rear, rest, kick_noise))
     }
 
     /// The front wheels' climb in `self.jerk`: the first jerk peak of at least [`FIRST_KICK_SHARE`] of the
