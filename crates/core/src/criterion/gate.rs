@@ -161,6 +161,82 @@ mod tests {
             .collect()
     }
 
+    /// A crossing with a box's noise drawn from `seed` (xorshift), `noise` its amplitude in each channel's unit.
+    fn noisy_crossing(seed: u64, noise: [f64; 2]) -> Vec<Sample> {
+        let mut state = seed | 1;
+        let mut draw = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        crossing()
+            .into_iter()
+            .map(|s| Sample {
+                ax: s.ax + noise[0] * draw(),
+                ay: s.ay + noise[0] * draw(),
+                az: s.az + noise[0] * draw(),
+                wx: s.wx + noise[1] * draw(),
+                wy: s.wy + noise[1] * draw(),
+                wz: s.wz + noise[1] * draw(),
+                ..s
+            })
+            .collect()
+    }
+
+    fn channel(s: &mut Sample, c: usize) -> &mut f64 {
+        [&mut s.ax, &mut s.ay, &mut s.az, &mut s.wx, &mut s.wy, &mut s.wz].into_iter().nth(c).expect("six channels")
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(20),
+            ..Default::default()
+        })]
+
+        /// A noisy crossing is never taken for clipped; clipped at a level clear of its approach so that 4 or more
+        /// samples hold it, it always is, in that channel.
+        #[test]
+        fn clipping_is_found_exactly_when_a_clear_level_is_held(
+            seed in 1u64..u64::MAX,
+            noise in (0.02..0.1_f64, 0.002..0.02_f64),
+            c in 0usize..6,
+            upper in proptest::bool::ANY,
+            share in 0.3..0.95_f64,
+        ) {
+            let clean = noisy_crossing(seed, [noise.0, noise.1]);
+            proptest::prop_assert_eq!(check_plateaus(&clean, 50), Ok(()));
+            let mut clipped = clean.clone();
+            let values: Vec<f64> = clipped.iter_mut().map(|s| *channel(s, c)).collect();
+            let mean = values[..50].iter().sum::<f64>() / 50.0;
+            let extreme = if upper { values.iter().copied().fold(f64::MIN, f64::max) } else { values.iter().copied().fold(f64::MAX, f64::min) };
+            let level = mean + share * (extreme - mean);
+            let (mut run, mut longest) = (0, 0);
+            for s in &mut clipped {
+                let v = channel(s, c);
+                if (upper && *v >= level) || (!upper && *v <= level) {
+                    *v = level;
+                    run += 1;
+                    longest = longest.max(run);
+                } else {
+                    run = 0;
+                }
+            }
+            let approach: Vec<f64> = clipped[..50].iter_mut().map(|s| *channel(s, c)).collect();
+            let clipped_mean = approach.iter().sum::<f64>() / 50.0;
+            let spread = crate::math::sqrt(approach.iter().map(|v| (v - clipped_mean) * (v - clipped_mean)).sum::<f64>() / 50.0);
+            let clear = (level - clipped_mean).abs() > PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * spread) * 1.001;
+            let result = check_plateaus(&clipped, 50);
+            if longest >= PLATEAU_SAMPLES && clear {
+                let refused = matches!(result, Err(Refusal::Clipped { channel, .. }) if channel == CHANNEL_NAMES[c]);
+                proptest::prop_assert!(refused, "{result:?}");
+            } else if longest < PLATEAU_SAMPLES {
+                proptest::prop_assert_eq!(result, Ok(()));
+            }
+        }
+    }
+
     #[test]
     fn a_channel_held_at_its_extreme_is_clipped_and_a_constant_one_is_not() {
         let clean = crossing();
