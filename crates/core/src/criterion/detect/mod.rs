@@ -112,6 +112,8 @@ pub(super) struct Detection {
     pub kick_noise: f64,
     /// The smoothed pitch rate at the front axle's nose-up peak, rad/s (negative).
     pub front_peak_rad_s: f64,
+    /// The excursion threshold of the smoothed pitch rate ([`excursion_threshold`]), rad/s.
+    pub excursion_threshold: f64,
 }
 
 /// Where the front crossing was found and the window the rear axle's is looked for in.
@@ -173,6 +175,7 @@ impl Stages {
             speed_column_disagrees,
             kick_noise,
             front_peak_rad_s: self.smooth[peak],
+            excursion_threshold: threshold,
         })
     }
 
@@ -183,7 +186,7 @@ impl Stages {
     /// run.
     pub(super) fn second_crossing(&self, n: usize, detection: &Detection, after: usize) -> bool {
         let (kick, smooth) = (&self.kick[..n], &self.smooth[..n]);
-        let threshold = excursion_threshold(|i| smooth[i], self.cfg.quiet_samples());
+        let threshold = detection.excursion_threshold;
         let settled_samples = (SETTLED_S / DT) as usize;
         let settled = (SETTLED_NOISE_FACTOR * detection.noise).max(SETTLED_MIN_RAD_S);
         (after.max(settled_samples + 3)..n.saturating_sub(SUSTAINED_SAMPLES)).any(|i| {
