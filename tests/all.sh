@@ -21,9 +21,21 @@ cargo test --workspace --locked
 # Python tests (the README's blocks among them), mypy on the package and stubtest on the stub.
 VENV=target/venv
 PIP=("$VENV/bin/python" -m pip --disable-pip-version-check --quiet)
-step "Python: venv with the test tools (maturin, pytest, mypy)"
+# The report test opens the reports in a real headless browser: Debian's Chromium, installed when missing.
+step "Chromium for the report test (Debian's package)"
+if ! command -v chromium >/dev/null 2>&1; then
+    SUDO=()
+    if [ "$(id -u)" -ne 0 ]; then SUDO=(sudo); fi
+    export DEBIAN_FRONTEND=noninteractive
+    "${SUDO[@]}" apt-get install -y -q chromium >/dev/null || {
+        "${SUDO[@]}" apt-get update -q >/dev/null
+        "${SUDO[@]}" apt-get install -y -q chromium >/dev/null
+    }
+fi
+chromium --version
+step "Python: venv with the test tools (maturin, pytest, mypy, websocket-client)"
 python3 -m venv --clear "$VENV"
-"${PIP[@]}" install maturin pytest mypy
+"${PIP[@]}" install maturin pytest mypy websocket-client
 step "Python: pip install '.[plot,pandas,dask]' (maturin, release build)"
 "${PIP[@]}" install '.[plot,pandas,dask]'
 step "Python: pytest"

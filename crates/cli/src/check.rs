@@ -71,6 +71,11 @@ pub struct CheckArgs {
     /// file's extension).
     #[arg(long, value_name = "OUT.svg|OUT.png")]
     pub plot: Option<PathBuf>,
+    /// Write the inspection report, one self-contained HTML page per log that prints on one A4 sheet: to
+    /// this file (`*.html`, one log) or into this directory as `LOGNAME.html` (several logs, or a directory
+    /// that exists).
+    #[arg(long, value_name = "OUT.html|DIR")]
+    pub report: Option<PathBuf>,
 }
 
 /// The side of the car the box sits on.
@@ -248,11 +253,28 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     }
     let opts = read_options(args)?;
     let method = method(&limits_file, args.method, &limits_source)?;
-    let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts, args.box_side.config());
+    let cfg = args.box_side.config();
+    let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts, cfg);
+    let reports = report_paths(args)?;
     let mut results = Vec::new();
     let mut plotted = false;
-    for path in &args.logs {
+    for (i, path) in args.logs.iter().enumerate() {
         let checked = checker.check(path);
+        if let Some(out) = reports.get(i) {
+            let ctx = crate::report::Context {
+                method: checker.method().kind(),
+                limits: &limits_file,
+                limits_source: &limits_source,
+                cfg,
+            };
+            let series = checked.judged.as_ref().map(|(_, samples)| crate::report::Series {
+                samples,
+                pitch_rate: checker.evaluator().last_pitch_rate(samples.len()),
+            });
+            let page = crate::report::html(&checked.result, series.as_ref(), &ctx);
+            std::fs::write(out, page)
+                .map_err(|e| CliError::output(format!("{}: cannot write the report: {e}", out.display())))?;
+        }
         match &checked.judged {
             Some((e, samples)) => {
                 if let (Some(out), false) = (&args.plot, plotted) {
@@ -298,6 +320,37 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     })
 }
 
+/// Where each log's report goes (empty without `--report`): the file itself for one log named `*.html` that
+/// is not a directory, else `DIR/LOGNAME.html` in the directory, made if missing.
+fn report_paths(args: &CheckArgs) -> CliResult<Vec<PathBuf>> {
+    let Some(target) = &args.report else { return Ok(Vec::new()) };
+    let is_html = target.extension().and_then(|x| x.to_str()).is_some_and(|x| x.eq_ignore_ascii_case("html"));
+    if args.logs.len() == 1 && is_html && !target.is_dir() {
+        return Ok(vec![target.clone()]);
+    }
+    if target.exists() && !target.is_dir() {
+        return Err(CliError::input(format!(
+            "--report {}: several logs need a directory, one report per log",
+            target.display()
+        )));
+    }
+    std::fs::create_dir_all(target)
+        .map_err(|e| CliError::output(format!("{}: cannot make the report directory: {e}", target.display())))?;
+    let mut paths: Vec<PathBuf> = Vec::with_capacity(args.logs.len());
+    for log in &args.logs {
+        let stem = log.file_stem().map_or_else(|| "stdin".into(), |s| s.to_string_lossy().into_owned());
+        let path = target.join(format!("{stem}.html"));
+        if paths.contains(&path) {
+            return Err(CliError::input(format!(
+                "--report {}: two logs are named {stem}; report them one at a time",
+                target.display()
+            )));
+        }
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
 fn write_text(out: &mut dyn std::io::Write, r: &FileResult) -> std::io::Result<()> {
     writeln!(out, "{}: {}", r.file.as_deref().unwrap_or_default(), r.verdict)?;
     if let Some(reason) = &r.reason {
@@ -309,16 +362,26 @@ fn write_text(out: &mut dyn std::io::Write, r: &FileResult) -> std::io::Result<(
             "  speed {speed:.1} km/h; front axle at {:.2} s, rear axle at {:.2} s",
             e.instants.front_axle_s, e.instants.rear_axle_s
         )?;
-        writeln!(out, "  axle        K    limit   score  result")?;
+        // The value that decides first: the combined method's score against its threshold 0, or the paper's K
+        // against its limit; the paper's K follows in columns of its own under the combined method.
+        let combined = e.front.score.is_some() && e.rear.score.is_some();
+        if combined {
+            writeln!(out, "  axle     score  threshold  result  paper's K  its limit")?;
+        } else {
+            writeln!(out, "  axle   paper's K  its limit  result")?;
+        }
         for (name, a) in [("front", &e.front), ("rear", &e.rear)] {
-            let score = a.score.map_or_else(|| format!("{:>7}", "-"), |s| format!("{s:>7.2}"));
-            writeln!(
-                out,
-                "  {name:<5} {:>8.1} {:>8.1} {score}  {}",
-                a.k,
-                a.limit,
-                if a.pass { "pass" } else { "FAIL" }
-            )?;
+            let result = if a.pass { "pass" } else { "FAIL" };
+            match a.score {
+                Some(score) if combined => {
+                    writeln!(
+                        out,
+                        "  {name:<5} {score:>8.2} {:>10.2}  {result:<6} {:>9.1} {:>10.1}",
+                        0.0, a.k, a.limit
+                    )?;
+                }
+                _ => writeln!(out, "  {name:<5} {:>10.1} {:>10.1}  {result}", a.k, a.limit)?,
+            }
         }
     }
     for w in &r.warnings {

@@ -7,6 +7,7 @@ mod check;
 mod error;
 mod fleet;
 mod plot;
+mod report;
 mod sensitivity;
 mod simulate;
 mod sweep;

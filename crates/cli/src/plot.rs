@@ -52,6 +52,19 @@ pub fn crossing(out: &Path, title: &str, samples: &[Sample], e: &Evaluation, ev:
     }
 }
 
+/// Each axle's result and the value that decided it: the combined score against its threshold 0, or the
+/// paper's K against its limit.
+fn decision(e: &Evaluation) -> String {
+    let axle = |name: &str, a: &vdamp_core::criterion::AxleResult| {
+        let result = if a.pass { "pass" } else { "FAIL" };
+        match a.score {
+            Some(score) => format!("{name} {result} (score {score:.2} {} 0)", if a.pass { "≤" } else { ">" }),
+            None => format!("{name} {result} (K {:.1} {} {:.1})", a.k, if a.pass { "≤" } else { ">" }, a.limit),
+        }
+    };
+    format!("{}, {}", axle("front", &e.front), axle("rear", &e.rear))
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -67,7 +80,16 @@ fn draw<DB: DrawingBackend>(
     let t1 = samples.last().map_or(1.0, |s| s.t);
     let peak = pitch.iter().fold(0.01_f64, |m, v| m.max(v.abs())) * 1.1;
     let mut chart = ChartBuilder::on(&top)
-        .caption(format!("{title}: {} at {:.1} km/h", e.condition.name(), e.speed_mps * 3.6), ("sans-serif", 20))
+        .caption(
+            format!(
+                "{}: {} at {:.1} km/h; {}",
+                title.rsplit(['/', '\\']).next().unwrap_or(title),
+                e.condition.name(),
+                e.speed_mps * 3.6,
+                decision(e)
+            ),
+            ("sans-serif", 17),
+        )
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(60)
@@ -80,13 +102,24 @@ fn draw<DB: DrawingBackend>(
         e.instants.rear_excitation,
         e.instants.rear_oscillation,
     ];
-    for (r, c) in ranges.iter().zip(COLOURS) {
+    for ((r, c), name) in ranges.iter().zip(COLOURS).zip(NAMES) {
         chart
             .draw_series(std::iter::once(Rectangle::new([(r.start_s, -peak), (r.end_s, peak)], c.mix(0.15).filled())))
-            .map_err(|e| fail(&e))?;
+            .map_err(|e| fail(&e))?
+            .label(format!("{name} range"))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.mix(0.3).filled()));
     }
     chart
         .draw_series(LineSeries::new(samples.iter().zip(pitch).map(|(s, p)| (s.t, *p)), BLACK.stroke_width(1)))
+        .map_err(|e| fail(&e))?
+        .label("pitch rate, bias removed")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
         .map_err(|e| fail(&e))?;
 
     let df = ev.bin_hz();

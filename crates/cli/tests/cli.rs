@@ -802,3 +802,84 @@ fn a_log_without_az_is_judged_by_k_with_a_warning() {
         assert_eq!(result[axle]["pass"].as_bool().unwrap(), k <= limit);
     }
 }
+
+#[test]
+fn check_writes_an_inspection_report_per_log() {
+    let dir = tmp("reports");
+    let _ = std::fs::remove_dir_all(&dir);
+    let one = tmp("front_degraded-report.html");
+    let run =
+        vdamp_at_root(&["check", "--quiet", "fixtures/logs/front_degraded.csv", "--report", one.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let page = std::fs::read_to_string(&one).unwrap();
+    for needle in [
+        "<!DOCTYPE html>",
+        "class=\"verdict fail\"",
+        "The front axle's dampers are worn",
+        "verdict <code>front_degraded</code>",
+        "Score <b>9.96</b> against the threshold <b>0</b>",
+        "intact cars of the sweep",
+        "oil-empty cars of the sweep",
+        "this car: 10.0",
+        "front excitation",
+    ] {
+        assert!(page.contains(needle), "no {needle:?} in the report");
+    }
+    assert!(!page.contains("<script") && !page.contains("src=") && !page.contains("href="), "self-contained");
+    // Several logs: one report each in the directory, a refusal's with what to do.
+    let run = vdamp_at_root(&[
+        "check",
+        "--quiet",
+        "fixtures/logs/intact.csv",
+        "fixtures/bad/too_fast.csv",
+        "--report",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    let intact = std::fs::read_to_string(dir.join("intact.html")).unwrap();
+    assert!(intact.contains("class=\"verdict pass\"") && intact.contains(">PASS<"));
+    let refused = std::fs::read_to_string(dir.join("too_fast.html")).unwrap();
+    assert!(refused.contains(">NO VERDICT<") && refused.contains("Too fast: 16.0 km/h"), "{refused}");
+    assert!(refused.contains("What to do: drive over the bump again, steadily at 7–9 km/h."));
+    // The paper's method puts K against its limit on the scale.
+    let paper = tmp("paper-report.html");
+    let run = vdamp_at_root(&[
+        "check",
+        "--quiet",
+        "--method",
+        "paper_esd",
+        "fixtures/logs/intact.csv",
+        "--report",
+        paper.to_str().unwrap(),
+    ]);
+    assert!(run.status.code().is_some());
+    let page = std::fs::read_to_string(&paper).unwrap();
+    assert!(page.contains("The paper's criterion K <b>212.6</b> against its limit <b>150.2</b>"), "{page}");
+}
+
+#[test]
+fn check_report_names_that_cannot_work() {
+    let file = tmp("taken.html");
+    std::fs::write(&file, "x").unwrap();
+    for (args, needle) in [
+        (
+            vec![
+                "check",
+                "fixtures/logs/intact.csv",
+                "fixtures/logs/rear_degraded.csv",
+                "--report",
+                file.to_str().unwrap(),
+            ],
+            "several logs need a directory",
+        ),
+        (
+            vec!["check", "fixtures/logs/intact.csv", "./fixtures/logs/intact.csv", "--report", "target/report-twins"],
+            "two logs are named intact",
+        ),
+    ] {
+        let run = vdamp_at_root(&args);
+        assert_eq!(run.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(needle), "{err}");
+    }
+}

@@ -27,6 +27,30 @@ pub struct AxleLimit {
     /// Smallest ratio between the limit and a correctly judged value on either side (≥ 1): how far the
     /// limit is from the nearest crossing it judges right.
     pub margin: f64,
+    /// The intact axles' values at the [`PERCENTILES`] (where the fleet's intact cars fall, for reports).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub intact_percentiles: [f64; 5],
+    /// The oil-empty axles' values at the [`PERCENTILES`].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub degraded_percentiles: [f64; 5],
+}
+
+/// The shares, %, at which [`AxleLimit`] gives the two groups' values: the middle 50 % and 90 % of each
+/// and its median.
+pub const PERCENTILES: [f64; 5] = [5.0, 25.0, 50.0, 75.0, 95.0];
+
+/// `values` at the [`PERCENTILES`] (the nearest rank of the sorted values); NaN for no values.
+#[must_use]
+pub fn percentiles(values: &[f64]) -> [f64; 5] {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    PERCENTILES.map(|p| {
+        if sorted.is_empty() {
+            return f64::NAN;
+        }
+        let rank = p / 100.0 * (sorted.len() - 1) as f64;
+        sorted[(rank + 0.5) as usize]
+    })
 }
 
 impl AxleLimit {
@@ -121,12 +145,26 @@ pub fn choose_threshold(
         degraded_min,
         separation: if geometric { degraded_min / intact_max } else { degraded_min - intact_max },
         margin,
+        intact_percentiles: percentiles(intact),
+        degraded_percentiles: percentiles(degraded),
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn percentiles_are_the_nearest_ranks() {
+        let values: Vec<f64> = (0..=100).rev().map(f64::from).collect();
+        assert_eq!(percentiles(&values), [5.0, 25.0, 50.0, 75.0, 95.0]);
+        assert_eq!(percentiles(&[3.0]), [3.0; 5]);
+        assert_eq!(percentiles(&[1.0, 2.0, 3.0, 4.0, 5.0]), [1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert!(percentiles(&[]).iter().all(|p| p.is_nan()));
+        let l = choose_limit(&[1.0, 2.0, 4.0], &[16.0, 20.0]).expect("both groups");
+        assert_eq!(l.intact_percentiles, [1.0, 2.0, 2.0, 4.0, 4.0]);
+        assert_eq!(l.degraded_percentiles, [16.0, 16.0, 20.0, 20.0, 20.0]);
+    }
 
     #[test]
     fn separable_groups_get_the_geometric_midpoint() {

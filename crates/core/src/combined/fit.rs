@@ -170,6 +170,8 @@ pub fn fit(
             limit: 0.0,
             intact_max: chosen.intact_max - chosen.limit,
             degraded_min: chosen.degraded_min - chosen.limit,
+            intact_percentiles: chosen.intact_percentiles.map(|s| s - chosen.limit),
+            degraded_percentiles: chosen.degraded_percentiles.map(|s| s - chosen.limit),
             ..chosen
         });
     }

@@ -58,6 +58,12 @@ pub struct AxleSelection {
     pub separation: f64,
     /// See [`AxleLimit::margin`].
     pub margin: f64,
+    /// Where the sweep's intact axles' K fall: at 5, 25, 50, 75 and 95 % ([`sig`]); absent from older files.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub intact_percentiles: Option<[f64; 5]>,
+    /// The same for the oil-empty axles.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub oil_empty_percentiles: Option<[f64; 5]>,
 }
 
 /// How the combined method's threshold of one axle was chosen.
@@ -74,6 +80,13 @@ pub struct FitSelection {
     pub false_passes: usize,
     /// Smallest oil-empty score minus the largest intact one.
     pub score_gap: f64,
+    /// Where the intact axles' held-out scores fall: at 5, 25, 50, 75 and 95 % ([`sig`]); absent from older
+    /// files.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub intact_percentiles: Option<[f64; 5]>,
+    /// The same for the oil-empty axles.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub oil_empty_percentiles: Option<[f64; 5]>,
 }
 
 /// The `selection` object of the file.
@@ -132,6 +145,8 @@ impl LimitsFile {
             oil_empty_min: sig(l.degraded_min),
             separation: sig(l.separation),
             margin: sig(l.margin),
+            intact_percentiles: Some(l.intact_percentiles.map(sig)),
+            oil_empty_percentiles: Some(l.degraded_percentiles.map(sig)),
         };
         let fitted = |l: &AxleLimit| FitSelection {
             intact_crossings: l.intact,
@@ -139,6 +154,8 @@ impl LimitsFile {
             false_fails: l.false_fails,
             false_passes: l.false_passes,
             score_gap: sig(l.separation),
+            intact_percentiles: Some(l.intact_percentiles.map(sig)),
+            oil_empty_percentiles: Some(l.degraded_percentiles.map(sig)),
         };
         let mut derivation_text = alloc::format!(
             "vdamp sweep: top {} parameter sets of {registry} x levels {} x cases {} at {:?} km/h, {:?} deg, friction x {:?}, {}, {}: \
@@ -259,6 +276,38 @@ pub enum LimitsError {
     },
 }
 
+/// Where the sweep's intact and oil-empty axles fell, as a limit file's `selection` gives it: per axle the K
+/// values (`front`, `rear`) and the combined method's held-out scores (`combined_front`, `combined_rear`),
+/// each at 5, 25, 50, 75 and 95 %. Every part is optional: older files and hand-written ones have none.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+pub struct FleetPercentiles {
+    /// The front axle's K.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub front: Option<GroupPercentiles>,
+    /// The rear axle's K.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub rear: Option<GroupPercentiles>,
+    /// The front axle's combined score.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub combined_front: Option<GroupPercentiles>,
+    /// The rear axle's combined score.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub combined_rear: Option<GroupPercentiles>,
+}
+
+/// One axle's values of the intact and of the oil-empty crossings at 5, 25, 50, 75 and 95 %.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Deserialize))]
+pub struct GroupPercentiles {
+    /// The intact axles'.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub intact_percentiles: Option<[f64; 5]>,
+    /// The oil-empty axles'.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub oil_empty_percentiles: Option<[f64; 5]>,
+}
+
 /// A limit file as `vdamp check` and the Python module read it: what [`LimitsFile`] writes, with everything
 /// but `method`, `front` and `rear` optional, so that a hand-written file of the paper's method is enough.
 /// The front-ends parse the JSON (and name file, line and column); [`LimitsInput::checked`] applies the rules.
@@ -274,10 +323,11 @@ pub struct LimitsInput {
     /// How the limits were derived.
     #[cfg_attr(feature = "serde", serde(default))]
     pub derivation: String,
-    /// Whether the file has the derivation's figures (they are not read).
+    /// Of the derivation's figures, where the sweep's intact and oil-empty axles fall (for reports); the rest
+    /// is not read.
     #[cfg(feature = "serde")]
     #[serde(default)]
-    pub selection: Option<serde::de::IgnoredAny>,
+    pub selection: Option<FleetPercentiles>,
     /// The combined method's model (required for `"method": "combined"`).
     #[cfg_attr(feature = "serde", serde(default))]
     pub combined: Option<CombinedModel>,
