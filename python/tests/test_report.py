@@ -158,3 +158,23 @@ def test_the_report_shows_its_verdict_in_a_browser(
     (SCREENSHOTS / f"{Path(log).stem}.pdf").write_bytes(pdf)
     pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf))
     assert pages == 1, f"{log}: the printed report has {pages} pages"
+
+
+def test_to_html_is_the_cli_report(cli: Path, tmp_path: Path) -> None:
+    import vdamp
+
+    for log, _, _ in CASES:
+        page = tmp_path / "cli.html"
+        subprocess.run([str(cli), "check", "--quiet", log, "--report", str(page)], check=False)
+        assert vdamp.check(log).to_html() == page.read_text(), log
+
+
+def test_a_streamed_result_has_its_report() -> None:
+    import vdamp
+
+    sim = vdamp.simulate(condition="rear_degraded", speed_kmh=8.0, seed=3)
+    evaluator = vdamp.Evaluator(wheelbase_m=2.791)
+    results = [evaluator.push(*s) for s in zip(sim.t, sim.ax, sim.ay, sim.az, sim.wx, sim.wy, sim.wz)]
+    streamed = next(r for r in results if r is not None)
+    page = streamed.to_html()
+    assert "The rear axle's dampers are worn" in page and "verdict <code>rear_degraded</code>" in page

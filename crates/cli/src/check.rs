@@ -18,6 +18,7 @@ use serde::Serialize;
 use vdamp_core::criterion::{CriterionConfig, Evaluation};
 use vdamp_core::evaluator::{Evaluator, Method, MethodName};
 use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
+use vdamp_core::report;
 pub use vdamp_core::sweep::limits::LimitsInput as LimitsFile;
 
 use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
@@ -261,17 +262,19 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     for (i, path) in args.logs.iter().enumerate() {
         let checked = checker.check(path);
         if let Some(out) = reports.get(i) {
-            let ctx = crate::report::Context {
-                method: checker.method().kind(),
-                limits: &limits_file,
+            let kind = checker.method().kind();
+            let ctx = report::Context {
+                method: kind,
+                fleet: limits_file.fleet_percentiles(kind),
                 limits_source: &limits_source,
+                derivation: &limits_file.derivation,
                 cfg,
             };
-            let series = checked.judged.as_ref().map(|(_, samples)| crate::report::Series {
+            let series = checked.judged.as_ref().map(|(_, samples)| report::Series {
                 samples,
                 pitch_rate: checker.evaluator().last_pitch_rate(samples.len()),
             });
-            let page = crate::report::html(&checked.result, series.as_ref(), &ctx);
+            let page = report::html(&checked.result, series.as_ref(), &ctx);
             std::fs::write(out, page)
                 .map_err(|e| CliError::output(format!("{}: cannot write the report: {e}", out.display())))?;
         }

@@ -7,7 +7,6 @@ mod check;
 mod error;
 mod fleet;
 mod plot;
-mod report;
 mod sensitivity;
 mod simulate;
 mod sweep;

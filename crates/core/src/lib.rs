@@ -25,6 +25,7 @@ pub mod judge;
 pub mod log;
 mod math;
 pub mod model;
+pub mod report;
 pub mod rng;
 pub mod road;
 pub mod sample;

@@ -250,6 +250,8 @@ pub struct Judged {
     pub spectra: Vec<f64>,
     /// Frequency spacing of the spectra, Hz.
     pub bin_hz: f64,
+    /// The samples judged, for the report.
+    pub samples: Vec<Sample>,
 }
 
 impl Judged {
@@ -264,7 +266,31 @@ impl Judged {
             pitch_rate: evaluator.last_pitch_rate(samples.len()).to_vec(),
             spectra: (0..4).flat_map(|i| evaluator.last_spectrum(i).iter().copied()).collect(),
             bin_hz: evaluator.bin_hz(),
+            samples: samples.to_vec(),
         }
+    }
+}
+
+/// What a result's inspection report needs beside its log (owned; shared by the results of one call).
+#[derive(Debug)]
+pub struct ReportSettings {
+    method: MethodName,
+    fleet: [Option<vdamp_core::sweep::limits::GroupPercentiles>; 2],
+    limits_source: String,
+    derivation: String,
+    cfg: CriterionConfig,
+}
+
+impl ReportSettings {
+    /// The settings of results judged by `method` with `limits` (from `source`) and `cfg`.
+    pub fn new(limits: &LimitsFile, source: String, method: &Method, cfg: CriterionConfig) -> std::sync::Arc<Self> {
+        std::sync::Arc::new(Self {
+            method: method.kind(),
+            fleet: limits.fleet_percentiles(method.kind()),
+            limits_source: source,
+            derivation: limits.derivation.clone(),
+            cfg,
+        })
     }
 }
 
@@ -297,6 +323,9 @@ pub struct PyCheckResult {
     pitch_rate: Option<Py<PyArray1<f64>>>,
     spectra: Option<Py<PyArray2<f64>>>,
     frequencies: Option<Py<PyArray1<f64>>>,
+    /// The samples and the pitch rate, for the report.
+    evidence: Option<(Vec<Sample>, Vec<f64>)>,
+    report: std::sync::Arc<ReportSettings>,
 }
 
 impl PyCheckResult {
@@ -310,6 +339,7 @@ impl PyCheckResult {
         method: &'static str,
         outcome: Outcome,
         raise_on_refusal: bool,
+        report: std::sync::Arc<ReportSettings>,
     ) -> PyResult<Self> {
         match outcome {
             Ok(j) => {
@@ -325,9 +355,11 @@ impl PyCheckResult {
                     error: None,
                     evaluation: Some(j.evaluation),
                     t: Some(PyArray1::from_vec(py, j.t).unbind()),
-                    pitch_rate: Some(PyArray1::from_vec(py, j.pitch_rate).unbind()),
+                    pitch_rate: Some(PyArray1::from_slice(py, &j.pitch_rate).unbind()),
                     spectra: Some(spectra.unbind()),
                     frequencies: Some(PyArray1::from_iter(py, (0..bins).map(|k| k as f64 * j.bin_hz)).unbind()),
+                    evidence: Some((j.samples, j.pitch_rate)),
+                    report,
                 })
             }
             Err(failure) => {
@@ -348,8 +380,24 @@ impl PyCheckResult {
                     pitch_rate: None,
                     spectra: None,
                     frequencies: None,
+                    evidence: None,
+                    report,
                 })
             }
+        }
+    }
+}
+
+impl PyCheckResult {
+    /// What `vdamp check` reports for this log.
+    fn record(&self) -> Record {
+        match &self.evaluation {
+            Some(e) => {
+                let mut record = Record::judged(self.file.clone(), e, &[]);
+                record.warnings.clone_from(&self.warnings);
+                record
+            }
+            None => Record::refused(self.file.clone(), self.reason.clone().unwrap_or_default()),
         }
     }
 }
@@ -480,15 +528,26 @@ impl PyCheckResult {
 
     /// The CLI's per-file JSON object (`vdamp check --format json`, schema `vdamp-check-1`).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let record = match &self.evaluation {
-            Some(e) => {
-                let mut record = Record::judged(self.file.clone(), e, &[]);
-                record.warnings.clone_from(&self.warnings);
-                record
-            }
-            None => Record::refused(self.file.clone(), self.reason.clone().unwrap_or_default()),
-        };
-        crate::convert::to_python(py, &record)
+        crate::convert::to_python(py, &self.record())
+    }
+
+    /// The inspection report of `vdamp check --report`: one self-contained HTML page that prints on one A4
+    /// sheet (the verdict, each axle's deciding value on the fleet's scale, the evidence, the method).
+    fn to_html(&self, py: Python<'_>) -> String {
+        let record = self.record();
+        let r = &self.report;
+        py.detach(|| {
+            let ctx = vdamp_core::report::Context {
+                method: r.method,
+                fleet: r.fleet,
+                limits_source: &r.limits_source,
+                derivation: &r.derivation,
+                cfg: r.cfg,
+            };
+            let series =
+                self.evidence.as_ref().map(|(samples, pitch_rate)| vdamp_core::report::Series { samples, pitch_rate });
+            vdamp_core::report::html(&record, series.as_ref(), &ctx)
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -545,9 +604,10 @@ fn check(
     accel_unit: &str,
     box_side: &str,
 ) -> PyResult<Py<PyAny>> {
-    let limits = self::limits(limits)?;
+    let (limits, source) = self::limits_with_source(limits)?;
     let cfg = criterion_config(py, box_side)?;
     let method = judging_method(py, &limits, method)?;
+    let report = ReportSettings::new(&limits, source, &method, cfg);
     if let Some(l) = wheelbase {
         vdamp_core::judge::check_wheelbase_override(l)
             .map_err(|e| crate::errors::parameter_named(py, format!("wheelbase {e}"), "wheelbase", l))?;
@@ -577,7 +637,7 @@ fn check(
     });
     let mut results = Vec::with_capacity(outcomes.len());
     for (file, outcome) in outcomes {
-        results.push(PyCheckResult::new(py, file, method.name(), outcome, raise_on_refusal)?);
+        results.push(PyCheckResult::new(py, file, method.name(), outcome, raise_on_refusal, report.clone())?);
     }
     if single {
         let result = results.pop().ok_or_else(|| parameter("no log"))?;

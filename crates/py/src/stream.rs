@@ -8,7 +8,7 @@ use vdamp_core::evaluator::StreamingEvaluator;
 use vdamp_core::signal::EsdPlan;
 use vdamp_core::Sample;
 
-use crate::check::{Judged, PyCheckResult};
+use crate::check::{Judged, PyCheckResult, ReportSettings};
 use crate::convert::f64_vec;
 use crate::errors::{parameter, parameter_named};
 use crate::log::Failure;
@@ -27,6 +27,7 @@ pub struct PyEvaluator {
     capacity: usize,
     raise_on_refusal: bool,
     finished: bool,
+    report: std::sync::Arc<ReportSettings>,
 }
 
 impl PyEvaluator {
@@ -46,7 +47,7 @@ impl PyEvaluator {
             }
             Err(r) => Err(Failure::Refusal(*r)),
         };
-        PyCheckResult::new(py, None, self.method, outcome, self.raise_on_refusal)
+        PyCheckResult::new(py, None, self.method, outcome, self.raise_on_refusal, self.report.clone())
     }
 }
 
@@ -76,13 +77,14 @@ impl PyEvaluator {
                 capacity,
             ));
         }
-        let limits = crate::check::limits(limits)?;
+        let (limits, source) = crate::check::limits_with_source(limits)?;
         let method = crate::check::judging_method(py, &limits, method)?;
         let cfg = crate::check::criterion_config(py, box_side)?;
+        let report = ReportSettings::new(&limits, source, &method, cfg);
         let mut inner = StreamingEvaluator::new(cfg, limits.limits(), wheelbase_m, capacity);
         let name = method.name();
         inner.set_method(method);
-        Ok(Self { inner, method: name, wheelbase_m, capacity, raise_on_refusal, finished: false })
+        Ok(Self { inner, method: name, wheelbase_m, capacity, raise_on_refusal, finished: false, report })
     }
 
     /// Takes one 100 Hz sample; returns the result once, when the crossing is complete, else None.

@@ -351,6 +351,17 @@ impl LimitsInput {
         Ok(self)
     }
 
+    /// Where the sweep's intact and oil-empty axles fell, front and rear, in the value `method` decides by:
+    /// the combined score, or K. `None` for an axle the file has no figures for.
+    #[cfg(feature = "serde")]
+    pub fn fleet_percentiles(&self, method: MethodName) -> [Option<GroupPercentiles>; 2] {
+        let Some(s) = &self.selection else { return [None, None] };
+        match method {
+            MethodName::Combined => [s.combined_front, s.combined_rear],
+            MethodName::PaperEsd => [s.front, s.rear],
+        }
+    }
+
     /// The K limits.
     pub fn limits(&self) -> crate::criterion::Limits {
         crate::criterion::Limits { front: self.front, rear: self.rear }

@@ -1,32 +1,40 @@
-//! `vdamp check --report`: the inspection report a station hands out, one self-contained HTML file per log
-//! (inline SVG and CSS, no script, nothing fetched) that prints on one A4 page. It leads with the verdict,
+//! The inspection report a station hands out (`vdamp check --report`, Python's `CheckResult.to_html()`): one
+//! self-contained HTML page per log (inline SVG and CSS, no script, nothing fetched) that prints on one A4
+//! sheet. It leads with the verdict,
 //! shows each axle's deciding value against its threshold on a scale of where the sweep's intact and
 //! oil-empty cars fell, then the evidence (the pitch rate with its four ranges, the vertical motion of the
 //! body above each axle), the crossing's figures and warnings, and the method with the source of its limits.
 //! A refused log's report says why and what to do.
 
-use std::fmt::Write as _;
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt::Write as _;
 
-use vdamp_core::criterion::{AxleResult, CriterionConfig, Range};
-use vdamp_core::evaluator::MethodName;
-use vdamp_core::sweep::limits::GroupPercentiles;
-use vdamp_core::Sample;
-
-use crate::check::{FileResult, LimitsFile};
+use crate::criterion::{AxleResult, CriterionConfig, Range};
+use crate::evaluator::MethodName;
+use crate::judge::Record;
+use crate::sample::Sample;
+use crate::sweep::limits::GroupPercentiles;
 
 /// What a report is made from beside the log's result.
+#[derive(Clone, Debug)]
 pub struct Context<'a> {
     /// The method the log was judged with.
     pub method: MethodName,
-    /// The limits file (its percentiles place the fleet on the scales).
-    pub limits: &'a LimitsFile,
+    /// Where the sweep's intact and oil-empty axles fell in the deciding value, front and rear (from the limits
+    /// file, [`crate::sweep::limits::LimitsInput::fleet_percentiles`]); `None` draws the scale without them.
+    pub fleet: [Option<GroupPercentiles>; 2],
     /// Where the limits came from, as `vdamp check` names it.
     pub limits_source: &'a str,
+    /// How the limits were derived (the limits file's `derivation`).
+    pub derivation: &'a str,
     /// The criterion settings (the box's place, for the body's ends).
     pub cfg: CriterionConfig,
 }
 
 /// The evidence series of a judged log.
+#[derive(Clone, Copy, Debug)]
 pub struct Series<'a> {
     /// The log's samples.
     pub samples: &'a [Sample],
@@ -40,7 +48,8 @@ const RANGE_COLOURS: [&str; 4] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"];
 const RANGE_NAMES: [&str; 4] = ["front excitation", "front oscillation", "rear excitation", "rear oscillation"];
 
 /// The report of one log, a whole HTML document.
-pub fn html(record: &FileResult, series: Option<&Series<'_>>, ctx: &Context<'_>) -> String {
+#[must_use]
+pub fn html(record: &Record, series: Option<&Series<'_>>, ctx: &Context<'_>) -> String {
     let file = record.file.as_deref().unwrap_or("log");
     let mut page = String::new();
     let _ = write!(
@@ -66,9 +75,7 @@ pub fn html(record: &FileResult, series: Option<&Series<'_>>, ctx: &Context<'_>)
             record.verdict
         );
         page.push_str("<section class=\"axles\">\n");
-        for (name, axle, fleet) in
-            [("Front axle", &e.front, fleet_of(ctx, 0)), ("Rear axle", &e.rear, fleet_of(ctx, 1))]
-        {
+        for (name, axle, fleet) in [("Front axle", &e.front, ctx.fleet[0]), ("Rear axle", &e.rear, ctx.fleet[1])] {
             axle_card(&mut page, name, axle, fleet, ctx.method);
         }
         page.push_str("</section>\n");
@@ -157,16 +164,6 @@ fn relative(f: GroupPercentiles, limit: f64) -> GroupPercentiles {
     }
 }
 
-fn fleet_of(ctx: &Context<'_>, axle: usize) -> Option<GroupPercentiles> {
-    let s = ctx.limits.selection.as_ref()?;
-    match (ctx.method, axle) {
-        (MethodName::Combined, 0) => s.combined_front,
-        (MethodName::Combined, _) => s.combined_rear,
-        (_, 0) => s.front,
-        _ => s.rear,
-    }
-}
-
 #[derive(Clone, Copy, PartialEq)]
 enum Scale {
     Linear,
@@ -178,7 +175,7 @@ enum Scale {
 /// score (threshold 0) or K / limit (threshold 1, drawn on a log scale).
 fn scale(value: f64, fleet: Option<GroupPercentiles>, kind: Scale, pass: bool) -> String {
     let threshold = if kind == Scale::Log { 1.0 } else { 0.0 };
-    let map_in = |v: f64| if kind == Scale::Log { v.max(1e-6).log10() } else { v };
+    let map_in = |v: f64| if kind == Scale::Log { crate::math::ln(v.max(1e-6)) / core::f64::consts::LN_10 } else { v };
     let intact = fleet.and_then(|f| f.intact_percentiles);
     let worn = fleet.and_then(|f| f.oil_empty_percentiles);
     let mut lo = map_in(threshold).min(map_in(value));
@@ -399,7 +396,7 @@ fn chart(
             write!(svg, "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>", left - 4.0, y(v) + 3.0, tick(v));
     }
     let step = if window.1 - window.0 > 6.0 { 1.0 } else { 0.5 };
-    let mut tick_s = (window.0 / step).ceil() * step;
+    let mut tick_s = crate::math::ceil(window.0 / step) * step;
     while tick_s <= window.1 {
         let _ = write!(
             svg,
@@ -466,7 +463,7 @@ fn method_section(page: &mut String, ctx: &Context<'_>) {
          loss was not validated. Limits and accuracy come from simulated crossings of the German fleet's parameter \
          space.</p></footer>",
         escape(ctx.limits_source),
-        escape(derivation_summary(&ctx.limits.derivation)),
+        escape(derivation_summary(ctx.derivation)),
         env!("CARGO_PKG_VERSION")
     );
 }
