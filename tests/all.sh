@@ -36,12 +36,30 @@ chromium --version
 step "Python: venv with the test tools (maturin, pytest, mypy, websocket-client)"
 python3 -m venv --clear "$VENV"
 "${PIP[@]}" install maturin pytest mypy websocket-client
-step "Python: pip install '.[plot,pandas,dask]' (maturin, release build)"
-"${PIP[@]}" install '.[plot,pandas,dask]'
+# `pip install .` is `pip wheel .` and an install of that wheel; done in two steps, the one abi3 wheel (CPython 3.9
+# and later) is also installed into every other CPython 3.9+ this machine has, and a crossing judged there.
+step "Python: pip wheel . (maturin, release build: the abi3 wheel)"
+rm -rf target/wheels
+"${PIP[@]}" wheel . --no-deps -w target/wheels
+WHEEL=$(ls target/wheels/vdamp-*-cp39-abi3-*.whl)
+step "Python: pip install '$WHEEL[plot,pandas,dask]'"
+"${PIP[@]}" install "$WHEEL[plot,pandas,dask]"
 step "Python: pytest"
 "$VENV/bin/python" -m pytest python/tests -q
 step "Python: mypy (strict) and stubtest"
 "$VENV/bin/python" -m mypy
 "$VENV/bin/python" -m mypy.stubtest vdamp._vdamp
+MAIN_VERSION=$("$VENV/bin/python" -c 'import sys; print(sys.version_info[:2])')
+for other in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.*/bin/python3 python3.9 python3.10 python3.12 python3.13 python3.14; do
+    version=$("$other" -c 'import sys, venv; print(sys.version_info[:2])' 2>/dev/null) || continue
+    "$other" -c 'import sys; sys.exit(sys.version_info < (3, 9))' || continue
+    [ "$version" != "$MAIN_VERSION" ] && [[ " ${TRIED:-} " != *" $version "* ]] || continue
+    TRIED="${TRIED:-} $version"
+    step "Python: the same wheel under $other ($version)"
+    OTHER_VENV="target/venv-other"
+    "$other" -m venv --clear "$OTHER_VENV"
+    "$OTHER_VENV/bin/python" -m pip --disable-pip-version-check --quiet install "$WHEEL"
+    "$OTHER_VENV/bin/python" python/tests/abi3_smoke.py
+done
 
 step "done"

@@ -144,3 +144,10 @@ def test_floor_band_energies_are_a_windows_by_bands_array() -> None:
     # An oil-empty rear leaves the rear end swinging after its climb: the rear free window's 1-2 Hz band.
     assert rear_worn.floor_band_energies[3, 1] > intact.floor_band_energies[3, 1] + 1.0
     assert vdamp.check("fixtures/bad/truncated.csv").floor_band_energies is None
+
+
+def test_the_module_is_the_stable_abi_build() -> None:
+    import vdamp._vdamp
+
+    # One wheel for CPython 3.9 and later (pyo3's abi3-py39): the module's file carries the abi3 tag.
+    assert vdamp._vdamp.__file__ is not None and vdamp._vdamp.__file__.endswith(".abi3.so")

@@ -31,7 +31,7 @@ pub fn float_array<'py>(value: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound
 /// A dict (or JSON text) as JSON text for serde.
 pub fn json_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(text) = value.cast::<PyString>() {
-        return Ok(text.to_str()?.to_owned());
+        return Ok(text.to_cow()?.into_owned());
     }
     let json = value.py().import("json")?;
     json.call_method1("dumps", (value,))?.extract()

@@ -215,7 +215,7 @@ pub fn read_options(
     let mut opts = ReadOptions::default();
     if let Some(columns) = columns {
         let spec = if let Ok(text) = columns.cast::<PyString>() {
-            text.to_str()?.to_owned()
+            text.to_cow()?.into_owned()
         } else {
             let mapping = columns.cast::<PyMapping>().map_err(|_| {
                 parameter("`columns` must be a text `t=time,wy=gyro_y` or a mapping {\"wy\": \"gyro_y\"}")

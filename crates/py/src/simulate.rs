@@ -28,7 +28,7 @@ pub(crate) fn vehicle(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyRes
 /// The bump's shape from a name or a table of `(x_m, height_m)` points.
 fn bump_shape(py: Python<'_>, bump: &Bound<'_, PyAny>, ramp_mm: f64) -> PyResult<BumpShape> {
     if let Ok(name) = bump.cast::<PyString>() {
-        return match name.to_str()? {
+        return match name.to_cow()?.as_ref() {
             "circular" => Ok(BumpShape::CircularSegment),
             "trapezoid" => Ok(BumpShape::Trapezoid { ramp_m: ramp_mm / 1e3 }),
             "cosine" => Ok(BumpShape::Cosine),
