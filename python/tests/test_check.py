@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 import vdamp
@@ -65,7 +66,7 @@ def test_options_equal_the_cli(cli: Path) -> None:
     path = "fixtures/logs/intact.csv"
     limits = {"method": "paper_esd", "front": 100.0, "rear": 5000.0}
     report = run_cli(cli, "check", "--format", "json", "--wheelbase", "2.7", "--limits", "fixtures/limits/default.json", path)
-    assert_same(vdamp.check(path, wheelbase=2.7, limits="fixtures/limits/default.json").to_dict(), report["results"][0])
+    assert_same(vdamp.check(path, wheelbase_m=2.7, limits="fixtures/limits/default.json").to_dict(), report["results"][0])
     assert vdamp.check(path).method == vdamp.DEFAULT_LIMITS["method"]
     strict = vdamp.check(path, limits=limits)
     assert strict.method == "paper_esd" and strict.front is not None and strict.front.score is None
@@ -151,3 +152,49 @@ def test_the_module_is_the_stable_abi_build() -> None:
 
     # One wheel for CPython 3.9 and later (pyo3's abi3-py39): the module's file carries the abi3 tag.
     assert vdamp._vdamp.__file__ is not None and vdamp._vdamp.__file__.endswith(".abi3.so")
+
+
+def test_a_log_from_arrays_is_judged_as_its_file() -> None:
+    log = vdamp.read_log("fixtures/logs/front_degraded.csv")
+    own = vdamp.Log.from_arrays(
+        log.t, log.ax, log.ay, log.az, log.wx, log.wy, log.wz, wheelbase_m=log.wheelbase_m, vehicle="mine"
+    )
+    assert len(own) == len(log) and own.channels == log.channels and own.vehicle == "mine"
+    assert np.array_equal(own.az, log.az) and np.array_equal(own.t, log.t)
+    assert vdamp.check(own).to_dict()["front"] == vdamp.check(log).to_dict()["front"]
+    # Channels left out are absent, as in a file without them: no az, the paper's K alone, with a warning.
+    pitch_only = vdamp.Log.from_arrays(log.t, wy=log.wy, wheelbase_m=2.791)
+    assert pitch_only.channels == ["wy"] and pitch_only.az is None
+    assert any("no az" in w for w in vdamp.check(pitch_only).warnings)
+    # Another rate is resampled to 100 Hz by the reader's rules.
+    t200 = np.arange(0.0, 8.0, 0.005)
+    wy200 = np.interp(t200, log.t, log.wy)
+    resampled = vdamp.Log.from_arrays(t200, wy=wy200, wheelbase_m=2.791)
+    assert resampled.sample_rate_hz == 100.0 and abs(len(resampled) - 800) <= 1
+
+
+def test_a_log_from_arrays_names_the_sample_the_reader_refuses() -> None:
+    log = vdamp.read_log("fixtures/logs/intact.csv")
+    az = np.array(log.az)
+    az[17] = np.nan
+    with pytest.raises(vdamp.LogFormatError) as caught:
+        vdamp.Log.from_arrays(log.t, log.ax, log.ay, az, log.wx, log.wy, log.wz, wheelbase_m=2.791)
+    assert caught.value.row == 17 and caught.value.column_name == "az"
+    assert str(caught.value).startswith("sample 17 of `az`: ")
+    t = np.array(log.t)
+    t[40] = t[39]
+    with pytest.raises(vdamp.LogFormatError) as caught:
+        vdamp.Log.from_arrays(t, wy=log.wy)
+    assert caught.value.row == 40
+    with pytest.raises(vdamp.ParameterError, match="`az` has 3 values"):
+        vdamp.Log.from_arrays(log.t, az=[9.8, 9.8, 9.8], wy=log.wy)
+    with pytest.raises(vdamp.ParameterError, match="`wy` is required"):
+        vdamp.Log.from_arrays(log.t, az=log.az)
+
+
+def test_wheelbase_is_the_deprecated_name_of_wheelbase_m() -> None:
+    with pytest.warns(DeprecationWarning, match="wheelbase_m"):
+        old = vdamp.check("fixtures/logs/intact.csv", wheelbase=2.7)
+    assert old.to_dict() == vdamp.check("fixtures/logs/intact.csv", wheelbase_m=2.7).to_dict()
+    with pytest.raises(vdamp.ParameterError, match="give `wheelbase_m` only"):
+        vdamp.check("fixtures/logs/intact.csv", wheelbase=2.7, wheelbase_m=2.7)

@@ -108,7 +108,7 @@ def test_invalid_parameters_raise_parameter_error(tmp_path: Path) -> None:
         (lambda: vdamp.simulate(bump="square"), "bump"),
         (lambda: vdamp.simulate(step_ms=3.0), "step_s"),
         (lambda: vdamp.simulate(vehicle={**vdamp.example_vehicle(), "mass_kg": -5.0}), "mass_kg"),
-        (lambda: vdamp.check("fixtures/logs/intact.csv", wheelbase=9.0), "wheelbase"),
+        (lambda: vdamp.check("fixtures/logs/intact.csv", wheelbase_m=9.0), "wheelbase_m"),
         (lambda: vdamp.check("fixtures/logs/intact.csv", gyro_unit="rpm"), "gyro unit"),
         (lambda: vdamp.check("fixtures/logs/intact.csv", columns="wy"), "column mapping"),
         (lambda: vdamp.read_log("fixtures/logs/intact.csv", columns={"wy": "a", "wx": "a"}), "column mapping"),

@@ -90,6 +90,19 @@ class Log:
     @property
     def path(self) -> Optional[str]: ...
     def to_csv(self) -> str: ...
+    @staticmethod
+    def from_arrays(
+        t: ArrayLike,
+        ax: Optional[ArrayLike] = None,
+        ay: Optional[ArrayLike] = None,
+        az: Optional[ArrayLike] = None,
+        wx: Optional[ArrayLike] = None,
+        wy: Optional[ArrayLike] = None,
+        wz: Optional[ArrayLike] = None,
+        *,
+        wheelbase_m: Optional[float] = None,
+        vehicle: Optional[str] = None,
+    ) -> Log: ...
     def __len__(self) -> int: ...
 
 def read_log(path: _Path, *, columns: _Columns = None, gyro_unit: str = "rad/s", accel_unit: str = "m/s2") -> Log: ...
@@ -199,7 +212,7 @@ class CheckResult:
 def check(  # type: ignore[overload-overlap]  # a str is an Iterable too: the first overload wins
     logs: Union[_Path, Log],
     *,
-    wheelbase: Optional[float] = None,
+    wheelbase_m: Optional[float] = None,
     limits: _Limits = None,
     method: Optional[str] = None,
     raise_on_refusal: bool = False,
@@ -207,12 +220,13 @@ def check(  # type: ignore[overload-overlap]  # a str is an Iterable too: the fi
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
     box_side: str = "left",
+    wheelbase: Optional[float] = None,
 ) -> CheckResult: ...
 @overload
 def check(
     logs: Iterable[Union[_Path, Log]],
     *,
-    wheelbase: Optional[float] = None,
+    wheelbase_m: Optional[float] = None,
     limits: _Limits = None,
     method: Optional[str] = None,
     raise_on_refusal: bool = False,
@@ -220,6 +234,7 @@ def check(
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
     box_side: str = "left",
+    wheelbase: Optional[float] = None,
 ) -> list[CheckResult]: ...
 
 @final

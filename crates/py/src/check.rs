@@ -588,14 +588,14 @@ impl Input {
 /// Judges one log (a path or a `Log`) or a sequence of them.
 #[pyfunction]
 #[pyo3(signature = (
-    logs, *, wheelbase = None, limits = None, method = None, raise_on_refusal = false, columns = None,
-    gyro_unit = "rad/s", accel_unit = "m/s2", box_side = "left"
+    logs, *, wheelbase_m = None, limits = None, method = None, raise_on_refusal = false, columns = None,
+    gyro_unit = "rad/s", accel_unit = "m/s2", box_side = "left", wheelbase = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn check(
     py: Python<'_>,
     logs: &Bound<'_, PyAny>,
-    wheelbase: Option<f64>,
+    wheelbase_m: Option<f64>,
     limits: Option<&Bound<'_, PyAny>>,
     method: Option<&str>,
     raise_on_refusal: bool,
@@ -603,14 +603,30 @@ fn check(
     gyro_unit: &str,
     accel_unit: &str,
     box_side: &str,
+    wheelbase: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
     let (limits, source) = self::limits_with_source(limits)?;
     let cfg = criterion_config(py, box_side)?;
     let method = judging_method(py, &limits, method)?;
     let report = ReportSettings::new(&limits, source, &method, cfg);
+    let wheelbase = match (wheelbase_m, wheelbase) {
+        (Some(_), Some(_)) => {
+            return Err(parameter("give `wheelbase_m` only: `wheelbase` is its deprecated name"));
+        }
+        (None, Some(l)) => {
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+                c"check(wheelbase=...) is deprecated: use wheelbase_m=...",
+                1,
+            )?;
+            Some(l)
+        }
+        (given, None) => given,
+    };
     if let Some(l) = wheelbase {
         vdamp_core::judge::check_wheelbase_override(l)
-            .map_err(|e| crate::errors::parameter_named(py, format!("wheelbase {e}"), "wheelbase", l))?;
+            .map_err(|e| crate::errors::parameter_named(py, format!("wheelbase_m {e}"), "wheelbase_m", l))?;
     }
     let opts = read_options(py, columns, gyro_unit, accel_unit)?;
     let single = logs.cast::<PyLog>().is_ok() || logs.extract::<PathBuf>().is_ok();

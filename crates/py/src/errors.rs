@@ -139,6 +139,18 @@ pub fn log_error(py: Python<'_>, err: &LogError, path: Option<&str>) -> PyErr {
     })
 }
 
+/// A `LogFormatError` for sample `index` (0-based) of a log built from arrays: `row` is the index,
+/// `column_name` the array's name.
+pub fn sample_error(py: Python<'_>, err: &LogError, index: usize) -> PyErr {
+    let array = err.column_name.as_deref().map(|c| format!(" of `{c}`")).unwrap_or_default();
+    with_attributes(py, LogFormatError::new_err(format!("sample {index}{array}: {}", err.kind)), |e| {
+        e.setattr("row", index)?;
+        e.setattr("column", err.column)?;
+        e.setattr("column_name", err.column_name.as_deref())?;
+        e.setattr("kind", variant_name(&format!("{:?}", err.kind)))
+    })
+}
+
 /// A `LogFormatError` for a labels file (of a validation set) at `row`, `column`: `kind` `Labels` for a row
 /// that does not parse, `MissingLog` for a listed log that is not there; the message names
 /// `path:row:column` as the CLI's.

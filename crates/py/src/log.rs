@@ -30,8 +30,83 @@ impl PyLog {
     }
 }
 
+/// The text `Log.from_arrays` reads: the arrays as a `vdamp-log-1` file (only the header's keys given), each
+/// value in Rust's shortest form that reads back to the same number. The first sample is on line `3 +` the
+/// number of metadata lines.
+fn log_text(columns: &[(&str, Vec<f64>)], wheelbase_m: Option<f64>, vehicle: Option<&str>) -> (String, usize) {
+    use std::fmt::Write as _;
+    let mut text = String::from("# format: vdamp-log-1\n");
+    if let Some(l) = wheelbase_m {
+        let _ = writeln!(text, "# wheelbase_m: {l}");
+    }
+    if let Some(v) = vehicle {
+        let _ = writeln!(text, "# vehicle: {}", v.replace(['\n', '\r'], " "));
+    }
+    let first_row = text.lines().count() + 2;
+    text.push_str(&columns.iter().map(|(name, _)| *name).collect::<Vec<_>>().join(","));
+    text.push('\n');
+    for i in 0..columns.first().map_or(0, |(_, v)| v.len()) {
+        for (k, (_, values)) in columns.iter().enumerate() {
+            let _ = write!(text, "{}{}", if k == 0 { "" } else { "," }, values[i]);
+        }
+        text.push('\n');
+    }
+    (text, first_row)
+}
+
 #[pymethods]
 impl PyLog {
+    /// A log of one's own arrays (time in s, specific force in m/s², rates in rad/s, ISO 8855 body axes), read
+    /// by the same rules as a file: the channels left out are absent, a rate other than 100 Hz is resampled,
+    /// and a sample the reader refuses raises `LogFormatError` with `row` the sample's 0-based index and
+    /// `column_name` the array's name.
+    #[staticmethod]
+    #[pyo3(signature = (t, ax = None, ay = None, az = None, wx = None, wy = None, wz = None, *, wheelbase_m = None, vehicle = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays(
+        py: Python<'_>,
+        t: &Bound<'_, PyAny>,
+        ax: Option<&Bound<'_, PyAny>>,
+        ay: Option<&Bound<'_, PyAny>>,
+        az: Option<&Bound<'_, PyAny>>,
+        wx: Option<&Bound<'_, PyAny>>,
+        wy: Option<&Bound<'_, PyAny>>,
+        wz: Option<&Bound<'_, PyAny>>,
+        wheelbase_m: Option<f64>,
+        vehicle: Option<&str>,
+    ) -> PyResult<Self> {
+        let wy = wy.ok_or_else(|| parameter("`wy` is required: the pitch rate, rad/s"))?;
+        let mut columns = vec![("t", crate::convert::f64_vec(t, "t")?)];
+        for (name, array) in [("ax", ax), ("ay", ay), ("az", az), ("wx", wx), ("wy", Some(wy)), ("wz", wz)] {
+            if let Some(a) = array {
+                let values = crate::convert::f64_vec(a, name)?;
+                if values.len() != columns[0].1.len() {
+                    return Err(crate::errors::parameter_named(
+                        py,
+                        format!("`{name}` has {} values, `t` {}", values.len(), columns[0].1.len()),
+                        name,
+                        values.len(),
+                    ));
+                }
+                columns.push((name, values));
+            }
+        }
+        if let Some(l) = wheelbase_m {
+            vdamp_core::judge::check_wheelbase_override(l)
+                .map_err(|e| crate::errors::parameter_named(py, format!("wheelbase_m {e}"), "wheelbase_m", l))?;
+        }
+        let (text, first_row) = log_text(&columns, wheelbase_m, vehicle);
+        let read = py.detach(|| read(text.as_bytes(), &ReadOptions::default()));
+        let log = read.map_err(|e| {
+            if e.row >= first_row {
+                crate::errors::sample_error(py, &e, e.row - first_row)
+            } else {
+                log_error(py, &e, None)
+            }
+        })?;
+        Ok(Self { log, path: None })
+    }
+
     /// Time, s.
     #[getter]
     fn t(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
