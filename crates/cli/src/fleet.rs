@@ -50,8 +50,9 @@ pub struct FleetArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
-    /// Draw the distributions as SVG files into this directory (created if needed).
-    #[arg(long, value_name = "DIR")]
+    /// Draw the distributions, the axle concepts and the mass × wheelbase map: on one page into `OUT.svg` or
+    /// `OUT.png`, or as three SVG files into a directory (created if needed).
+    #[arg(long, value_name = "OUT.svg|OUT.png|DIR")]
     pub plot: Option<PathBuf>,
 }
 
@@ -112,8 +113,8 @@ impl fmt::Display for FleetError {
             FleetError::Argument(message) => f.write_str(message),
             FleetError::PlotNotADirectory(path) => write!(
                 f,
-                "--plot {}: takes a directory (distributions.svg, axle_concepts.svg and mass_wheelbase.svg go \
-                 into it), not a file name",
+                "--plot {}: takes an *.svg or *.png file (the three plots on one page) or a directory \
+                 (distributions.svg, axle_concepts.svg and mass_wheelbase.svg go into it)",
                 path.display()
             ),
             FleetError::Output(e) => write!(f, "cannot write the output: {e}"),
@@ -186,15 +187,18 @@ pub fn run(args: &FleetArgs, stdout: &mut dyn Write) -> Result<(), FleetError> {
     Ok(())
 }
 
-/// `--plot` names a directory: a path with an image's extension, or an existing file, is refused rather
-/// than made into a directory of that name.
-fn check_plot_dir(dir: &Path) -> Result<(), FleetError> {
-    let image = dir
+/// `--plot` names an `*.svg` or `*.png` file, or a directory: another image's extension, or an existing file
+/// of another kind, is refused rather than made into a directory of that name.
+fn check_plot_dir(target: &Path) -> Result<(), FleetError> {
+    if plot_file_kind(target).is_some() {
+        return Ok(());
+    }
+    let image = target
         .extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| ["svg", "png", "jpg", "jpeg", "pdf"].contains(&e.to_ascii_lowercase().as_str()));
-    if image || dir.is_file() {
-        return Err(FleetError::PlotNotADirectory(dir.to_path_buf()));
+        .is_some_and(|e| ["jpg", "jpeg", "pdf", "gif", "webp"].contains(&e.to_ascii_lowercase().as_str()));
+    if image || target.is_file() {
+        return Err(FleetError::PlotNotADirectory(target.to_path_buf()));
     }
     Ok(())
 }
@@ -449,40 +453,92 @@ fn level_json(level: &Level) -> Value {
     })
 }
 
-/// Draws `distributions.svg` (mass, wheelbase, minimum tire width, wheel diameter), `axle_concepts.svg` and
-/// `mass_wheelbase.svg` into `dir`.
-fn plot_all(dir: &Path, space: &ParameterSpace) -> Result<(), FleetError> {
-    crate::plot::ensure_font().map_err(|message| FleetError::Plot { path: dir.to_path_buf(), message })?;
-    std::fs::create_dir_all(dir).map_err(|e| FleetError::Plot { path: dir.to_path_buf(), message: e.to_string() })?;
+/// Draws the fleet's plots: into a directory as `distributions.svg` (mass, wheelbase, minimum tire width,
+/// wheel diameter), `axle_concepts.svg` and `mass_wheelbase.svg`, or, for a path named `*.svg` or `*.png`, all
+/// three on one page in that file.
+fn plot_all(target: &Path, space: &ParameterSpace) -> Result<(), FleetError> {
+    crate::plot::ensure_font().map_err(|message| FleetError::Plot { path: target.to_path_buf(), message })?;
     let fail = |path: &Path| {
         let path = path.to_path_buf();
         move |e: Box<dyn std::error::Error>| FleetError::Plot { path: path.clone(), message: e.to_string() }
     };
-    let path = dir.join("distributions.svg");
-    plot_distributions(&path, space).map_err(fail(&path))?;
-    let path = dir.join("axle_concepts.svg");
-    plot_axle_concepts(&path, space).map_err(fail(&path))?;
-    let path = dir.join("mass_wheelbase.svg");
-    plot_mass_wheelbase(&path, space).map_err(fail(&path))?;
+    if let Some(kind) = plot_file_kind(target) {
+        let size = (1500, 1900);
+        return match kind {
+            PlotFile::Svg => draw_page(&SVGBackend::new(target, size).into_drawing_area(), space),
+            PlotFile::Png => draw_page(&BitMapBackend::new(target, size).into_drawing_area(), space),
+        }
+        .map_err(fail(target));
+    }
+    let dir = target;
+    std::fs::create_dir_all(dir).map_err(|e| FleetError::Plot { path: dir.to_path_buf(), message: e.to_string() })?;
+    let svg = |name: &str,
+               size: (u32, u32),
+               draw: &dyn Fn(&DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> PlotResult| {
+        let path = dir.join(name);
+        let root = SVGBackend::new(&path, size).into_drawing_area();
+        let drawn: PlotResult = (|| {
+            root.fill(&WHITE)?;
+            draw(&root)?;
+            root.present()?;
+            Ok(())
+        })();
+        drawn.map_err(fail(&path))
+    };
+    svg("distributions.svg", (1200, 900), &|a| draw_distributions(a, space))?;
+    svg("axle_concepts.svg", (1500, 500), &|a| draw_axle_concepts(a, space))?;
+    svg("mass_wheelbase.svg", (900, 750), &|a| draw_mass_wheelbase(a, space))?;
     Ok(())
+}
+
+/// The three plots on one page.
+fn draw_page<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, space: &ParameterSpace) -> PlotResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (top, rest) = root.split_vertically(900);
+    let (middle, bottom) = rest.split_vertically(450);
+    draw_distributions(&top, space)?;
+    draw_axle_concepts(&middle, space)?;
+    draw_mass_wheelbase(&bottom, space)?;
+    root.present()?;
+    Ok(())
+}
+
+/// An image file `--plot` can write, by the path's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum PlotFile {
+    Svg,
+    Png,
+}
+
+fn plot_file_kind(path: &Path) -> Option<PlotFile> {
+    match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
+        "svg" => Some(PlotFile::Svg),
+        "png" => Some(PlotFile::Png),
+        _ => None,
+    }
 }
 
 type PlotResult = Result<(), Box<dyn std::error::Error>>;
 
 const MILLION: f64 = 1.0e6;
 
-fn plot_distributions(path: &Path, space: &ParameterSpace) -> PlotResult {
-    let root = SVGBackend::new(path, (1200, 900)).into_drawing_area();
-    root.fill(&WHITE)?;
+fn draw_distributions<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    space: &ParameterSpace,
+) -> PlotResult
+where
+    DB::ErrorType: 'static,
+{
     let areas = root.split_evenly((2, 2));
     let shown = [Parameter::Mass, Parameter::Wheelbase, Parameter::MinTireWidth, Parameter::WheelDiameter];
     for (area, parameter) in areas.iter().zip(shown) {
         plot_histogram(area, space.distribution(parameter))?;
     }
-    root.present()?;
     Ok(())
 }
-
 fn plot_histogram<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, d: &Distribution) -> PlotResult
 where
     DB::ErrorType: 'static,
@@ -508,9 +564,13 @@ where
     Ok(())
 }
 
-fn plot_axle_concepts(path: &Path, space: &ParameterSpace) -> PlotResult {
-    let root = SVGBackend::new(path, (1500, 500)).into_drawing_area();
-    root.fill(&WHITE)?;
+fn draw_axle_concepts<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    space: &ParameterSpace,
+) -> PlotResult
+where
+    DB::ErrorType: 'static,
+{
     let areas = root.split_evenly((1, 2));
     for (area, (title, d)) in areas.iter().zip([("front axle", &space.front_axles), ("rear axle", &space.rear_axles)]) {
         let mut counts: Vec<(String, u64)> =
@@ -540,24 +600,28 @@ fn plot_axle_concepts(path: &Path, space: &ParameterSpace) -> PlotResult {
                 .data(counts.iter().enumerate().map(|(i, c)| (i, c.1 as f64 / MILLION))),
         )?;
     }
-    root.present()?;
     Ok(())
 }
 
-fn plot_mass_wheelbase(path: &Path, space: &ParameterSpace) -> PlotResult {
+fn draw_mass_wheelbase<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    space: &ParameterSpace,
+) -> PlotResult
+where
+    DB::ErrorType: 'static,
+{
     let mass = space.distribution(Parameter::Mass);
     let wheelbase = space.distribution(Parameter::Wheelbase);
-    let root = SVGBackend::new(path, (900, 750)).into_drawing_area();
-    root.fill(&WHITE)?;
     if mass.min > mass.max || wheelbase.min > wheelbase.max {
         root.titled("mass × wheelbase: no models with both values", ("sans-serif", 20))?;
-        root.present()?;
         return Ok(());
     }
+    // The map on the left, its colour scale on the right.
+    let (map, scale) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(150));
     let mass_end = mass.min + CLASS_COUNT as f64 * mass.class_width().max(f64::EPSILON);
     let wheelbase_end = wheelbase.min + CLASS_COUNT as f64 * wheelbase.class_width().max(f64::EPSILON);
-    let mut chart = ChartBuilder::on(&root)
-        .caption("vehicles per mass × wheelbase class (darker = more)", ("sans-serif", 20))
+    let mut chart = ChartBuilder::on(&map)
+        .caption("vehicles per mass × wheelbase class", ("sans-serif", 20))
         .margin(15)
         .x_label_area_size(40)
         .y_label_area_size(60)
@@ -570,13 +634,46 @@ fn plot_mass_wheelbase(path: &Path, space: &ParameterSpace) -> PlotResult {
     chart.draw_series(cells.map(|(m, w, count)| {
         let (m_lo, m_hi) = mass.class_bounds(m);
         let (w_lo, w_hi) = wheelbase.class_bounds(w);
-        // White to dark blue on a square-root scale, so the few large classes do not hide the rest.
-        let t = (count as f64 / most).sqrt();
-        let channel = |full: f64| (255.0 - t * (255.0 - full)).round().clamp(0.0, 255.0) as u8;
-        Rectangle::new([(m_lo, w_lo), (m_hi, w_hi)], RGBColor(channel(20.0), channel(50.0), channel(140.0)).filled())
+        Rectangle::new([(m_lo, w_lo), (m_hi, w_hi)], map_colour(count as f64 / most).filled())
     }))?;
-    root.present()?;
+    // The colour scale: vehicles per class, on the map's square-root scale.
+    let mut legend = ChartBuilder::on(&scale)
+        .caption("vehicles", ("sans-serif", 16))
+        .margin_top(45)
+        .margin_bottom(55)
+        .margin_left(10)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, 0.0..most)?;
+    legend
+        .configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .disable_x_axis()
+        .y_label_style(("sans-serif", 15))
+        .y_label_formatter(&|v| {
+            if *v >= MILLION {
+                format!("{:.1} M", v / MILLION)
+            } else {
+                format!("{:.0} k", v / 1e3)
+            }
+        })
+        .draw()?;
+    let steps = 100;
+    legend.draw_series((0..steps).map(|k| {
+        let (lo, hi) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+        // Bands equal in count, coloured as a class of that count on the map.
+        Rectangle::new([(0.0, lo * most), (1.0, hi * most)], map_colour(hi).filled())
+    }))?;
     Ok(())
+}
+
+/// The map's colour of a class with `share` of the largest class's vehicles: white to dark blue on a
+/// square-root scale, so that the few large classes do not hide the rest.
+fn map_colour(share: f64) -> RGBColor {
+    let t = share.clamp(0.0, 1.0).sqrt();
+    let channel = |full: f64| (255.0 - t * (255.0 - full)).round().clamp(0.0, 255.0) as u8;
+    RGBColor(channel(20.0), channel(50.0), channel(140.0))
 }
 
 #[cfg(test)]

@@ -254,12 +254,56 @@ fn plot_kind(out: &Path) -> CliResult<PlotKind> {
 const COLOURS: [RGBColor; 4] =
     [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(255, 127, 14)];
 
+/// The groups the plot shows the parameters in, each by the prefix of its parameters' names; the body's and
+/// the load's parameters are those of no other group.
+const GROUPS: [(&str, &str); 6] = [
+    ("crossing", "scenario."),
+    ("body and load", ""),
+    ("front suspension", "front."),
+    ("front tire", "front.tire."),
+    ("rear suspension", "rear."),
+    ("rear tire", "rear.tire."),
+];
+
+/// The group of parameter `name` ([`GROUPS`]): the longest prefix it has.
+fn group_of(name: &str) -> usize {
+    GROUPS
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, prefix))| !prefix.is_empty() && name.starts_with(prefix))
+        .max_by_key(|(_, (_, prefix))| prefix.len())
+        .map_or(1, |(i, _)| i)
+}
+
+/// A row of the plot: a group's heading, or a parameter (its name, and the label it is shown with).
+enum Row<'a> {
+    Heading(&'static str),
+    Parameter(&'a str, &'a str),
+}
+
+/// The plot's rows: per group its heading, then its parameters in `names`' order (largest effect first).
+fn rows<'a>(names: &[&'a str]) -> Vec<Row<'a>> {
+    let mut rows = Vec::with_capacity(names.len() + GROUPS.len());
+    for (g, (heading, prefix)) in GROUPS.iter().enumerate() {
+        let members: Vec<&str> = names.iter().copied().filter(|n| group_of(n) == g).collect();
+        if members.is_empty() {
+            continue;
+        }
+        rows.push(Row::Heading(heading));
+        rows.extend(members.into_iter().map(|n| Row::Parameter(n, n.strip_prefix(prefix).unwrap_or(n))));
+    }
+    rows
+}
+
 fn plot(out: &Path, studies: &[Study]) -> CliResult<()> {
     let fail = |err: String| CliError::output(format!("{}: cannot draw the plot: {err}", out.display()));
     crate::plot::ensure_font().map_err(CliError::output)?;
-    let rows = studies.first().map_or(0, |s| s.effects.len());
-    let height = (rows * studies.len() * 10 + 160).max(500) as u32;
-    let size = (2100, 2 * height);
+    let parameters = studies.first().map_or(0, |s| s.effects.len());
+    // Three panels tall and two wide; a row 6 px per condition and at least its label's 18 px: an A4 page
+    // printed at about 200 dpi.
+    let row_px = (6 * studies.len()).max(18);
+    let panel = ((parameters + GROUPS.len()) * row_px + 130).max(400) as u32;
+    let size = (1800, 3 * panel);
     match plot_kind(out)? {
         PlotKind::Svg => draw(&SVGBackend::new(out, size).into_drawing_area(), studies).map_err(fail),
         PlotKind::Png => draw(&BitMapBackend::new(out, size).into_drawing_area(), studies).map_err(fail),
@@ -270,28 +314,32 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, studies: &[Study]) ->
     let fail = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let Some(first) = studies.first() else { return Ok(()) };
-    // Rows in the first condition's order, largest at the top; the other conditions are looked up by name.
+    // Rows by group, in each the first condition's order (largest at the top); the other conditions are looked
+    // up by name.
     let names: Vec<&str> = first.effects.iter().map(|e| e.parameter.name.as_str()).collect();
-    let names = names.as_slice();
+    let rows = rows(&names);
     let c = studies.len();
-    let slots = names.len() * c;
-    for (metric, area) in root.split_evenly((2, 3)).iter().enumerate() {
+    let slots = rows.len() * c;
+    // Slot 0 is at the bottom: the first row takes the top `c` slots.
+    let slot_of = |row: usize, k: usize| (rows.len() - 1 - row) * c + k;
+    for (metric, area) in root.split_evenly((3, 2)).iter().enumerate() {
         let bars: Vec<(usize, usize, f64)> = studies
             .iter()
             .enumerate()
             .flat_map(|(k, s)| {
+                let rows = &rows;
                 s.effects.iter().filter_map(move |e| {
-                    let row = names.iter().position(|n| *n == e.parameter.name)?;
+                    let row = rows.iter().position(|r| matches!(r, Row::Parameter(n, _) if *n == e.parameter.name))?;
                     Some((row, k, e.elasticity()?[metric]))
                 })
             })
             .collect();
         let reach = bars.iter().fold(0.01_f64, |m, b| m.max(b.2.abs())) * 1.1;
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("{}: elastic effect (Δvalue/value per Δp/p)", METRICS[metric].0), ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(30)
-            .y_label_area_size(250)
+            .caption(format!("{}: elastic effect (Δvalue/value per Δp/p)", METRICS[metric].0), ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(34)
+            .y_label_area_size(300)
             .build_cartesian_2d(-reach..reach, (0..slots).into_segmented())
             .map_err(|e| fail(&e))?;
         chart
@@ -299,22 +347,34 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, studies: &[Study]) ->
             .y_labels(slots)
             .disable_y_mesh()
             .y_label_formatter(&|y| match y {
-                // Name each parameter once, at the middle slot of its group (the axis also asks for the
-                // segment past the last one).
-                SegmentValue::CenterOf(j) if j % c == c / 2 => names
+                // Name each row once, at the middle slot of its conditions (the axis also asks for the segment
+                // past the last one); a group's heading in capitals.
+                SegmentValue::CenterOf(j) if j % c == c / 2 => rows
                     .len()
                     .checked_sub(1 + j / c)
-                    .and_then(|i| names.get(i))
-                    .map(|s| (*s).to_string())
+                    .and_then(|i| rows.get(i))
+                    .map(|r| match r {
+                        Row::Heading(h) => format!("{} ▸", h.to_uppercase()),
+                        Row::Parameter(_, label) => (*label).to_string(),
+                    })
                     .unwrap_or_default(),
                 _ => String::new(),
             })
-            .label_style(("sans-serif", 12))
+            .label_style(("sans-serif", 15))
             .draw()
+            .map_err(|e| fail(&e))?;
+        // A light band behind each group's heading separates the groups.
+        chart
+            .draw_series(rows.iter().enumerate().filter(|(_, r)| matches!(r, Row::Heading(_))).map(|(row, _)| {
+                Rectangle::new(
+                    [(-reach, SegmentValue::Exact(slot_of(row, 0))), (reach, SegmentValue::Exact(slot_of(row, 0) + c))],
+                    RGBColor(225, 225, 225).filled(),
+                )
+            }))
             .map_err(|e| fail(&e))?;
         chart
             .draw_series(bars.iter().map(|&(row, k, v)| {
-                let slot = (names.len() - 1 - row) * c + k;
+                let slot = slot_of(row, k);
                 Rectangle::new(
                     [(0.0, SegmentValue::Exact(slot)), (v, SegmentValue::Exact(slot + 1))],
                     COLOURS[k % COLOURS.len()].mix(0.8).filled(),
@@ -328,11 +388,12 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, studies: &[Study]) ->
                     .draw_series(std::iter::empty::<Rectangle<(f64, SegmentValue<usize>)>>())
                     .map_err(|e| fail(&e))?
                     .label(s.condition.name())
-                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], colour.filled()));
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], colour.filled()));
             }
             chart
                 .configure_series_labels()
                 .position(SeriesLabelPosition::LowerRight)
+                .label_font(("sans-serif", 16))
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .draw()
@@ -346,6 +407,44 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, studies: &[Study]) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_plot_groups_every_parameter_once() {
+        let names = [
+            "scenario.speed_kmh",
+            "front.tire.radius_m",
+            "rear.spring_rate_n_per_m",
+            "mass_kg",
+            "front.spring_rate_n_per_m",
+            "rear.tire.width_m",
+            "wheelbase_m",
+        ];
+        let labels: Vec<String> = rows(&names)
+            .iter()
+            .map(|r| match r {
+                Row::Heading(h) => format!("[{h}]"),
+                Row::Parameter(_, label) => (*label).to_string(),
+            })
+            .collect();
+        assert_eq!(
+            labels,
+            [
+                "[crossing]",
+                "speed_kmh",
+                "[body and load]",
+                "mass_kg",
+                "wheelbase_m",
+                "[front suspension]",
+                "spring_rate_n_per_m",
+                "[front tire]",
+                "radius_m",
+                "[rear suspension]",
+                "spring_rate_n_per_m",
+                "[rear tire]",
+                "width_m",
+            ]
+        );
+    }
 
     #[test]
     fn json_has_every_parameter_with_values_and_effects() {

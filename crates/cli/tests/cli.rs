@@ -250,13 +250,29 @@ fn fleet_table_json_and_bad_registry() {
 }
 
 #[test]
-fn fleet_plot_takes_a_directory_not_a_file_name() {
-    let out = tmp("fleet_plot.png");
-    let _ = std::fs::remove_dir_all(&out);
+fn fleet_plot_takes_an_image_file_or_a_directory() {
+    // An *.svg or *.png name: the three plots on one page in that file.
+    for (name, magic) in [("fleet_plot.png", &b"\x89PNG"[..]), ("fleet_plot.svg", &b"<svg"[..])] {
+        let out = tmp(name);
+        let _ = std::fs::remove_file(&out);
+        let run = vdamp(&["fleet", "--top", "3", "--plot", out.to_str().unwrap()]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let bytes = std::fs::read(&out).unwrap();
+        assert!(bytes.windows(magic.len()).take(200).any(|w| w == magic), "{name} is not its kind of image");
+    }
+    // A directory: one SVG per plot.
+    let dir = tmp("fleet_plots");
+    let run = vdamp(&["fleet", "--top", "3", "--plot", dir.to_str().unwrap()]);
+    assert!(run.status.success());
+    for file in ["distributions.svg", "axle_concepts.svg", "mass_wheelbase.svg"] {
+        assert!(dir.join(file).is_file(), "{file}");
+    }
+    // Another image's name is refused, and no directory of that name is made.
+    let out = tmp("fleet_plot.jpg");
     let run = vdamp(&["fleet", "--top", "3", "--plot", out.to_str().unwrap()]);
     assert_eq!(run.status.code(), Some(2));
     let err = String::from_utf8_lossy(&run.stderr);
-    assert!(err.contains("takes a directory") && err.contains("fleet_plot.png"), "{err}");
+    assert!(err.contains("takes an *.svg or *.png file") && err.contains("fleet_plot.jpg"), "{err}");
     assert!(!out.exists(), "no directory named after the file is made");
 }
 
