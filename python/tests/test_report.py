@@ -28,6 +28,7 @@ CASES = [
     ("fixtures/logs/intact.csv", "PASS", "pass"),
     ("fixtures/logs/front_degraded.csv", "FAIL", "fail"),
     ("fixtures/bad/too_fast.csv", "NO VERDICT", "refused"),
+    ("fixtures/faults/rear_degraded.twice.csv", "FAIL", "fail"),
 ]
 
 

@@ -126,7 +126,8 @@ h1{font-size:16pt;margin:0 0 2mm}h2{font-size:11pt;margin:3mm 0 1mm}.file{font-f
 .code{font-size:8pt;opacity:.85}.axles{display:flex;gap:4mm}.axle{flex:1;border:1px solid #bbb;border-radius:2mm;\
 padding:2mm 3mm}.axle h2{margin:0;font-size:13pt}.axle .state{font-size:18pt;font-weight:bold}\
 .axle .state.pass{background:none;color:#1a7f37}.axle .state.fail{background:none;color:#c62828}.axle p{margin:1mm 0}\
-.small{font-size:8pt;color:#444}svg{display:block;width:100%;height:auto}.warnings li{color:#8a4b00}\
+.small{font-size:8pt;color:#444}svg{display:block;width:100%;height:auto}.warnings{margin:1mm 0;padding-left:5mm}\
+.warnings li{color:#8a4b00}\
 figure{margin:2mm 0}figcaption{font-size:8.5pt;color:#333}footer{font-size:7.5pt;color:#444;border-top:1px solid #bbb;\
 margin-top:2mm;padding-top:1mm}footer p{margin:.5mm 0}";
 
@@ -244,9 +245,9 @@ fn warnings(page: &mut String, warnings: &[String]) {
     if warnings.is_empty() {
         return;
     }
-    page.push_str("<h2>Warnings</h2><ul class=\"warnings\">");
+    page.push_str("<ul class=\"warnings\">");
     for w in warnings {
-        let _ = write!(page, "<li>{}</li>", escape(w));
+        let _ = write!(page, "<li><b>Warning:</b> {}</li>", escape(w));
     }
     page.push_str("</ul>");
 }
@@ -335,7 +336,7 @@ fn chart(
     window: (f64, f64),
     y_label: &str,
 ) -> String {
-    let (w, h, left, right, top, bottom) = (640.0, 124.0, 52.0, 630.0, 6.0, 96.0);
+    let (w, h, left, right, top, bottom) = (640.0, 116.0, 52.0, 630.0, 6.0, 88.0);
     let inside: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= window.0 && t[i] <= window.1).collect();
     let peak = lines
         .iter()
