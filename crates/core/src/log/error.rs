@@ -5,6 +5,8 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
 
+use super::read::TimeUnit;
+
 /// Cells and names quoted in error messages are cut to this many characters.
 const QUOTE_MAX: usize = 40;
 
@@ -96,7 +98,7 @@ pub enum LogErrorKind {
         rows: usize,
     },
     /// The header lacks a required column (`t` or `wy`).
-    #[error("missing required column `{name}`; the header has {}", NameList(.header))]
+    #[error("missing required column `{name}`; the header has {}: map the file's column with --columns {name}=<name>", NameList(.header))]
     MissingColumn {
         /// Our name of the missing column.
         name: &'static str,
@@ -112,6 +114,15 @@ pub enum LogErrorKind {
         theirs: String,
         /// The header's names (at most 24).
         header: Vec<String>,
+    },
+    /// The header is one cell that holds another delimiter than the one the reader splits at: the file is
+    /// separated by `found`. (The reader does not switch by itself: a delimiter is given, never guessed.)
+    #[error("the header `{header}` is one cell, but holds `{}`: the file's cells are separated by it; pass --delimiter {}", char::from(*.found).escape_default(), super::read::delimiter_name(*.found))]
+    WrongDelimiter {
+        /// The delimiter found in the header.
+        found: u8,
+        /// The header line (at most 40 characters).
+        header: String,
     },
     /// A column the reader uses appears twice in the header (the column is the second occurrence).
     #[error("column `{name}` appears more than once in the header")]
@@ -173,18 +184,43 @@ pub enum LogErrorKind {
         expected_s: f64,
     },
     /// The declared `# sample_rate_hz` disagrees with the time stamps by more than 1 %.
-    #[error("declared sample rate {declared_hz} Hz, but the time stamps give {measured_hz:.3} Hz")]
+    #[error("declared sample rate {declared_hz} Hz, but the time stamps give {} Hz{}", Rate(*.measured_hz), TimeHint(*.hint))]
     WrongRate {
         /// Declared, Hz.
         declared_hz: f64,
         /// From the time stamps, Hz.
         measured_hz: f64,
+        /// The unit of `t` under which the time stamps give the declared rate, if another than the one read.
+        hint: Option<TimeUnit>,
     },
     /// The sample rate is outside [`MIN_RATE_HZ`](crate::log::read::MIN_RATE_HZ)..=[`MAX_RATE_HZ`](crate::log::read::MAX_RATE_HZ).
-    #[error("sample rate {rate_hz:.3} Hz is outside the supported 40–10000 Hz")]
+    #[error("sample rate {} Hz is outside the supported 40–10000 Hz{}", Rate(*.rate_hz), TimeHint(*.hint))]
     RateOutOfRange {
         /// From the time stamps, Hz.
         rate_hz: f64,
+        /// The unit of `t` under which the rate is inside the range, if another than the one read.
+        hint: Option<TimeUnit>,
+    },
+    /// A stream's `# sample_rate_hz` is not 100 Hz (± 1 %): a stream is judged as it arrives, at 100 Hz,
+    /// without resampling.
+    #[error("declared sample rate {declared_hz} Hz: a stream is judged at 100 Hz as it arrives, without resampling; judge a file at another rate with `vdamp check`, which resamples it")]
+    StreamRate {
+        /// Declared, Hz.
+        declared_hz: f64,
+    },
+    /// A stream's first interval is not 0.01 s (± 10 %): the stream is not at 100 Hz.
+    #[error("the first interval is {interval_s} s, where a stream at 100 Hz has 0.01 s ± 10 %{}", TimeHint(*.hint))]
+    StreamInterval {
+        /// The interval, s.
+        interval_s: f64,
+        /// The unit of `t` under which the interval is 0.01 s, if another than the one read.
+        hint: Option<TimeUnit>,
+    },
+    /// A line of a stream is longer than [`MAX_LINE_BYTES`](crate::log::stream::MAX_LINE_BYTES).
+    #[error("a line longer than {max} bytes")]
+    LineTooLong {
+        /// The limit, bytes.
+        max: usize,
     },
     /// A gyro column is clipped: [`SATURATION_RUN`](crate::log::read::SATURATION_RUN) or more consecutive samples at its maximum |value|, which
     /// is at least [`SATURATION_MIN_RAD_S`](crate::log::read::SATURATION_MIN_RAD_S). The row is the first of the run.
@@ -230,6 +266,32 @@ pub enum LogErrorKind {
         /// What it must be.
         reason: &'static str,
     },
+}
+
+/// Formats a rate with three decimals, or three significant digits below 0.01 Hz (time stamps in µs read as s).
+struct Rate(f64);
+
+impl fmt::Display for Rate {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.abs() >= 0.01 || self.0 == 0.0 {
+            write!(f, "{:.3}", self.0)
+        } else {
+            write!(f, "{:.2e}", self.0)
+        }
+    }
+}
+
+/// Formats the hint of a time unit that would fix the rate: `; the time stamps look like milliseconds: pass
+/// --time-unit ms` (nothing without one).
+struct TimeHint(Option<TimeUnit>);
+
+impl fmt::Display for TimeHint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Some(unit) => write!(f, "; `t` looks like {}: pass --time-unit {unit}", unit.name()),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Formats a list of header names as `` `a`, `b` `` (or `nothing`).

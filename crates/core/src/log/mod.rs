@@ -13,8 +13,9 @@ mod error;
 pub mod read;
 mod resample;
 pub mod rules;
+pub mod stream;
 
-pub use read::{read, AccelUnit, GyroUnit, LogError, LogErrorKind, ReadOptions};
+pub use read::{read, AccelUnit, GyroUnit, LogError, LogErrorKind, ReadOptions, TimeUnit};
 
 /// The format name written into `# format:`.
 pub const FORMAT: &str = "vdamp-log-1";

@@ -143,6 +143,86 @@ impl fmt::Display for AccelUnit {
     }
 }
 
+/// Unit of the time column `t` in the file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TimeUnit {
+    /// Seconds, as in `vdamp-log-1`.
+    #[default]
+    Seconds,
+    /// Milliseconds.
+    Milliseconds,
+    /// Microseconds.
+    Microseconds,
+}
+
+impl TimeUnit {
+    /// Every unit, seconds first.
+    pub const ALL: [TimeUnit; 3] = [TimeUnit::Seconds, TimeUnit::Milliseconds, TimeUnit::Microseconds];
+
+    /// How many of this unit make a second: a value in this unit divided by it is in seconds.
+    pub fn per_second(self) -> f64 {
+        match self {
+            Self::Seconds => 1.0,
+            Self::Milliseconds => 1e3,
+            Self::Microseconds => 1e6,
+        }
+    }
+
+    /// The unit's name in words (`milliseconds`), for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Seconds => "seconds",
+            Self::Milliseconds => "milliseconds",
+            Self::Microseconds => "microseconds",
+        }
+    }
+
+    /// The other unit under which time stamps read in `self` give a rate that `fits` (the rate `rate_hz`
+    /// measured in `self`, converted): the unit to suggest when a log's rate is wrong. The candidate rates
+    /// of the three units differ by factors of 1000, so for any range narrower than that at most one fits.
+    pub fn suggest(self, rate_hz: f64, fits: impl Fn(f64) -> bool) -> Option<TimeUnit> {
+        Self::ALL.into_iter().filter(|&u| u != self).find(|u| fits(rate_hz * u.per_second() / self.per_second()))
+    }
+}
+
+impl FromStr for TimeUnit {
+    type Err = LogError;
+
+    /// `s`, `ms`, `us` or `µs` (ASCII case ignored).
+    fn from_str(s: &str) -> Result<Self, LogError> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "s" => Ok(Self::Seconds),
+            "ms" => Ok(Self::Milliseconds),
+            "us" | "µs" | "μs" => Ok(Self::Microseconds),
+            _ => Err(LogError::option("time unit", s, "use `s`, `ms` or `us`")),
+        }
+    }
+}
+
+impl fmt::Display for TimeUnit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Seconds => "s",
+            Self::Milliseconds => "ms",
+            Self::Microseconds => "us",
+        })
+    }
+}
+
+/// The cell separators a one-cell header is searched for, to name the file's own ([`LogErrorKind::WrongDelimiter`]).
+const DELIMITERS: [u8; 4] = [b',', b';', b'\t', b'|'];
+
+/// A delimiter as a shell command line spells it (`tab`, `';'`), for messages that name the option.
+pub fn delimiter_name(delimiter: u8) -> &'static str {
+    match delimiter {
+        b'\t' => "tab",
+        b',' => ",",
+        b';' => "';'",
+        b'|' => "'|'",
+        _ => "<character>",
+    }
+}
+
 /// How to read a log that is not plain `vdamp-log-1`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReadOptions {
@@ -153,17 +233,25 @@ pub struct ReadOptions {
     pub gyro_unit: GyroUnit,
     /// Unit of `ax`, `ay`, `az` in the file.
     pub accel_unit: AccelUnit,
+    /// Unit of `t` in the file; time stamps are converted to seconds as they are read.
+    pub time_unit: TimeUnit,
+    /// The byte between cells: `,` in `vdamp-log-1`; another (`;`, tab, ...) for other loggers, whose cells may
+    /// then have a decimal comma (`9,81`). With `,` a decimal comma cannot be told from a delimiter and is not
+    /// read. See [`ReadOptions::parse_delimiter`].
+    pub delimiter: u8,
     /// Larger inputs are refused before parsing ([`LogErrorKind::TooLarge`]).
     pub max_bytes: usize,
 }
 
 impl Default for ReadOptions {
-    /// Plain `vdamp-log-1`: no mapping, SI units, [`DEFAULT_MAX_BYTES`].
+    /// Plain `vdamp-log-1`: no mapping, SI units, comma-separated, [`DEFAULT_MAX_BYTES`].
     fn default() -> Self {
         Self {
             columns: Vec::new(),
             gyro_unit: GyroUnit::RadPerS,
             accel_unit: AccelUnit::MPerS2,
+            time_unit: TimeUnit::Seconds,
+            delimiter: b',',
             max_bytes: DEFAULT_MAX_BYTES,
         }
     }
@@ -188,6 +276,32 @@ impl ReadOptions {
         file_names(&columns)?;
         Ok(columns)
     }
+
+    /// Parses the CLI's delimiter: one ASCII punctuation character (`;`, `|`, ...), or a tab as `tab`, `\\t` or
+    /// the character itself.
+    ///
+    /// # Errors
+    /// [`LogErrorKind::InvalidOption`] for anything else, and for the characters a number or a line can hold
+    /// (`.`, `-`, `+`, `#`, `"`).
+    pub fn parse_delimiter(spec: &str) -> Result<u8, LogError> {
+        match spec {
+            "tab" | "\\t" | "\t" => return Ok(b'\t'),
+            _ => {}
+        }
+        match spec.as_bytes() {
+            [b] if b.is_ascii_punctuation() && !b".-+#\"".contains(b) => Ok(*b),
+            _ => Err(LogError::option(
+                "delimiter",
+                spec,
+                "use one ASCII punctuation character other than . - + # \" (e.g. `;`), or `tab`",
+            )),
+        }
+    }
+
+    /// Whether a cell's comma is a decimal comma: only when cells are not separated by commas.
+    pub fn decimal_comma(&self) -> bool {
+        self.delimiter != b','
+    }
 }
 
 impl Log {
@@ -198,7 +312,17 @@ impl Log {
     /// [`LogErrorKind::NoWheelbase`] naming both ways when there is neither, and
     /// [`LogErrorKind::InvalidOption`] for an override that is not in (0, 10] m.
     pub fn wheelbase(&self, override_m: Option<f64>) -> Result<f64, LogError> {
-        match (override_m, self.meta.wheelbase_m) {
+        self.meta.wheelbase(override_m)
+    }
+}
+
+impl LogMeta {
+    /// As [`Log::wheelbase`], from this metadata (a stream's, before its samples).
+    ///
+    /// # Errors
+    /// As [`Log::wheelbase`].
+    pub fn wheelbase(&self, override_m: Option<f64>) -> Result<f64, LogError> {
+        match (override_m, self.wheelbase_m) {
             (Some(l), _) if valid_wheelbase(l) => Ok(l),
             (Some(l), _) => Err(LogError::option("wheelbase", &l.to_string(), "must be in metres, > 0 and ≤ 10")),
             (None, Some(l)) => Ok(l),
@@ -212,7 +336,7 @@ fn valid_wheelbase(l: f64) -> bool {
 }
 
 /// The file's header name for each of our [`COLUMNS`], and whether it was mapped explicitly.
-fn file_names(columns: &[(String, String)]) -> Result<[(&str, bool); 8], LogError> {
+pub(super) fn file_names(columns: &[(String, String)]) -> Result<[(&str, bool); 8], LogError> {
     let mut names = COLUMNS.map(|c| (c, false));
     for (ours, theirs) in columns {
         let Some(slot) = COLUMNS.iter().position(|c| c == ours) else {
@@ -272,7 +396,7 @@ fn check_text<'a>(bytes: &'a [u8], opts: &ReadOptions) -> Result<&'a str, LogErr
 }
 
 /// Applies one comment line (the text after `#`) to `meta`.
-fn parse_meta(
+pub(super) fn parse_meta(
     meta: &mut LogMeta,
     seen: &mut [bool; 4],
     rate_row: &mut usize,
@@ -321,6 +445,95 @@ fn header_name(cell: &str) -> &str {
     let cell = cell.trim();
     cell.strip_prefix('"').and_then(|c| c.strip_suffix('"')).unwrap_or(cell)
 }
+
+/// How a log's cells are read, from its header and the options: which of our slots each header cell feeds,
+/// the unit factors, the delimiter. Shared by [`read`] and the line-by-line [`super::stream::LineReader`].
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Layout {
+    /// The header's names, one per cell.
+    pub(super) names: Vec<String>,
+    /// Which of our slots each header cell feeds (`UNUSED` for none).
+    slot_of: Vec<u8>,
+    /// Which of our slots the header has.
+    pub(super) present: [bool; 8],
+    /// Factors into SI units per slot (`t` is divided by `time_per_second` instead, which is exact for integers).
+    scale: [f64; 8],
+    time_per_second: f64,
+    delimiter: u8,
+    decimal_comma: bool,
+}
+
+impl Layout {
+    /// The layout of the header line `line` at 1-based `row`.
+    ///
+    /// # Errors
+    /// A header of one cell that holds another delimiter, a duplicate column, a mapped column the header lacks,
+    /// or a missing `t` or `wy`.
+    pub(super) fn new(opts: &ReadOptions, names: &[(&str, bool); 8], line: &str, row: usize) -> Result<Self, LogError> {
+        let delimiter = opts.delimiter;
+        let cells: Vec<&str> = line.split(char::from(delimiter)).map(header_name).collect();
+        if let [only] = cells.as_slice() {
+            if let Some(&found) = DELIMITERS.iter().find(|&&d| d != delimiter && only.as_bytes().contains(&d)) {
+                return Err(LogError::new(row, LogErrorKind::WrongDelimiter { found, header: quote(only) }));
+            }
+        }
+        let (slot_of, present) = map_header(names, &cells, row)?;
+        let mut scale = [1.0; 8];
+        scale[1..4].fill(opts.accel_unit.to_si());
+        scale[4..7].fill(opts.gyro_unit.to_si());
+        Ok(Self {
+            names: cells.iter().map(|c| (*c).to_owned()).collect(),
+            slot_of,
+            present,
+            scale,
+            time_per_second: opts.time_unit.per_second(),
+            delimiter,
+            decimal_comma: opts.decimal_comma(),
+        })
+    }
+
+    /// The 1-based column and the header's name of our `slot` (the first cell for a slot the header lacks).
+    pub(super) fn column_of(&self, slot: usize) -> (usize, &str) {
+        let col = self.slot_of.iter().position(|&s| usize::from(s) == slot).unwrap_or(0);
+        (col + 1, self.names.get(col).map_or("", String::as_str))
+    }
+
+    /// `e` at the time column.
+    pub(super) fn at_t(&self, e: LogError) -> LogError {
+        let (col, name) = self.column_of(SLOT_T);
+        e.at(col, name)
+    }
+
+    /// The values of the data row `line` at 1-based `row`, in SI units (s for `t`), NaN for our slots the header
+    /// lacks.
+    ///
+    /// # Errors
+    /// Another number of cells than the header's; an empty, non-numeric, non-finite or implausible cell.
+    pub(super) fn parse_row(&self, row: usize, line: &str) -> Result<[f64; 8], LogError> {
+        let found = line.bytes().filter(|&b| b == self.delimiter).count() + 1;
+        if found != self.names.len() {
+            return Err(LogError::new(row, LogErrorKind::WrongCellCount { expected: self.names.len(), found }));
+        }
+        let mut v = [f64::NAN; 8];
+        for (j, cell) in line.split(char::from(self.delimiter)).enumerate() {
+            let slot = usize::from(self.slot_of[j]);
+            if let Some(dst) = v.get_mut(slot) {
+                let at = |kind| LogError::new(row, kind).at(j + 1, &self.names[j]);
+                let value = parse_cell(cell, self.decimal_comma).map_err(at)?;
+                if slot == SLOT_T {
+                    *dst = value / self.time_per_second;
+                } else {
+                    *dst = value * self.scale[slot];
+                    if dst.abs() > MAX_ABS_VALUE {
+                        return Err(at(LogErrorKind::ImplausibleValue { cell: quote(cell.trim()) }));
+                    }
+                }
+            }
+        }
+        Ok(v)
+    }
+}
+
 /// Which of our slots each header cell feeds (`UNUSED` for none), and which slots the header has.
 ///
 /// # Errors
@@ -366,7 +579,8 @@ fn map_header(names: &[(&str, bool); 8], cells: &[&str], header_row: usize) -> R
 /// Reads a log from the bytes of a file.
 ///
 /// Accepts `vdamp-log-1` and, through `opts`, other loggers' CSV: mapped column names, gyro in deg/s,
-/// specific force in g (converted to rad/s and m/s²). Columns of the file that none of ours maps to are
+/// specific force in g, time in ms or µs (converted to rad/s, m/s² and s), cells separated by another
+/// delimiter (then with decimal commas, `9,81`). Columns of the file that none of ours maps to are
 /// ignored; of ours, `t` and `wy` are required, the others become NaN with `present[i] = false`, `speed`
 /// (m/s) goes to [`Log::speed_mps`].
 ///
@@ -407,14 +621,8 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Log, LogError> {
     let Some((header_row, header_line)) = header else {
         return Err(LogError::new(1, LogErrorKind::Empty));
     };
-
-    // Which of our slots each header cell feeds.
-    let cells: Vec<&str> = header_line.split(',').map(header_name).collect();
-    let (slot_of, present) = map_header(&names, &cells, header_row)?;
-    let t_col = slot_of.iter().position(|&s| usize::from(s) == SLOT_T).unwrap_or(0);
-    let mut scale = [1.0; 8];
-    scale[1..4].fill(opts.accel_unit.to_si());
-    scale[4..7].fill(opts.gyro_unit.to_si());
+    let layout = Layout::new(opts, &names, header_line, header_row)?;
+    let present = layout.present;
 
     // Data rows. Capacity from a typical row length, so a normal log grows its vectors once or not at all.
     let estimate = text.len() / (header_line.len().max(8) + 8);
@@ -425,25 +633,12 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Log, LogError> {
         if line.trim().is_empty() {
             continue;
         }
-        let found = line.bytes().filter(|&b| b == b',').count() + 1;
-        if found != cells.len() {
-            return Err(LogError::new(row, LogErrorKind::WrongCellCount { expected: cells.len(), found }));
-        }
-        let mut v = [f64::NAN; 8];
-        for (j, cell) in line.split(',').enumerate() {
-            let slot = usize::from(slot_of[j]);
-            if let Some(dst) = v.get_mut(slot) {
-                let at = |kind| LogError::new(row, kind).at(j + 1, cells[j]);
-                *dst = parse_cell(cell).map_err(at)? * scale[slot];
-                if slot != SLOT_T && dst.abs() > MAX_ABS_VALUE {
-                    return Err(at(LogErrorKind::ImplausibleValue { cell: quote(cell.trim()) }));
-                }
-            }
-        }
+        let v = layout.parse_row(row, line)?;
         if let Some(prev) = samples.last() {
             if v[SLOT_T] <= prev.t {
-                return Err(LogError::new(row, LogErrorKind::NonMonotonicTime { prev: prev.t, t: v[SLOT_T] })
-                    .at(t_col + 1, cells[t_col]));
+                return Err(
+                    layout.at_t(LogError::new(row, LogErrorKind::NonMonotonicTime { prev: prev.t, t: v[SLOT_T] }))
+                );
             }
         }
         samples.push(Sample { t: v[0], ax: v[1], ay: v[2], az: v[3], wx: v[4], wy: v[5], wz: v[6] });
@@ -457,8 +652,8 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Log, LogError> {
         1 => return Err(LogError::new(rows[0], LogErrorKind::TooFewRows { rows: 1 })),
         _ => {}
     }
-    let rate = check_timing(&samples, &rows, &meta, rate_row, (t_col + 1, cells[t_col]))?;
-    check_saturation(&samples, &rows, present, &slot_of, &cells)?;
+    let rate = check_timing(&samples, &rows, &meta, rate_row, &layout, opts.time_unit)?;
+    check_saturation(&samples, &rows, &layout)?;
 
     let mut channels = [false; 6];
     channels.copy_from_slice(&present[1..7]);
@@ -469,26 +664,45 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Log, LogError> {
     Ok(log)
 }
 
-/// Parses one cell the reader uses.
-fn parse_cell(cell: &str) -> Result<f64, LogErrorKind> {
+/// Parses one cell the reader uses; with `decimal_comma`, one comma in a cell without a point is its decimal
+/// separator (`9,81` is 9.81).
+fn parse_cell(cell: &str, decimal_comma: bool) -> Result<f64, LogErrorKind> {
     let cell = cell.trim();
     if cell.is_empty() {
         return Err(LogErrorKind::EmptyCell);
     }
-    match cell.parse::<f64>() {
+    let not_a_number = || LogErrorKind::NotANumber { cell: quote(cell) };
+    let parsed = match cell.find(',') {
+        Some(comma) if decimal_comma => {
+            if cell.contains('.') || cell[comma + 1..].contains(',') {
+                return Err(not_a_number());
+            }
+            let mut buf = [0_u8; 64];
+            let Some(dst) = buf.get_mut(..cell.len()) else {
+                return Err(not_a_number());
+            };
+            dst.copy_from_slice(cell.as_bytes());
+            dst[comma] = b'.';
+            core::str::from_utf8(dst).map_err(|_| not_a_number())?.parse::<f64>()
+        }
+        _ => cell.parse::<f64>(),
+    };
+    match parsed {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => Err(LogErrorKind::NonFinite { cell: quote(cell) }),
-        Err(_) => Err(LogErrorKind::NotANumber { cell: quote(cell) }),
+        Err(_) => Err(not_a_number()),
     }
 }
 
-/// Checks the intervals and the rate; returns the rate, Hz. `t_cell` is the time column (1-based, name).
+/// Checks the intervals and the rate; returns the rate, Hz. A rate that is wrong but would be right with `t`
+/// in another unit than `time_unit` names that unit.
 fn check_timing(
     samples: &[Sample],
     rows: &[usize],
     meta: &LogMeta,
     rate_row: usize,
-    t_cell: (usize, &str),
+    layout: &Layout,
+    time_unit: TimeUnit,
 ) -> Result<f64, LogError> {
     let mut dts: Vec<f64> = samples.windows(2).map(|w| w[1].t - w[0].t).collect();
     let mid = dts.len() / 2;
@@ -501,32 +715,30 @@ fn check_timing(
             }
             _ => continue,
         };
-        return Err(LogError::new(rows[i + 1], kind).at(t_cell.0, t_cell.1));
+        return Err(layout.at_t(LogError::new(rows[i + 1], kind)));
     }
     let n = samples.len();
     let rate = (n - 1) as f64 / (samples[n - 1].t - samples[0].t);
     if let Some(declared) = meta.sample_rate_hz {
-        if (rate - declared).abs() > RATE_TOLERANCE * declared {
-            let kind = LogErrorKind::WrongRate { declared_hz: declared, measured_hz: rate };
+        let fits = |r: f64| (r - declared).abs() <= RATE_TOLERANCE * declared;
+        if !fits(rate) {
+            let hint = time_unit.suggest(rate, fits);
+            let kind = LogErrorKind::WrongRate { declared_hz: declared, measured_hz: rate, hint };
             return Err(LogError::new(rate_row, kind));
         }
     }
-    if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate) {
-        return Err(LogError::new(rows[1], LogErrorKind::RateOutOfRange { rate_hz: rate }));
+    let fits = |r: f64| (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&r);
+    if !fits(rate) {
+        let hint = time_unit.suggest(rate, fits);
+        return Err(layout.at_t(LogError::new(rows[1], LogErrorKind::RateOutOfRange { rate_hz: rate, hint })));
     }
     Ok(rate)
 }
 
 /// Refuses a clipped gyro: a run of [`SATURATION_RUN`] samples at the column's maximum |value|, when that
 /// maximum is a plausible full scale (≥ [`SATURATION_MIN_RAD_S`]).
-fn check_saturation(
-    samples: &[Sample],
-    rows: &[usize],
-    present: [bool; 8],
-    slot_of: &[u8],
-    cells: &[&str],
-) -> Result<(), LogError> {
-    for (slot, _) in present.iter().enumerate().skip(4).take(3).filter(|(_, p)| **p) {
+fn check_saturation(samples: &[Sample], rows: &[usize], layout: &Layout) -> Result<(), LogError> {
+    for (slot, _) in layout.present.iter().enumerate().skip(4).take(3).filter(|(_, p)| **p) {
         let value = |s: &Sample| s.channels()[slot - 1].abs();
         let max = samples.iter().map(value).fold(0.0, f64::max);
         if max < SATURATION_MIN_RAD_S {
@@ -539,9 +751,9 @@ fn check_saturation(
                 // Report the whole run, from its first row.
                 let start = i + 1 - run;
                 let len = samples[start..].iter().take_while(|s| value(s) == max).count();
-                let col = slot_of.iter().position(|&s| usize::from(s) == slot).unwrap_or(0);
+                let (col, name) = layout.column_of(slot);
                 return Err(LogError::new(rows[start], LogErrorKind::SaturatedGyro { value_rad_s: max, run: len })
-                    .at(col + 1, cells[col]));
+                    .at(col, name));
             }
         }
     }
@@ -684,6 +896,114 @@ mod tests {
         let two = csv.replace("0.22,0,4.363323", "0.22,0,4.3").replace("0.23,0,4.363323", "0.23,0,4.2");
         assert_eq!(two.matches("4.363323").count(), 2);
         assert!(read(two.as_bytes(), &opts()).is_ok());
+    }
+
+    /// `rows` samples of a 100 Hz log with `t` in `per_second` units per second.
+    fn timed(per_second: f64, rows: usize, meta: &str) -> String {
+        let mut csv = String::from(meta);
+        csv.push_str("t,wy\n");
+        for i in 0..rows {
+            let _ = writeln!(csv, "{},0", i as f64 * per_second / 100.0);
+        }
+        csv
+    }
+
+    #[test]
+    fn time_in_ms_or_us_is_read_in_seconds() {
+        for (unit, per_second) in [(TimeUnit::Milliseconds, 1e3), (TimeUnit::Microseconds, 1e6)] {
+            let o = ReadOptions { time_unit: unit, ..opts() };
+            let log = read(timed(per_second, 5, "").as_bytes(), &o).unwrap();
+            assert_eq!(log.samples[3].t, 0.03, "{unit}");
+            assert!(log.meta.extra.is_empty(), "100 Hz: not resampled");
+        }
+        assert_eq!("µs".parse::<TimeUnit>().unwrap(), TimeUnit::Microseconds);
+        assert_eq!("MS".parse::<TimeUnit>().unwrap(), TimeUnit::Milliseconds);
+        assert!("min".parse::<TimeUnit>().is_err());
+    }
+
+    #[test]
+    fn a_rate_that_fits_another_time_unit_names_it() {
+        let e = read(timed(1e3, 5, "").as_bytes(), &opts()).unwrap_err();
+        assert_eq!((e.row, e.column), (3, Some(1)));
+        assert_eq!(e.kind, LogErrorKind::RateOutOfRange { rate_hz: 0.1, hint: Some(TimeUnit::Milliseconds) });
+        assert_eq!(
+            e.to_string(),
+            "row 3, column 1 (`t`): sample rate 0.100 Hz is outside the supported 40–10000 Hz; `t` looks like \
+             milliseconds: pass --time-unit ms"
+        );
+        let e = read(timed(1e6, 5, "").as_bytes(), &opts()).unwrap_err();
+        assert!(matches!(e.kind, LogErrorKind::RateOutOfRange { hint: Some(TimeUnit::Microseconds), .. }), "{e}");
+        let e = read(timed(1e3, 5, "# sample_rate_hz: 100\n").as_bytes(), &opts()).unwrap_err();
+        assert!(matches!(e.kind, LogErrorKind::WrongRate { hint: Some(TimeUnit::Milliseconds), .. }), "{e}");
+        assert_eq!(e.row, 1);
+        // Seconds read as milliseconds: back to seconds.
+        let o = ReadOptions { time_unit: TimeUnit::Milliseconds, ..opts() };
+        let e = read(timed(1.0, 5, "").as_bytes(), &o).unwrap_err();
+        assert!(e.to_string().ends_with("`t` looks like seconds: pass --time-unit s"), "{e}");
+        // A rate that no unit makes right has no hint.
+        let e = read(timed(5.0, 5, "").as_bytes(), &opts()).unwrap_err();
+        assert!(matches!(e.kind, LogErrorKind::RateOutOfRange { hint: None, .. }), "{e}");
+    }
+
+    #[test]
+    fn another_delimiter_reads_decimal_commas() {
+        let o = ReadOptions { delimiter: b';', ..opts() };
+        let csv = "t;ax;wy\n0,00;9,81;-0,5\n0,01;1e-3;2\n";
+        let log = read(csv.as_bytes(), &o).unwrap();
+        assert_eq!((log.samples[0].ax, log.samples[0].wy, log.samples[1].t), (9.81, -0.5, 0.01));
+        assert_eq!(log.samples[1].ax, 1e-3);
+        let tab = ReadOptions { delimiter: ReadOptions::parse_delimiter("tab").unwrap(), ..opts() };
+        assert_eq!(read(b"t\twy\n0\t1,5\n0.01\t2\n", &tab).unwrap().samples[0].wy, 1.5);
+        // A comma that cannot be a decimal comma is not a number, never half of one.
+        for cell in ["1,2,3", "1.2,3", ","] {
+            let e = read(format!("t;wy\n0;0\n0.01;{cell}\n").as_bytes(), &o).unwrap_err();
+            assert_eq!(e.kind, LogErrorKind::NotANumber { cell: cell.into() }, "{cell}");
+            assert_eq!((e.row, e.column), (3, Some(2)));
+        }
+        let long = format!("0,{}", "1".repeat(80));
+        let e = read(format!("t;wy\n0;0\n0.01;{long}\n").as_bytes(), &o).unwrap_err();
+        assert!(matches!(e.kind, LogErrorKind::NotANumber { .. }));
+        // With the comma as delimiter, `9,81` is two cells.
+        let e = read(b"t,wy\n0,9,81\n", &opts()).unwrap_err();
+        assert_eq!(e.kind, LogErrorKind::WrongCellCount { expected: 2, found: 3 });
+    }
+
+    #[test]
+    fn delimiters_parse() {
+        assert_eq!(ReadOptions::parse_delimiter(";").unwrap(), b';');
+        assert_eq!(ReadOptions::parse_delimiter("\\t").unwrap(), b'\t');
+        assert_eq!(ReadOptions::parse_delimiter("\t").unwrap(), b'\t');
+        assert_eq!(ReadOptions::parse_delimiter("|").unwrap(), b'|');
+        for bad in ["", ";;", ".", "-", "+", "#", "\"", "a", "1", " ", "é"] {
+            let e = ReadOptions::parse_delimiter(bad).unwrap_err();
+            assert!(matches!(e.kind, LogErrorKind::InvalidOption { option: "delimiter", .. }), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn a_one_cell_header_with_another_delimiter_names_it() {
+        let e = read(b"t;wy\n0;0\n0.01;0\n", &opts()).unwrap_err();
+        assert_eq!(e.kind, LogErrorKind::WrongDelimiter { found: b';', header: "t;wy".into() });
+        assert_eq!(
+            e.to_string(),
+            "row 1: the header `t;wy` is one cell, but holds `;`: the file's cells are separated by it; pass \
+             --delimiter ';'"
+        );
+        let e = read(b"t\twy\n", &opts()).unwrap_err();
+        assert!(e.to_string().ends_with("holds `\\t`: the file's cells are separated by it; pass --delimiter tab"));
+        let o = ReadOptions { delimiter: b';', ..opts() };
+        let e = read(b"t,wy\n0,0\n", &o).unwrap_err();
+        assert!(e.to_string().ends_with("pass --delimiter ,"), "{e}");
+    }
+
+    #[test]
+    fn a_missing_column_says_how_to_map_it() {
+        let e = read(b"time,wy\n0,0\n0.01,0\n", &opts()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "row 1: missing required column `t`; the header has `time`, `wy`: map the file's column with --columns \
+             t=<name>"
+        );
     }
 
     #[test]

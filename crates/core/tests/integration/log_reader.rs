@@ -162,7 +162,7 @@ const CASES: &[Case] = &[
         row: 2,
         column: None,
         kind: |k| {
-            matches!(k, LogErrorKind::WrongRate { declared_hz, measured_hz }
+            matches!(k, LogErrorKind::WrongRate { declared_hz, measured_hz, hint: None }
                 if *declared_hz == 200.0 && (measured_hz - 100.0).abs() < 1e-6)
         },
     },
@@ -170,8 +170,8 @@ const CASES: &[Case] = &[
         file: "rate_too_low.csv",
         opts: plain,
         row: 6,
-        column: None,
-        kind: |k| matches!(k, LogErrorKind::RateOutOfRange { rate_hz } if (rate_hz - 20.0).abs() < 1e-6),
+        column: Some((1, "t")),
+        kind: |k| matches!(k, LogErrorKind::RateOutOfRange { rate_hz, hint: None } if (rate_hz - 20.0).abs() < 1e-6),
     },
     Case {
         file: "saturated_gyro.csv",
@@ -315,7 +315,11 @@ fn error_display_names_row_column_and_name() {
     let e = read_fixture("non_numeric.csv", &plain()).unwrap_err();
     assert_eq!(e.to_string(), "row 8, column 4 (`az`): not a number: `abc`");
     let e = read_fixture("missing_wy.csv", &plain()).unwrap_err();
-    assert_eq!(e.to_string(), "row 4: missing required column `wy`; the header has `t`, `ax`, `ay`, `az`, `wx`, `wz`");
+    assert_eq!(
+        e.to_string(),
+        "row 4: missing required column `wy`; the header has `t`, `ax`, `ay`, `az`, `wx`, `wz`: map the file's \
+         column with --columns wy=<name>"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------------------
