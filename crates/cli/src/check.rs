@@ -17,10 +17,11 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use vdamp_core::criterion::{CriterionConfig, Evaluation};
 use vdamp_core::evaluator::{Evaluator, Method, MethodName};
-use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions};
+use vdamp_core::log::{read, ReadOptions};
 pub use vdamp_core::sweep::limits::LimitsInput as LimitsFile;
 
 use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
+use crate::input::{self, ReaderArgs};
 
 /// The limit values compiled in: `fixtures/limits/default.json`.
 pub use vdamp_core::judge::DEFAULT_LIMITS_JSON as DEFAULT_LIMITS;
@@ -38,7 +39,8 @@ pub enum Format {
 /// Arguments of `vdamp check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
-    /// Logs to judge (vdamp-log-1, or other CSV with --columns).
+    /// Logs to judge (vdamp-log-1, or other CSV with --columns); `-` reads one from stdin (named `<stdin>` in
+    /// the report), with the same size limit as a file.
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// Limit values (JSON with `front` and `rear`); default: the compiled-in fixtures/limits/default.json.
@@ -47,15 +49,9 @@ pub struct CheckArgs {
     /// Wheelbase in m, for logs without `# wheelbase_m` (overrides the log's value).
     #[arg(long)]
     pub wheelbase: Option<f64>,
-    /// Column mapping for other loggers: `t=time,wy=gyro_y,az=acc_z,...` (our name = file's header name).
-    #[arg(long, value_name = "MAP")]
-    pub columns: Option<String>,
-    /// Unit of the gyro columns: rad/s or deg/s.
-    #[arg(long, default_value = "rad/s")]
-    pub gyro_unit: String,
-    /// Unit of the accelerometer columns: m/s2 or g.
-    #[arg(long, default_value = "m/s2")]
-    pub accel_unit: String,
+    /// Another logger's layout.
+    #[command(flatten)]
+    pub reader: ReaderArgs,
     /// Method: `combined` (K with the free motion of the body's two ends, the default limits' method) or `paper_esd`
     /// (the paper's K alone); default: the limits file's.
     #[arg(long, value_enum)]
@@ -145,17 +141,6 @@ struct Report<'a> {
     results: &'a [FileResult],
 }
 
-fn read_options(args: &CheckArgs) -> CliResult<ReadOptions> {
-    let mut opts = ReadOptions::default();
-    if let Some(spec) = &args.columns {
-        opts.columns = ReadOptions::parse_columns(spec).map_err(|e| CliError::input(format!("--columns: {e}")))?;
-    }
-    opts.gyro_unit = args.gyro_unit.parse::<GyroUnit>().map_err(|e| CliError::input(format!("--gyro-unit: {e}")))?;
-    opts.accel_unit =
-        args.accel_unit.parse::<AccelUnit>().map_err(|e| CliError::input(format!("--accel-unit: {e}")))?;
-    Ok(opts)
-}
-
 /// The outcome of the check path on one log.
 #[derive(Debug)]
 pub struct Checked {
@@ -199,9 +184,10 @@ impl Checker {
         self.judge.evaluator()
     }
 
-    /// Reads and judges one log. A log that cannot be read or judged is a refused result, not an error.
+    /// Reads and judges one log (`-`: from stdin). A log that cannot be read or judged is a refused result,
+    /// not an error.
     pub fn check(&mut self, path: &Path) -> Checked {
-        let file = Some(path.display().to_string());
+        let file = Some(input::name(path));
         match self.judge(path) {
             Ok((judged, samples)) => Checked {
                 result: FileResult::judged(file, &judged.evaluation, &judged.warnings),
@@ -217,20 +203,24 @@ impl Checker {
     /// Judges one log; `Err` holds the refusal's kind and message.
     fn judge(&mut self, path: &Path) -> Result<Judged, (&'static str, String)> {
         let opts = &self.opts;
-        let meta = std::fs::metadata(path).map_err(|e| ("unreadable", format!("cannot read: {e}")))?;
         let rejected = |r: Rejection| (r.kind(), r.to_string());
-        check_size(meta.len(), opts).map_err(|e| rejected(Rejection::Log(e)))?;
-        let bytes =
-            std::fs::File::open(path).and_then(|f| vdamp_core::log::read_bounded(f, opts.max_bytes)).map_err(|e| {
-                match e.kind() {
-                    // Past the limit only in the reading (a pipe, a growing file): the size check's refusal.
-                    std::io::ErrorKind::FileTooLarge => match check_size(opts.max_bytes as u64 + 1, opts) {
-                        Err(e) => rejected(Rejection::Log(e)),
-                        Ok(()) => ("unreadable", format!("cannot read: {e}")),
-                    },
-                    _ => ("unreadable", format!("cannot read: {e}")),
-                }
-            })?;
+        let bytes = if input::is_stdin(path) {
+            vdamp_core::log::read_bounded(std::io::stdin().lock(), opts.max_bytes)
+        } else {
+            let meta = std::fs::metadata(path).map_err(|e| ("unreadable", format!("cannot read: {e}")))?;
+            check_size(meta.len(), opts).map_err(|e| rejected(Rejection::Log(e)))?;
+            std::fs::File::open(path).and_then(|f| vdamp_core::log::read_bounded(f, opts.max_bytes))
+        };
+        let bytes = bytes.map_err(|e| {
+            match e.kind() {
+                // Past the limit only in the reading (a pipe, a growing file): the size check's refusal.
+                std::io::ErrorKind::FileTooLarge => match check_size(opts.max_bytes as u64 + 1, opts) {
+                    Err(e) => rejected(Rejection::Log(e)),
+                    Ok(()) => ("unreadable", format!("cannot read: {e}")),
+                },
+                _ => ("unreadable", format!("cannot read: {e}")),
+            }
+        })?;
         let log = read(&bytes, opts).map_err(|e| rejected(Rejection::Log(e)))?;
         let judged = self.judge.judge(&log).map_err(rejected)?;
         Ok((judged, log.samples))
@@ -246,7 +236,8 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     if let Some(l) = args.wheelbase {
         check_wheelbase_override(l).map_err(|e| CliError::input(format!("--wheelbase {e}")))?;
     }
-    let opts = read_options(args)?;
+    let opts = args.reader.read_options()?;
+    input::stdin_at_most_once(&args.logs)?;
     let method = method(&limits_file, args.method, &limits_source)?;
     let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts, args.box_side.config());
     let mut results = Vec::new();
@@ -256,14 +247,14 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         match &checked.judged {
             Some((e, samples)) => {
                 if let (Some(out), false) = (&args.plot, plotted) {
-                    crate::plot::crossing(out, &path.display().to_string(), samples, e, checker.evaluator())?;
+                    crate::plot::crossing(out, &input::name(path), samples, e, checker.evaluator())?;
                     plotted = true;
                 }
             }
             None => {
                 if !quiet {
                     let reason = checked.result.reason.as_deref().unwrap_or_default();
-                    eprintln!("error: {}: {reason} (refused)", path.display());
+                    eprintln!("error: {}: {reason} (refused)", input::name(path));
                 }
             }
         }
@@ -283,7 +274,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         }
         Format::Text => {
             for r in &results {
-                write_text(stdout, r).map_err(write_err)?;
+                write_text(stdout, r.file.as_deref().unwrap_or_default(), r).map_err(write_err)?;
             }
         }
     }
@@ -298,8 +289,9 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     })
 }
 
-fn write_text(out: &mut dyn std::io::Write, r: &FileResult) -> std::io::Result<()> {
-    writeln!(out, "{}: {}", r.file.as_deref().unwrap_or_default(), r.verdict)?;
+/// Writes the text report of one log, headed `LABEL: VERDICT`.
+pub fn write_text(out: &mut dyn std::io::Write, label: &str, r: &FileResult) -> std::io::Result<()> {
+    writeln!(out, "{label}: {}", r.verdict)?;
     if let Some(reason) = &r.reason {
         return writeln!(out, "  {reason}");
     }

@@ -6,6 +6,7 @@
 mod check;
 mod error;
 mod fleet;
+mod input;
 mod plot;
 mod sensitivity;
 mod simulate;

@@ -802,3 +802,150 @@ fn a_log_without_az_is_judged_by_k_with_a_warning() {
         assert_eq!(result[axle]["pass"].as_bool().unwrap(), k <= limit);
     }
 }
+
+/// The committed exports of `fixtures/logs/front_degraded.csv` in other loggers' layouts, each with the options
+/// that read it (`fixtures/foreign/README.md`).
+const FOREIGN: [(&str, &[&str]); 5] = [
+    ("time_ms.csv", &["--time-unit", "ms"]),
+    ("time_us.csv", &["--time-unit", "us"]),
+    ("semicolon.csv", &["--delimiter", ";"]),
+    ("tab.tsv", &["--delimiter", "tab"]),
+    (
+        "station_logger.csv",
+        &[
+            "--delimiter",
+            ";",
+            "--time-unit",
+            "ms",
+            "--gyro-unit",
+            "deg/s",
+            "--accel-unit",
+            "g",
+            "--wheelbase",
+            "2.791",
+            "--columns",
+            "t=time_ms,ax=acc_x,ay=acc_y,az=acc_z,wx=gyro_x,wy=gyro_y,wz=gyro_z",
+        ],
+    ),
+];
+
+/// The report of `vdamp check` without its first line (which names the file).
+fn without_file_line(stdout: &[u8]) -> String {
+    String::from_utf8_lossy(stdout).lines().skip(1).fold(String::new(), |mut s, l| {
+        let _ = writeln!(s, "{l}");
+        s
+    })
+}
+
+#[test]
+fn other_loggers_are_refused_naming_the_option_and_read_with_it_as_the_vdamp_log() {
+    let direct = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv"]);
+    let mut report = String::new();
+    for (name, options) in FOREIGN {
+        let path = format!("fixtures/foreign/{name}");
+        let run = vdamp_at_root(&["check", &path]);
+        assert_eq!(run.status.code(), Some(2), "{name} without its options");
+        let stderr = String::from_utf8(run.stderr).unwrap();
+        assert!(stderr.starts_with(&format!("error: {path}: row ")), "{name}: {stderr}");
+        assert!(stderr.contains(&format!("pass {} ", options[0])), "{name}: names its first option: {stderr}");
+        report.push_str(&String::from_utf8(run.stdout).unwrap());
+        let args: Vec<&str> = ["check", path.as_str()].into_iter().chain(options.iter().copied()).collect();
+        let run = vdamp_at_root(&args);
+        assert_eq!(run.status.code(), Some(1), "{name}: {}", String::from_utf8_lossy(&run.stderr));
+        assert!(String::from_utf8_lossy(&run.stdout).starts_with(&format!("{path}: front_degraded\n")));
+        // The same numbers as the vdamp log to the printed precision (the station logger's g and deg/s are
+        // rounded to 7 digits).
+        assert_eq!(without_file_line(&run.stdout), without_file_line(&direct.stdout), "{name}");
+    }
+    // Each further step of the station logger's options names the next one.
+    let station = "fixtures/foreign/station_logger.csv";
+    let steps = [
+        (&["--delimiter", ";"][..], "map the file's column with --columns t=<name>"),
+        (&["--delimiter", ";", "--columns", "t=time_ms,wy=gyro_y"], "`t` looks like milliseconds: pass --time-unit ms"),
+        (&["--delimiter", ";", "--columns", "t=time_ms,wy=gyro_y", "--time-unit", "ms"], "pass --wheelbase"),
+        (
+            &[
+                "--delimiter",
+                ";",
+                "--columns",
+                "t=time_ms,wy=gyro_y,az=acc_z",
+                "--time-unit",
+                "ms",
+                "--wheelbase",
+                "2.791",
+            ],
+            "pass --gyro-unit deg/s",
+        ),
+        (
+            &[
+                "--delimiter",
+                ";",
+                "--columns",
+                "t=time_ms,wy=gyro_y,az=acc_z",
+                "--time-unit",
+                "ms",
+                "--wheelbase",
+                "2.791",
+                "--gyro-unit",
+                "deg/s",
+            ],
+            "pass --accel-unit g",
+        ),
+    ];
+    for (options, needle) in steps {
+        let args: Vec<&str> = ["check", station].into_iter().chain(options.iter().copied()).collect();
+        let run = vdamp_at_root(&args);
+        assert_eq!(run.status.code(), Some(2), "{options:?}");
+        let stdout = String::from_utf8(run.stdout).unwrap();
+        assert!(stdout.contains(needle), "{options:?}: {stdout}");
+        let _ = write!(report, "with {}:\n{stdout}", options.join(" "));
+    }
+    golden("foreign.txt", &report);
+    for (option, value) in [("--time-unit", "min"), ("--delimiter", "."), ("--delimiter", ";;")] {
+        let run = vdamp_at_root(&["check", option, value, "fixtures/logs/intact.csv"]);
+        assert_eq!(run.status.code(), Some(2), "{option} {value}");
+        assert!(String::from_utf8_lossy(&run.stderr).contains(&format!("error: {option}: invalid")), "{option}");
+        assert!(run.stdout.is_empty());
+    }
+}
+
+/// Runs `vdamp` from the workspace root with `stdin` as its standard input.
+fn vdamp_with_stdin(args: &[&str], stdin: std::process::Stdio) -> Output {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    Command::new(env!("CARGO_BIN_EXE_vdamp")).args(args).current_dir(root).stdin(stdin).output().expect("vdamp runs")
+}
+
+#[test]
+fn check_reads_a_log_from_stdin_with_the_size_limit() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let log = std::fs::File::open(root.join("fixtures/logs/front_degraded.csv")).unwrap();
+    let run = vdamp_with_stdin(&["check", "-", "--format", "json"], log.into());
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let mut piped: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(piped["results"][0]["file"], "<stdin>");
+    let file = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv", "--format", "json"]);
+    let mut direct: serde_json::Value = serde_json::from_slice(&file.stdout).unwrap();
+    piped["results"][0]["file"] = serde_json::Value::Null;
+    direct["results"][0]["file"] = serde_json::Value::Null;
+    assert_eq!(piped, direct);
+    // Other options apply to stdin too; refusals name it.
+    let tab = std::fs::File::open(root.join("fixtures/foreign/tab.tsv")).unwrap();
+    let run = vdamp_with_stdin(&["check", "-"], tab.into());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).starts_with("error: <stdin>: row 11: "));
+    assert!(String::from_utf8_lossy(&run.stdout).starts_with("<stdin>: refused\n"));
+    // An endless stdin is read no further than a file would be.
+    let zero = std::fs::File::open("/dev/zero").unwrap();
+    let run = vdamp_with_stdin(&["check", "-"], zero.into());
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("<stdin>") && err.contains("67108864"), "{err}");
+    // Stdin can be read once.
+    let run = vdamp_with_stdin(&["check", "-", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("more than once"));
+    // Empty stdin is an empty log.
+    let run = vdamp_with_stdin(&["check", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stdout).contains("row 1: empty file: no header line"));
+}
