@@ -12,6 +12,7 @@ mod sensitivity;
 mod simulate;
 mod sweep;
 mod validate;
+mod watch;
 
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -38,6 +39,9 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Judge the shock absorbers of logged bump crossings (exit 0 all pass, 1 an axle fails, 2 refused).
     Check(check::CheckArgs),
+    /// Judge cars from a live stream (stdin, a pipe, a growing file), each the moment its crossing is
+    /// complete; a new car starts at a comment line or a repeated header after data rows (exit codes as check).
+    Watch(watch::WatchArgs),
     /// Judge every log of a labelled set (e.g. from `simulate --random`) and report the confusion matrix,
     /// per-axle specificity and sensitivity, accuracy and refusals (exit 0 when the report was made).
     Validate(validate::ValidateArgs),
@@ -62,6 +66,7 @@ fn main() -> ExitCode {
     let mut out = stdout.lock();
     let result = match &cli.command {
         Command::Check(args) => check::run(args, cli.quiet, &mut out).map(ExitCode::from),
+        Command::Watch(args) => watch::run(args, cli.quiet, &mut out).map(ExitCode::from),
         Command::Sweep(args) => sweep::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Simulate(args) => simulate::run(args, cli.quiet, &mut out).map(|()| ExitCode::SUCCESS),
         Command::Validate(args) => validate::run(args, cli.quiet, &mut out).map(ExitCode::from),

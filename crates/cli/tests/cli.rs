@@ -949,3 +949,244 @@ fn check_reads_a_log_from_stdin_with_the_size_limit() {
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stdout).contains("row 1: empty file: no header line"));
 }
+
+/// A simulated crossing (`vdamp simulate --noise --seed SEED --condition CONDITION`) as text.
+fn simulated(condition: &str, seed: &str) -> String {
+    let run = vdamp(&["simulate", "--quiet", "--noise", "--seed", seed, "--condition", condition, "--out", "-"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    String::from_utf8(run.stdout).unwrap()
+}
+
+/// Spawns `vdamp ARGS` with piped stdin and stdout.
+fn spawn_piped(args: &[&str]) -> std::process::Child {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    Command::new(env!("CARGO_BIN_EXE_vdamp"))
+        .args(args)
+        .current_dir(root)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("vdamp runs")
+}
+
+#[test]
+fn watch_gives_each_cars_verdict_while_the_stream_goes_on() {
+    use std::io::{BufRead as _, Write as _};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let first = simulated("front_degraded", "1");
+    let second = simulated("rear_degraded", "1");
+    let lines: Vec<String> = first.lines().chain(second.lines()).map(|l| format!("{l}\n")).collect();
+    let first_len = first.lines().count();
+    let mut child = spawn_piped(&["watch", "-"]);
+    let mut stdin = child.stdin.take().unwrap();
+    let written = Arc::new(AtomicUsize::new(0));
+    let counter = Arc::clone(&written);
+    let total = lines.len();
+    // Ten times real time: ten 100 Hz samples every 10 ms.
+    let writer = std::thread::spawn(move || {
+        for chunk in lines.chunks(10) {
+            stdin.write_all(chunk.concat().as_bytes()).unwrap();
+            stdin.flush().unwrap();
+            counter.fetch_add(chunk.len(), Ordering::SeqCst);
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    });
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    let at_first_verdict = written.load(Ordering::SeqCst);
+    assert_eq!(line, "<stdin> car 1: front_degraded\n");
+    assert!(at_first_verdict < total, "the first verdict came before the second log was written");
+    assert!(at_first_verdict <= first_len + 10, "... and within the first log ({at_first_verdict} of {first_len})");
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
+    writer.join().unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(1), "a degraded axle fails");
+    assert!(rest.contains("<stdin> car 2: rear_degraded\n"), "{rest}");
+    // Each car's report is `check`'s of its log.
+    for (log, report) in [(&first, format!("{line}{rest}")), (&second, rest.clone())] {
+        let path = tmp("watched.csv");
+        std::fs::write(&path, log).unwrap();
+        let checked = vdamp(&["check", path.to_str().unwrap()]);
+        let body = without_file_line(&checked.stdout);
+        assert!(report.contains(&body), "{report}\n---\n{body}");
+    }
+}
+
+#[test]
+fn watch_jsonl_holds_checks_numbers_for_each_car_of_a_concatenation() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let logs = fixture_logs();
+    let stream = tmp("three_cars.csv");
+    let text: String = logs.iter().map(|l| std::fs::read_to_string(root.join(l)).unwrap()).collect();
+    std::fs::write(&stream, &text).unwrap();
+    let run = vdamp(&["watch", stream.to_str().unwrap(), "--format", "jsonl"]);
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let cars: Vec<serde_json::Value> =
+        String::from_utf8(run.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(cars.len(), 3);
+    let mut args = vec!["check", "--format", "json"];
+    args.extend(logs.iter().map(String::as_str));
+    let checked: serde_json::Value = serde_json::from_slice(&vdamp_at_root(&args).stdout).unwrap();
+    let mut first_row = 1;
+    for (i, car) in cars.iter().enumerate() {
+        assert_eq!(car["schema"], "vdamp-watch-1");
+        assert_eq!(car["car"], i + 1);
+        assert_eq!(car["row"], first_row);
+        let decided = car["decided_row"].as_u64().unwrap();
+        let end = std::fs::read_to_string(root.join(&logs[i])).unwrap().lines().count();
+        assert!(decided < (first_row + end - 1) as u64, "car {} decided before its log's end", i + 1);
+        first_row += end;
+        let mut car = car.clone();
+        for key in ["schema", "car", "row", "decided_row"] {
+            car.as_object_mut().unwrap().remove(key);
+        }
+        car["file"] = checked["results"][i]["file"].clone();
+        assert_eq!(car, checked["results"][i], "car {}", i + 1);
+    }
+}
+
+#[test]
+fn watch_refuses_a_bad_car_and_goes_on_with_the_next() {
+    use std::io::Write as _;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let intact = std::fs::read_to_string(root.join("fixtures/logs/intact.csv")).unwrap();
+    let broken = intact.replacen("\n0.500000,", "\n0.500000,abc", 1);
+    assert_ne!(broken, intact);
+    let ms = std::fs::read_to_string(root.join("fixtures/foreign/time_ms.csv")).unwrap();
+    let stream = format!("{broken}{ms}{intact}# trailing comment\n");
+    let mut child = spawn_piped(&["watch"]);
+    child.stdin.take().unwrap().write_all(stream.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "refused cars make the run exit 2");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    let row = intact.lines().position(|l| l.starts_with("0.500000,")).unwrap() + 1;
+    assert!(
+        stdout.starts_with(&format!("<stdin> car 1: refused\n  row {row}, column 2 (`ax`): not a number: ")),
+        "{stdout}"
+    );
+    assert!(stderr.contains("error: <stdin> car 1: row"), "{stderr}");
+    let second = intact.lines().count() + ms.lines().position(|l| l.starts_with("10,")).unwrap() + 1;
+    assert!(
+        stdout.contains(&format!(
+            "<stdin> car 2: refused\n  row {second}, column 1 (`t`): the first interval is 10 s, where a stream at 100 \
+             Hz has 0.01 s ± 10 %; `t` looks like milliseconds: pass --time-unit ms\n"
+        )),
+        "{stdout}"
+    );
+    assert!(stdout.contains("<stdin> car 3: intact\n"), "{stdout}");
+    let last = intact.lines().count() * 2 + ms.lines().count() + 1;
+    assert!(stdout.contains(&format!("<stdin> car 4: refused\n  row {last}: empty file: no header line")), "{stdout}");
+    golden("watch_refusals.txt", &stdout);
+    // With the time unit the second car is judged, in the stream as in a file.
+    let mut child = spawn_piped(&["watch", "--time-unit", "ms", "--quiet"]);
+    child.stdin.take().unwrap().write_all(ms.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("<stdin> car 1: front_degraded\n"));
+    assert!(out.stderr.is_empty());
+    // A stream of ms read as s names the unit; an empty stream is an empty log; --follow needs a file.
+    let mut child = spawn_piped(&["watch", "--wheelbase", "2.7"]);
+    child.stdin.take().unwrap().write_all(b"t,wy\n0,0\n10,0\n20,0\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("pass --time-unit ms"));
+    // An error after the verdict, in the car's last row, is warned of; the verdict stands.
+    let last_row = intact.lines().last().unwrap();
+    let tail_broken = intact.replace(last_row, &last_row.replacen(',', ",x", 1));
+    let mut child = spawn_piped(&["watch"]);
+    child.stdin.take().unwrap().write_all(tail_broken.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("<stdin> car 1: intact\n"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.starts_with("warning: <stdin> car 1: row ") && stderr.contains("after its verdict"), "{stderr}");
+    let run = vdamp_with_stdin(&["watch", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&run.stdout), "<stdin> car 1: refused\n  row 1: empty file: no header line\n");
+    let run = vdamp_with_stdin(&["watch", "--follow", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--follow needs a file"));
+    let run = vdamp(&["watch", "/nonexistent/stream.csv"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("/nonexistent/stream.csv: cannot read"));
+}
+
+#[test]
+fn watch_follow_reads_a_file_as_it_grows() {
+    use std::io::{BufRead as _, Write as _};
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let log = std::fs::read_to_string(root.join("fixtures/logs/rear_degraded.csv")).unwrap();
+    let path = tmp("growing.csv");
+    let (head, tail) = log.split_at(log.len() / 3);
+    std::fs::write(&path, head).unwrap();
+    let mut child = spawn_piped(&["watch", "--follow", path.to_str().unwrap()]);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let mut file = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+    for chunk in tail.as_bytes().chunks(4096) {
+        file.write_all(chunk).unwrap();
+        file.flush().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    assert_eq!(line, format!("{} car 1: rear_degraded\n", path.display()));
+    // Still following: no end of its own.
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    assert!(child.try_wait().unwrap().is_none(), "--follow keeps reading at the end");
+    child.kill().unwrap();
+    let _ = child.wait();
+    // Without --follow the file is read to its end and watch ends.
+    let run = vdamp(&["watch", path.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+}
+
+/// A measurement, not a test: the delay from writing the line whose sample completes a crossing to reading the
+/// car's verdict, over ten cars written into `vdamp watch -` one line a millisecond (ten times real time).
+/// `cargo test -p vdamp-cli --release --test cli -- --ignored watch_latency --nocapture`
+#[test]
+#[ignore = "a measurement: run it with --ignored"]
+fn watch_latency() {
+    use std::io::{BufRead as _, Write as _};
+    let conditions = ["intact", "front_degraded", "rear_degraded", "both_degraded"];
+    let stream: String = (0..10).map(|i| simulated(conditions[i % 4], &(i + 1).to_string())).collect();
+    let lines: Vec<String> = stream.lines().map(|l| format!("{l}\n")).collect();
+    let mut child = spawn_piped(&["watch", "-", "--format", "jsonl"]);
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || {
+        let mut written = Vec::with_capacity(lines.len());
+        for line in &lines {
+            stdin.write_all(line.as_bytes()).unwrap();
+            stdin.flush().unwrap();
+            written.push(std::time::Instant::now());
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        written
+    });
+    let mut verdicts = Vec::new();
+    for line in std::io::BufReader::new(child.stdout.take().unwrap()).lines() {
+        let line = line.unwrap();
+        let at = std::time::Instant::now();
+        let json: serde_json::Value = serde_json::from_str(&line).unwrap();
+        verdicts.push((json["decided_row"].as_u64().unwrap() as usize, json["verdict"].to_string(), at));
+    }
+    let written = writer.join().unwrap();
+    let _ = child.wait();
+    let mut delays: Vec<f64> =
+        verdicts.iter().map(|(row, _, at)| at.duration_since(written[row - 1]).as_secs_f64() * 1e3).collect();
+    for ((row, verdict, _), delay) in verdicts.iter().zip(&delays) {
+        println!("row {row:>5}  {verdict:<16}  {delay:.2} ms");
+    }
+    delays.sort_by(f64::total_cmp);
+    println!(
+        "{} cars: delay from the deciding line to the verdict: median {:.2} ms, max {:.2} ms",
+        delays.len(),
+        delays[delays.len() / 2],
+        delays[delays.len() - 1]
+    );
+    assert_eq!(verdicts.len(), 10);
+}
