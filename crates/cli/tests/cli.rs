@@ -1190,3 +1190,29 @@ fn watch_latency() {
     );
     assert_eq!(verdicts.len(), 10);
 }
+
+#[test]
+fn watch_follow_ends_when_the_file_is_truncated_and_takes_checks_options() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let path = tmp("truncated-while-followed.csv");
+    std::fs::write(&path, std::fs::read(root.join("fixtures/logs/intact.csv")).unwrap()).unwrap();
+    let child = spawn_piped(&["watch", "--follow", path.to_str().unwrap()]);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    std::fs::write(&path, "t,wy\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with(&format!("{} car 1: intact\n", path.display())));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("it was truncated or replaced"), "{err}");
+    // The station logger's export, with check's options, streamed.
+    let (_, options) = FOREIGN[4];
+    let args: Vec<&str> =
+        ["watch", "fixtures/foreign/station_logger.csv"].into_iter().chain(options.iter().copied()).collect();
+    let run = vdamp_at_root(&args);
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let direct = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv"]);
+    assert_eq!(without_file_line(&run.stdout), without_file_line(&direct.stdout));
+    let run = vdamp_at_root(&["watch", "fixtures/foreign/station_logger.csv", "--time-unit", "h"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--time-unit: invalid time unit `h`"));
+}

@@ -471,6 +471,10 @@ impl Layout {
     /// or a missing `t` or `wy`.
     pub(super) fn new(opts: &ReadOptions, names: &[(&str, bool); 8], line: &str, row: usize) -> Result<Self, LogError> {
         let delimiter = opts.delimiter;
+        if !delimiter.is_ascii() || matches!(delimiter, b'\n' | b'\r') {
+            let value = alloc::format!("0x{delimiter:02x}");
+            return Err(LogError::option("delimiter", &value, "must be an ASCII character other than CR and LF"));
+        }
         let cells: Vec<&str> = line.split(char::from(delimiter)).map(header_name).collect();
         if let [only] = cells.as_slice() {
             if let Some(&found) = DELIMITERS.iter().find(|&&d| d != delimiter && only.as_bytes().contains(&d)) {
@@ -966,6 +970,13 @@ mod tests {
         // With the comma as delimiter, `9,81` is two cells.
         let e = read(b"t,wy\n0,9,81\n", &opts()).unwrap_err();
         assert_eq!(e.kind, LogErrorKind::WrongCellCount { expected: 2, found: 3 });
+    }
+
+    #[test]
+    fn a_delimiter_set_directly_must_be_ascii() {
+        let o = ReadOptions { delimiter: 0xc3, ..opts() };
+        let e = read("t\u{c3}wy\n0\u{c3}0\n".as_bytes(), &o).unwrap_err();
+        assert!(matches!(e.kind, LogErrorKind::InvalidOption { option: "delimiter", .. }), "{e}");
     }
 
     #[test]

@@ -608,3 +608,111 @@ fn truncated_and_corrupted_logs_never_panic() {
     // Positive control: the loop did exercise the accepting path too.
     assert!(accepted > 100, "only {accepted} inputs accepted");
 }
+
+// ---------------------------------------------------------------------------------------------------------
+// The line reader of streams.
+
+use vdamp_core::log::stream::{Line, LineReader, Step};
+use vdamp_core::log::TimeUnit;
+
+/// Feeds `bytes` line by line; returns the samples of each log that ended well, and the errors.
+fn stream(bytes: &[u8], opts: &ReadOptions) -> (Vec<Vec<Sample>>, Vec<LogError>) {
+    let mut reader = LineReader::new(opts.clone()).expect("valid options");
+    let (mut logs, mut errors, mut current) = (Vec::new(), Vec::new(), Vec::new());
+    let take = |step: Step, current: &mut Vec<Sample>, logs: &mut Vec<Vec<Sample>>, errors: &mut Vec<LogError>| {
+        match step.ended {
+            Some(Ok(())) => logs.push(std::mem::take(current)),
+            Some(Err(e)) => errors.push(e),
+            None => {}
+        }
+        if step.starts_log {
+            current.clear();
+        }
+        match step.line {
+            Ok(Line::Sample { sample, .. }) => current.push(sample),
+            Ok(_) => {}
+            Err(e) => {
+                errors.push(e);
+                current.clear();
+            }
+        }
+    };
+    let mut lines = bytes.split(|&b| b == b'\n').peekable();
+    while let Some(line) = lines.next() {
+        if lines.peek().is_none() && line.is_empty() {
+            break;
+        }
+        let step = reader.push_line(line);
+        take(step, &mut current, &mut logs, &mut errors);
+    }
+    match reader.finish() {
+        Some(Ok(())) => logs.push(current),
+        Some(Err(e)) => errors.push(e),
+        None => {}
+    }
+    (logs, errors)
+}
+
+fn repo(path: &str) -> Vec<u8> {
+    std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..").join(path)).expect(path)
+}
+
+#[test]
+fn the_line_reader_gives_the_file_readers_samples_and_refusals() {
+    let ms = ReadOptions { time_unit: TimeUnit::Milliseconds, ..ReadOptions::default() };
+    let semicolon = ReadOptions { delimiter: b';', ..ReadOptions::default() };
+    let cases = [
+        ("fixtures/logs/intact.csv", ReadOptions::default()),
+        ("fixtures/logs/rear_degraded.csv", ReadOptions::default()),
+        ("fixtures/foreign/time_ms.csv", ms),
+        ("fixtures/foreign/semicolon.csv", semicolon),
+    ];
+    let mut twice = Vec::new();
+    for (path, opts) in &cases {
+        let bytes = repo(path);
+        let log = read(&bytes, opts).expect(path);
+        let (logs, errors) = stream(&bytes, opts);
+        assert!(errors.is_empty(), "{path}: {errors:?}");
+        assert_eq!(logs, std::slice::from_ref(&log.samples), "{path}");
+        if opts.delimiter == b',' && opts.time_unit == TimeUnit::Seconds {
+            twice.extend_from_slice(&bytes);
+            twice.push(b'\n');
+        }
+    }
+    let (logs, errors) = stream(&twice, &ReadOptions::default());
+    assert_eq!((logs.len(), errors.len()), (2, 0), "two logs one after the other");
+    // The bad fixtures whose fault a line shows are refused at the file reader's row and column, with its kind.
+    for name in
+        ["non_numeric.csv", "empty_cell.csv", "nan.csv", "inf.csv", "implausible_value.csv", "non_monotonic.csv"]
+            .into_iter()
+            .chain(["gap.csv", "irregular.csv", "wrong_cell_count.csv", "missing_t.csv", "duplicate_column.csv"])
+            .chain(["header_only.csv", "too_few_rows.csv", "binary.csv", "not_utf8.csv", "bad_wheelbase.csv"])
+    {
+        let bytes = std::fs::read(fixture(name)).expect(name);
+        let file = read(&bytes, &plain()).expect_err(name);
+        let (logs, errors) = stream(&bytes, &plain());
+        assert!(logs.is_empty(), "{name}");
+        assert_eq!(errors.first(), Some(&file), "{name}");
+    }
+}
+
+#[test]
+fn the_line_reader_never_panics_on_truncated_or_corrupted_streams() {
+    let bytes = repo("fixtures/logs/intact.csv");
+    let bytes = &bytes[..4000];
+    for opts in [ReadOptions::default(), ReadOptions { delimiter: b';', ..ReadOptions::default() }] {
+        let mut accepted = 0;
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for _ in 0..3000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let mut b = bytes.to_vec();
+            let at = (state % b.len() as u64) as usize;
+            b[at] = b",;\n.-e0#:\x00\xffn9\r\t"[(state >> 32) as usize % 15];
+            b.truncate(at + (state >> 40) as usize % 300);
+            accepted += stream(&b, &opts).0.len();
+        }
+        assert!(opts.delimiter != b',' || accepted > 50, "only {accepted} streams accepted");
+    }
+}
