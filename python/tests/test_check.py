@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 import vdamp
@@ -95,6 +96,26 @@ def test_read_log_gives_numpy_arrays_and_metadata() -> None:
     assert log.channels == ["ax", "ay", "az", "wx", "wy", "wz"]
     assert log.meta["condition"] == "intact" and log.path == "fixtures/logs/intact.csv"
     assert log.to_csv().splitlines()[0] == "# format: vdamp-log-1"
+
+
+def test_other_loggers_time_units_and_delimiters() -> None:
+    original = vdamp.read_log("fixtures/logs/front_degraded.csv")
+    for path, options in [
+        ("fixtures/foreign/time_ms.csv", {"time_unit": "ms"}),
+        ("fixtures/foreign/time_us.csv", {"time_unit": "us"}),
+        ("fixtures/foreign/semicolon.csv", {"delimiter": ";"}),
+        ("fixtures/foreign/tab.tsv", {"delimiter": "tab"}),
+    ]:
+        log = vdamp.read_log(path, **options)
+        assert np.array_equal(log.t, original.t) and np.array_equal(log.wy, original.wy), path
+        assert vdamp.check(path, **options).to_dict()["front"] == vdamp.check(original).to_dict()["front"], path
+    with pytest.raises(vdamp.LogFormatError) as e:
+        vdamp.read_log("fixtures/foreign/semicolon.csv")
+    assert e.value.kind == "WrongDelimiter" and e.value.row == 11
+    with pytest.raises(vdamp.LogFormatError) as e:
+        vdamp.read_log("fixtures/foreign/time_us.csv")
+    assert e.value.kind == "RateOutOfRange" and e.value.column_name == "t"
+    assert "--time-unit us" in str(e.value)
 
 
 def test_other_loggers_through_a_column_mapping(tmp_path: Path) -> None:

@@ -110,6 +110,8 @@ def test_invalid_parameters_raise_parameter_error(tmp_path: Path) -> None:
         (lambda: vdamp.simulate(vehicle={**vdamp.example_vehicle(), "mass_kg": -5.0}), "mass_kg"),
         (lambda: vdamp.check("fixtures/logs/intact.csv", wheelbase=9.0), "wheelbase"),
         (lambda: vdamp.check("fixtures/logs/intact.csv", gyro_unit="rpm"), "gyro unit"),
+        (lambda: vdamp.check("fixtures/logs/intact.csv", time_unit="h"), "time unit"),
+        (lambda: vdamp.read_log("fixtures/logs/intact.csv", delimiter="."), "delimiter"),
         (lambda: vdamp.check("fixtures/logs/intact.csv", columns="wy"), "column mapping"),
         (lambda: vdamp.read_log("fixtures/logs/intact.csv", columns={"wy": "a", "wx": "a"}), "column mapping"),
         (lambda: vdamp.Evaluator(0.5), "wheelbase_m"),

@@ -92,7 +92,15 @@ class Log:
     def to_csv(self) -> str: ...
     def __len__(self) -> int: ...
 
-def read_log(path: _Path, *, columns: _Columns = None, gyro_unit: str = "rad/s", accel_unit: str = "m/s2") -> Log: ...
+def read_log(
+    path: _Path,
+    *,
+    columns: _Columns = None,
+    gyro_unit: str = "rad/s",
+    accel_unit: str = "m/s2",
+    time_unit: str = "s",
+    delimiter: str = ",",
+) -> Log: ...
 
 @final
 class AxleResult:
@@ -205,6 +213,8 @@ def check(  # type: ignore[overload-overlap]  # a str is an Iterable too: the fi
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
+    time_unit: str = "s",
+    delimiter: str = ",",
     box_side: str = "left",
 ) -> CheckResult: ...
 @overload
@@ -218,6 +228,8 @@ def check(
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
+    time_unit: str = "s",
+    delimiter: str = ",",
     box_side: str = "left",
 ) -> list[CheckResult]: ...
 

@@ -17,7 +17,7 @@ use vdamp_core::evaluator::{Evaluator, Method, MethodName};
 use vdamp_core::{Log, Sample};
 
 use crate::errors::parameter;
-use crate::log::{read_file, read_options, Failure, PyLog};
+use crate::log::{read_file, read_options, Failure, Layout, PyLog};
 use vdamp_core::sweep::limits::LimitsError;
 
 /// The limit values compiled in: `fixtures/limits/default.json`.
@@ -530,7 +530,7 @@ impl Input {
 #[pyfunction]
 #[pyo3(signature = (
     logs, *, wheelbase = None, limits = None, method = None, raise_on_refusal = false, columns = None,
-    gyro_unit = "rad/s", accel_unit = "m/s2", box_side = "left"
+    gyro_unit = "rad/s", accel_unit = "m/s2", time_unit = "s", delimiter = ",", box_side = "left"
 ))]
 #[allow(clippy::too_many_arguments)]
 fn check(
@@ -543,6 +543,8 @@ fn check(
     columns: Option<&Bound<'_, PyAny>>,
     gyro_unit: &str,
     accel_unit: &str,
+    time_unit: &str,
+    delimiter: &str,
     box_side: &str,
 ) -> PyResult<Py<PyAny>> {
     let limits = self::limits(limits)?;
@@ -552,7 +554,7 @@ fn check(
         vdamp_core::judge::check_wheelbase_override(l)
             .map_err(|e| crate::errors::parameter_named(py, format!("wheelbase {e}"), "wheelbase", l))?;
     }
-    let opts = read_options(py, columns, gyro_unit, accel_unit)?;
+    let opts = read_options(py, &Layout { columns, gyro_unit, accel_unit, time_unit, delimiter })?;
     let single = logs.cast::<PyLog>().is_ok() || logs.extract::<PathBuf>().is_ok();
     let inputs: Vec<Input> = if single {
         vec![Input::from_object(logs)?]

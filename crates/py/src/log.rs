@@ -10,7 +10,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyMapping, PyString};
 use vdamp_core::criterion::Refusal;
-use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions, CHANNELS};
+use vdamp_core::log::{read, AccelUnit, GyroUnit, ReadOptions, TimeUnit, CHANNELS};
 use vdamp_core::{Log, LogError, Sample};
 
 use crate::errors::{log_error, os_error, parameter, refusal};
@@ -201,17 +201,27 @@ pub fn read_file(path: &Path, opts: &ReadOptions) -> Result<Log, Failure> {
     read(&bytes, opts).map_err(Failure::Log)
 }
 
-/// Reader options from the keyword arguments: `columns` as the CLI's `t=time,wy=gyro_y` text or a mapping
-/// `{"wy": "gyro_y"}` (our name to the file's header name), and the units.
+/// The reader's keyword arguments: `columns` as the CLI's `t=time,wy=gyro_y` text or a mapping
+/// `{"wy": "gyro_y"}` (our name to the file's header name), the units and the delimiter, as the CLI spells them.
+pub struct Layout<'a, 'py> {
+    /// `columns=`.
+    pub columns: Option<&'a Bound<'py, PyAny>>,
+    /// `gyro_unit=`.
+    pub gyro_unit: &'a str,
+    /// `accel_unit=`.
+    pub accel_unit: &'a str,
+    /// `time_unit=`.
+    pub time_unit: &'a str,
+    /// `delimiter=`.
+    pub delimiter: &'a str,
+}
+
+/// Reader options from the keyword arguments.
 ///
 /// # Errors
-/// `ParameterError` for an invalid mapping or unit.
-pub fn read_options(
-    py: Python<'_>,
-    columns: Option<&Bound<'_, PyAny>>,
-    gyro_unit: &str,
-    accel_unit: &str,
-) -> PyResult<ReadOptions> {
+/// `ParameterError` for an invalid mapping, unit or delimiter.
+pub fn read_options(py: Python<'_>, layout: &Layout<'_, '_>) -> PyResult<ReadOptions> {
+    let Layout { columns, gyro_unit, accel_unit, time_unit, delimiter } = *layout;
     let mut opts = ReadOptions::default();
     if let Some(columns) = columns {
         let spec = if let Ok(text) = columns.cast::<PyString>() {
@@ -231,12 +241,16 @@ pub fn read_options(
     }
     opts.gyro_unit = gyro_unit.parse::<GyroUnit>().map_err(|e| log_error(py, &e, None))?;
     opts.accel_unit = accel_unit.parse::<AccelUnit>().map_err(|e| log_error(py, &e, None))?;
+    opts.time_unit = time_unit.parse::<TimeUnit>().map_err(|e| log_error(py, &e, None))?;
+    opts.delimiter = ReadOptions::parse_delimiter(delimiter).map_err(|e| log_error(py, &e, None))?;
     Ok(opts)
 }
 
 /// Reads a log file.
 #[pyfunction]
-#[pyo3(signature = (path, *, columns = None, gyro_unit = "rad/s", accel_unit = "m/s2"))]
+#[pyo3(signature = (
+    path, *, columns = None, gyro_unit = "rad/s", accel_unit = "m/s2", time_unit = "s", delimiter = ","
+))]
 #[allow(clippy::needless_pass_by_value)] // pyo3 passes extracted arguments by value
 fn read_log(
     py: Python<'_>,
@@ -244,8 +258,10 @@ fn read_log(
     columns: Option<&Bound<'_, PyAny>>,
     gyro_unit: &str,
     accel_unit: &str,
+    time_unit: &str,
+    delimiter: &str,
 ) -> PyResult<PyLog> {
-    let opts = read_options(py, columns, gyro_unit, accel_unit)?;
+    let opts = read_options(py, &Layout { columns, gyro_unit, accel_unit, time_unit, delimiter })?;
     let name = path.display().to_string();
     let log = py.detach(|| read_file(&path, &opts)).map_err(|f| f.into_pyerr(py, Some(&name)))?;
     Ok(PyLog { log, path: Some(name) })
