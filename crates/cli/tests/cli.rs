@@ -1216,3 +1216,54 @@ fn watch_follow_ends_when_the_file_is_truncated_and_takes_checks_options() {
     assert_eq!(run.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&run.stderr).contains("--time-unit: invalid time unit `h`"));
 }
+
+/// Splits a shell command line of words and single-quoted words (all the README's examples use).
+fn shell_words(line: &str) -> Vec<String> {
+    let (mut words, mut word, mut quoted, mut in_word) = (Vec::new(), String::new(), false, false);
+    for c in line.chars() {
+        match c {
+            '\'' => {
+                quoted = !quoted;
+                in_word = true;
+            }
+            c if c.is_whitespace() && !quoted => {
+                if in_word {
+                    words.push(std::mem::take(&mut word));
+                }
+                in_word = false;
+            }
+            c => {
+                word.push(c);
+                in_word = true;
+            }
+        }
+    }
+    if in_word {
+        words.push(word);
+    }
+    words
+}
+
+#[test]
+fn the_readmes_other_logger_examples_run_as_written() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let section = &readme[readme.find("## Other loggers").expect("the section")..];
+    let block = section.split("```sh\n").nth(1).unwrap().split("```").next().unwrap();
+    let commands: Vec<String> = block
+        .replace("\\\n", " ")
+        .lines()
+        .map(|l| l.split(" # ").next().unwrap().trim().to_string())
+        .filter(|l| !l.is_empty())
+        .collect();
+    assert_eq!(commands.len(), 5, "{commands:?}");
+    let direct = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv"]);
+    for command in &commands {
+        let words = shell_words(command);
+        assert_eq!(words[0], "vdamp", "{command}");
+        let args: Vec<&str> = words[1..].iter().map(String::as_str).collect();
+        let run = vdamp_at_root(&args);
+        assert_eq!(run.status.code(), Some(1), "{command}: {}", String::from_utf8_lossy(&run.stderr));
+        assert_eq!(without_file_line(&run.stdout), without_file_line(&direct.stdout), "{command}");
+    }
+}
