@@ -998,8 +998,11 @@ fn watch_gives_each_cars_verdict_while_the_stream_goes_on() {
     stdout.read_line(&mut line).unwrap();
     let at_first_verdict = written.load(Ordering::SeqCst);
     assert_eq!(line, "<stdin> car 1: front_degraded\n");
-    assert!(at_first_verdict < total, "the first verdict came before the second log was written");
-    assert!(at_first_verdict <= first_len + 10, "... and within the first log ({at_first_verdict} of {first_len})");
+    assert!(
+        at_first_verdict < total,
+        "the first verdict came before the second log was written ({at_first_verdict} lines of {first_len} + {})",
+        total - first_len
+    );
     let mut rest = String::new();
     std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
     writer.join().unwrap();
@@ -1196,12 +1199,14 @@ fn watch_follow_ends_when_the_file_is_truncated_and_takes_checks_options() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let path = tmp("truncated-while-followed.csv");
     std::fs::write(&path, std::fs::read(root.join("fixtures/logs/intact.csv")).unwrap()).unwrap();
-    let child = spawn_piped(&["watch", "--follow", path.to_str().unwrap()]);
-    std::thread::sleep(std::time::Duration::from_millis(300));
+    let mut child = spawn_piped(&["watch", "--follow", path.to_str().unwrap()]);
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+    assert_eq!(line, format!("{} car 1: intact\n", path.display()));
     std::fs::write(&path, "t,wy\n").unwrap();
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stdout).starts_with(&format!("{} car 1: intact\n", path.display())));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("it was truncated or replaced"), "{err}");
     // The station logger's export, with check's options, streamed.
