@@ -105,7 +105,15 @@ class Log:
     ) -> Log: ...
     def __len__(self) -> int: ...
 
-def read_log(path: _Path, *, columns: _Columns = None, gyro_unit: str = "rad/s", accel_unit: str = "m/s2") -> Log: ...
+def read_log(
+    path: _Path,
+    *,
+    columns: _Columns = None,
+    gyro_unit: str = "rad/s",
+    accel_unit: str = "m/s2",
+    time_unit: str = "s",
+    delimiter: str = ",",
+) -> Log: ...
 
 @final
 class AxleResult:
@@ -219,6 +227,8 @@ def check(  # type: ignore[overload-overlap]  # a str is an Iterable too: the fi
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
+    time_unit: str = "s",
+    delimiter: str = ",",
     box_side: str = "left",
     wheelbase: Optional[float] = None,
 ) -> CheckResult: ...
@@ -233,6 +243,8 @@ def check(
     columns: _Columns = None,
     gyro_unit: str = "rad/s",
     accel_unit: str = "m/s2",
+    time_unit: str = "s",
+    delimiter: str = ",",
     box_side: str = "left",
     wheelbase: Optional[float] = None,
 ) -> list[CheckResult]: ...

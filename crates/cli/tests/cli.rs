@@ -877,6 +877,7 @@ fn check_writes_an_inspection_report_per_log() {
 fn check_report_names_that_cannot_work() {
     let file = tmp("taken.html");
     std::fs::write(&file, "x").unwrap();
+    let twins = tmp("report-twins");
     for (args, needle) in [
         (
             vec![
@@ -889,7 +890,13 @@ fn check_report_names_that_cannot_work() {
             "several logs need a directory",
         ),
         (
-            vec!["check", "fixtures/logs/intact.csv", "./fixtures/logs/intact.csv", "--report", "target/report-twins"],
+            vec![
+                "check",
+                "fixtures/logs/intact.csv",
+                "./fixtures/logs/intact.csv",
+                "--report",
+                twins.to_str().unwrap(),
+            ],
             "two logs are named intact",
         ),
     ] {
@@ -897,5 +904,475 @@ fn check_report_names_that_cannot_work() {
         assert_eq!(run.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&run.stderr);
         assert!(err.contains(needle), "{err}");
+    }
+}
+
+/// The committed exports of `fixtures/logs/front_degraded.csv` in other loggers' layouts, each with the options
+/// that read it (`fixtures/foreign/README.md`).
+const FOREIGN: [(&str, &[&str]); 5] = [
+    ("time_ms.csv", &["--time-unit", "ms"]),
+    ("time_us.csv", &["--time-unit", "us"]),
+    ("semicolon.csv", &["--delimiter", ";"]),
+    ("tab.tsv", &["--delimiter", "tab"]),
+    (
+        "station_logger.csv",
+        &[
+            "--delimiter",
+            ";",
+            "--time-unit",
+            "ms",
+            "--gyro-unit",
+            "deg/s",
+            "--accel-unit",
+            "g",
+            "--wheelbase",
+            "2.791",
+            "--columns",
+            "t=time_ms,ax=acc_x,ay=acc_y,az=acc_z,wx=gyro_x,wy=gyro_y,wz=gyro_z",
+        ],
+    ),
+];
+
+/// The report of `vdamp check` without its first line (which names the file).
+fn without_file_line(stdout: &[u8]) -> String {
+    String::from_utf8_lossy(stdout).lines().skip(1).fold(String::new(), |mut s, l| {
+        let _ = writeln!(s, "{l}");
+        s
+    })
+}
+
+#[test]
+fn other_loggers_are_refused_naming_the_option_and_read_with_it_as_the_vdamp_log() {
+    let direct = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv"]);
+    let mut report = String::new();
+    for (name, options) in FOREIGN {
+        let path = format!("fixtures/foreign/{name}");
+        let run = vdamp_at_root(&["check", &path]);
+        assert_eq!(run.status.code(), Some(2), "{name} without its options");
+        let stderr = String::from_utf8(run.stderr).unwrap();
+        assert!(stderr.starts_with(&format!("error: {path}: row ")), "{name}: {stderr}");
+        assert!(stderr.contains(&format!("pass {} ", options[0])), "{name}: names its first option: {stderr}");
+        report.push_str(&String::from_utf8(run.stdout).unwrap());
+        let args: Vec<&str> = ["check", path.as_str()].into_iter().chain(options.iter().copied()).collect();
+        let run = vdamp_at_root(&args);
+        assert_eq!(run.status.code(), Some(1), "{name}: {}", String::from_utf8_lossy(&run.stderr));
+        assert!(String::from_utf8_lossy(&run.stdout).starts_with(&format!("{path}: front_degraded\n")));
+        // The same numbers as the vdamp log to the printed precision (the station logger's g and deg/s are
+        // rounded to 7 digits).
+        assert_eq!(without_file_line(&run.stdout), without_file_line(&direct.stdout), "{name}");
+    }
+    // Each further step of the station logger's options names the next one.
+    let station = "fixtures/foreign/station_logger.csv";
+    let steps = [
+        (&["--delimiter", ";"][..], "map the file's column with --columns t=<name>"),
+        (&["--delimiter", ";", "--columns", "t=time_ms,wy=gyro_y"], "`t` looks like milliseconds: pass --time-unit ms"),
+        (&["--delimiter", ";", "--columns", "t=time_ms,wy=gyro_y", "--time-unit", "ms"], "pass --wheelbase"),
+        (
+            &[
+                "--delimiter",
+                ";",
+                "--columns",
+                "t=time_ms,wy=gyro_y,az=acc_z",
+                "--time-unit",
+                "ms",
+                "--wheelbase",
+                "2.791",
+            ],
+            "pass --gyro-unit deg/s",
+        ),
+        (
+            &[
+                "--delimiter",
+                ";",
+                "--columns",
+                "t=time_ms,wy=gyro_y,az=acc_z",
+                "--time-unit",
+                "ms",
+                "--wheelbase",
+                "2.791",
+                "--gyro-unit",
+                "deg/s",
+            ],
+            "pass --accel-unit g",
+        ),
+    ];
+    for (options, needle) in steps {
+        let args: Vec<&str> = ["check", station].into_iter().chain(options.iter().copied()).collect();
+        let run = vdamp_at_root(&args);
+        assert_eq!(run.status.code(), Some(2), "{options:?}");
+        let stdout = String::from_utf8(run.stdout).unwrap();
+        assert!(stdout.contains(needle), "{options:?}: {stdout}");
+        let _ = write!(report, "with {}:\n{stdout}", options.join(" "));
+    }
+    golden("foreign.txt", &report);
+    for (option, value) in [("--time-unit", "min"), ("--delimiter", "."), ("--delimiter", ";;")] {
+        let run = vdamp_at_root(&["check", option, value, "fixtures/logs/intact.csv"]);
+        assert_eq!(run.status.code(), Some(2), "{option} {value}");
+        assert!(String::from_utf8_lossy(&run.stderr).contains(&format!("error: {option}: invalid")), "{option}");
+        assert!(run.stdout.is_empty());
+    }
+}
+
+/// Runs `vdamp` from the workspace root with `stdin` as its standard input.
+fn vdamp_with_stdin(args: &[&str], stdin: std::process::Stdio) -> Output {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    Command::new(env!("CARGO_BIN_EXE_vdamp")).args(args).current_dir(root).stdin(stdin).output().expect("vdamp runs")
+}
+
+#[test]
+fn check_reads_a_log_from_stdin_with_the_size_limit() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let log = std::fs::File::open(root.join("fixtures/logs/front_degraded.csv")).unwrap();
+    let run = vdamp_with_stdin(&["check", "-", "--format", "json"], log.into());
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let mut piped: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(piped["results"][0]["file"], "<stdin>");
+    let file = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv", "--format", "json"]);
+    let mut direct: serde_json::Value = serde_json::from_slice(&file.stdout).unwrap();
+    piped["results"][0]["file"] = serde_json::Value::Null;
+    direct["results"][0]["file"] = serde_json::Value::Null;
+    assert_eq!(piped, direct);
+    // Other options apply to stdin too; refusals name it.
+    let tab = std::fs::File::open(root.join("fixtures/foreign/tab.tsv")).unwrap();
+    let run = vdamp_with_stdin(&["check", "-"], tab.into());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).starts_with("error: <stdin>: row 11: "));
+    assert!(String::from_utf8_lossy(&run.stdout).starts_with("<stdin>: refused\n"));
+    // An endless stdin is read no further than a file would be.
+    let zero = std::fs::File::open("/dev/zero").unwrap();
+    let run = vdamp_with_stdin(&["check", "-"], zero.into());
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("<stdin>") && err.contains("67108864"), "{err}");
+    // Stdin can be read once.
+    let run = vdamp_with_stdin(&["check", "-", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("more than once"));
+    // Empty stdin is an empty log.
+    let run = vdamp_with_stdin(&["check", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stdout).contains("row 1: empty file: no header line"));
+}
+
+/// A simulated crossing (`vdamp simulate --noise --seed SEED --condition CONDITION`) as text.
+fn simulated(condition: &str, seed: &str) -> String {
+    let run = vdamp(&["simulate", "--quiet", "--noise", "--seed", seed, "--condition", condition, "--out", "-"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    String::from_utf8(run.stdout).unwrap()
+}
+
+/// Spawns `vdamp ARGS` with piped stdin and stdout.
+fn spawn_piped(args: &[&str]) -> std::process::Child {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    Command::new(env!("CARGO_BIN_EXE_vdamp"))
+        .args(args)
+        .current_dir(root)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("vdamp runs")
+}
+
+#[test]
+fn watch_gives_each_cars_verdict_while_the_stream_goes_on() {
+    use std::io::{BufRead as _, Write as _};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Arc;
+    let first = simulated("front_degraded", "1");
+    let second = simulated("rear_degraded", "1");
+    let lines: Vec<String> = first.lines().chain(second.lines()).map(|l| format!("{l}\n")).collect();
+    let first_len = first.lines().count();
+    let mut child = spawn_piped(&["watch", "-"]);
+    let mut stdin = child.stdin.take().unwrap();
+    let written = Arc::new(AtomicUsize::new(0));
+    let counter = Arc::clone(&written);
+    let total = lines.len();
+    // Ten times real time: ten 100 Hz samples every 10 ms.
+    let writer = std::thread::spawn(move || {
+        for chunk in lines.chunks(10) {
+            stdin.write_all(chunk.concat().as_bytes()).unwrap();
+            stdin.flush().unwrap();
+            counter.fetch_add(chunk.len(), Ordering::SeqCst);
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    });
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    let at_first_verdict = written.load(Ordering::SeqCst);
+    assert_eq!(line, "<stdin> car 1: front_degraded\n");
+    assert!(
+        at_first_verdict < total,
+        "the first verdict came before the second log was written ({at_first_verdict} lines of {first_len} + {})",
+        total - first_len
+    );
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
+    writer.join().unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(1), "a degraded axle fails");
+    assert!(rest.contains("<stdin> car 2: rear_degraded\n"), "{rest}");
+    // Each car's report is `check`'s of its log.
+    for (log, report) in [(&first, format!("{line}{rest}")), (&second, rest.clone())] {
+        let path = tmp("watched.csv");
+        std::fs::write(&path, log).unwrap();
+        let checked = vdamp(&["check", path.to_str().unwrap()]);
+        let body = without_file_line(&checked.stdout);
+        assert!(report.contains(&body), "{report}\n---\n{body}");
+    }
+}
+
+#[test]
+fn watch_jsonl_holds_checks_numbers_for_each_car_of_a_concatenation() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let logs = fixture_logs();
+    let stream = tmp("three_cars.csv");
+    let text: String = logs.iter().map(|l| std::fs::read_to_string(root.join(l)).unwrap()).collect();
+    std::fs::write(&stream, &text).unwrap();
+    let run = vdamp(&["watch", stream.to_str().unwrap(), "--format", "jsonl"]);
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let cars: Vec<serde_json::Value> =
+        String::from_utf8(run.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(cars.len(), 3);
+    let mut args = vec!["check", "--format", "json"];
+    args.extend(logs.iter().map(String::as_str));
+    let checked: serde_json::Value = serde_json::from_slice(&vdamp_at_root(&args).stdout).unwrap();
+    let mut first_row = 1;
+    for (i, car) in cars.iter().enumerate() {
+        assert_eq!(car["schema"], "vdamp-watch-1");
+        assert_eq!(car["car"], i + 1);
+        assert_eq!(car["row"], first_row);
+        let decided = car["decided_row"].as_u64().unwrap();
+        let end = std::fs::read_to_string(root.join(&logs[i])).unwrap().lines().count();
+        assert!(decided < (first_row + end - 1) as u64, "car {} decided before its log's end", i + 1);
+        first_row += end;
+        let mut car = car.clone();
+        for key in ["schema", "car", "row", "decided_row"] {
+            car.as_object_mut().unwrap().remove(key);
+        }
+        car["file"] = checked["results"][i]["file"].clone();
+        assert_eq!(car, checked["results"][i], "car {}", i + 1);
+    }
+}
+
+#[test]
+fn watch_refuses_a_bad_car_and_goes_on_with_the_next() {
+    use std::io::Write as _;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let intact = std::fs::read_to_string(root.join("fixtures/logs/intact.csv")).unwrap();
+    let broken = intact.replacen("\n0.500000,", "\n0.500000,abc", 1);
+    assert_ne!(broken, intact);
+    let ms = std::fs::read_to_string(root.join("fixtures/foreign/time_ms.csv")).unwrap();
+    let stream = format!("{broken}{ms}{intact}# trailing comment\n");
+    let mut child = spawn_piped(&["watch"]);
+    child.stdin.take().unwrap().write_all(stream.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "refused cars make the run exit 2");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    let row = intact.lines().position(|l| l.starts_with("0.500000,")).unwrap() + 1;
+    assert!(
+        stdout.starts_with(&format!("<stdin> car 1: refused\n  row {row}, column 2 (`ax`): not a number: ")),
+        "{stdout}"
+    );
+    assert!(stderr.contains("error: <stdin> car 1: row"), "{stderr}");
+    let second = intact.lines().count() + ms.lines().position(|l| l.starts_with("10,")).unwrap() + 1;
+    assert!(
+        stdout.contains(&format!(
+            "<stdin> car 2: refused\n  row {second}, column 1 (`t`): the first interval is 10 s, where a stream at 100 \
+             Hz has 0.01 s ± 10 %; `t` looks like milliseconds: pass --time-unit ms\n"
+        )),
+        "{stdout}"
+    );
+    assert!(stdout.contains("<stdin> car 3: intact\n"), "{stdout}");
+    let last = intact.lines().count() * 2 + ms.lines().count() + 1;
+    assert!(stdout.contains(&format!("<stdin> car 4: refused\n  row {last}: empty file: no header line")), "{stdout}");
+    golden("watch_refusals.txt", &stdout);
+    // With the time unit the second car is judged, in the stream as in a file.
+    let mut child = spawn_piped(&["watch", "--time-unit", "ms", "--quiet"]);
+    child.stdin.take().unwrap().write_all(ms.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("<stdin> car 1: front_degraded\n"));
+    assert!(out.stderr.is_empty());
+    // A stream of ms read as s names the unit; an empty stream is an empty log; --follow needs a file.
+    let mut child = spawn_piped(&["watch", "--wheelbase", "2.7"]);
+    child.stdin.take().unwrap().write_all(b"t,wy\n0,0\n10,0\n20,0\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("pass --time-unit ms"));
+    // An error after the verdict, in the car's last row, is warned of; the verdict stands.
+    let last_row = intact.lines().last().unwrap();
+    let tail_broken = intact.replace(last_row, &last_row.replacen(',', ",x", 1));
+    let mut child = spawn_piped(&["watch"]);
+    child.stdin.take().unwrap().write_all(tail_broken.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("<stdin> car 1: intact\n"));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.starts_with("warning: <stdin> car 1: row ") && stderr.contains("after its verdict"), "{stderr}");
+    let run = vdamp_with_stdin(&["watch", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&run.stdout), "<stdin> car 1: refused\n  row 1: empty file: no header line\n");
+    let run = vdamp_with_stdin(&["watch", "--follow", "-"], std::process::Stdio::null());
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--follow needs a file"));
+    let run = vdamp(&["watch", "/nonexistent/stream.csv"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("/nonexistent/stream.csv: cannot read"));
+}
+
+#[test]
+fn watch_follow_reads_a_file_as_it_grows() {
+    use std::io::{BufRead as _, Write as _};
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let log = std::fs::read_to_string(root.join("fixtures/logs/rear_degraded.csv")).unwrap();
+    let path = tmp("growing.csv");
+    let (head, tail) = log.split_at(log.len() / 3);
+    std::fs::write(&path, head).unwrap();
+    let mut child = spawn_piped(&["watch", "--follow", path.to_str().unwrap()]);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let mut file = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+    for chunk in tail.as_bytes().chunks(4096) {
+        file.write_all(chunk).unwrap();
+        file.flush().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    stdout.read_line(&mut line).unwrap();
+    assert_eq!(line, format!("{} car 1: rear_degraded\n", path.display()));
+    // Still following: no end of its own.
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    assert!(child.try_wait().unwrap().is_none(), "--follow keeps reading at the end");
+    child.kill().unwrap();
+    let _ = child.wait();
+    // Without --follow the file is read to its end and watch ends.
+    let run = vdamp(&["watch", path.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+}
+
+/// A measurement, not a test: the delay from writing the line whose sample completes a crossing to reading the
+/// car's verdict, over ten cars written into `vdamp watch -` one line a millisecond (ten times real time).
+/// `cargo test -p vdamp-cli --release --test cli -- --ignored watch_latency --nocapture`
+#[test]
+#[ignore = "a measurement: run it with --ignored"]
+fn watch_latency() {
+    use std::io::{BufRead as _, Write as _};
+    let conditions = ["intact", "front_degraded", "rear_degraded", "both_degraded"];
+    let stream: String = (0..10).map(|i| simulated(conditions[i % 4], &(i + 1).to_string())).collect();
+    let lines: Vec<String> = stream.lines().map(|l| format!("{l}\n")).collect();
+    let mut child = spawn_piped(&["watch", "-", "--format", "jsonl"]);
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || {
+        let mut written = Vec::with_capacity(lines.len());
+        for line in &lines {
+            stdin.write_all(line.as_bytes()).unwrap();
+            stdin.flush().unwrap();
+            written.push(std::time::Instant::now());
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        written
+    });
+    let mut verdicts = Vec::new();
+    for line in std::io::BufReader::new(child.stdout.take().unwrap()).lines() {
+        let line = line.unwrap();
+        let at = std::time::Instant::now();
+        let json: serde_json::Value = serde_json::from_str(&line).unwrap();
+        verdicts.push((json["decided_row"].as_u64().unwrap() as usize, json["verdict"].to_string(), at));
+    }
+    let written = writer.join().unwrap();
+    let _ = child.wait();
+    let mut delays: Vec<f64> =
+        verdicts.iter().map(|(row, _, at)| at.duration_since(written[row - 1]).as_secs_f64() * 1e3).collect();
+    for ((row, verdict, _), delay) in verdicts.iter().zip(&delays) {
+        println!("row {row:>5}  {verdict:<16}  {delay:.2} ms");
+    }
+    delays.sort_by(f64::total_cmp);
+    println!(
+        "{} cars: delay from the deciding line to the verdict: median {:.2} ms, max {:.2} ms",
+        delays.len(),
+        delays[delays.len() / 2],
+        delays[delays.len() - 1]
+    );
+    assert_eq!(verdicts.len(), 10);
+}
+
+#[test]
+fn watch_follow_ends_when_the_file_is_truncated_and_takes_checks_options() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let path = tmp("truncated-while-followed.csv");
+    std::fs::write(&path, std::fs::read(root.join("fixtures/logs/intact.csv")).unwrap()).unwrap();
+    let mut child = spawn_piped(&["watch", "--follow", path.to_str().unwrap()]);
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+    assert_eq!(line, format!("{} car 1: intact\n", path.display()));
+    std::fs::write(&path, "t,wy\n").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("it was truncated or replaced"), "{err}");
+    // The station logger's export, with check's options, streamed.
+    let (_, options) = FOREIGN[4];
+    let args: Vec<&str> =
+        ["watch", "fixtures/foreign/station_logger.csv"].into_iter().chain(options.iter().copied()).collect();
+    let run = vdamp_at_root(&args);
+    assert_eq!(run.status.code(), Some(1), "{}", String::from_utf8_lossy(&run.stderr));
+    let direct = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv"]);
+    assert_eq!(without_file_line(&run.stdout), without_file_line(&direct.stdout));
+    let run = vdamp_at_root(&["watch", "fixtures/foreign/station_logger.csv", "--time-unit", "h"]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("--time-unit: invalid time unit `h`"));
+}
+
+/// Splits a shell command line of words and single-quoted words (all the README's examples use).
+fn shell_words(line: &str) -> Vec<String> {
+    let (mut words, mut word, mut quoted, mut in_word) = (Vec::new(), String::new(), false, false);
+    for c in line.chars() {
+        match c {
+            '\'' => {
+                quoted = !quoted;
+                in_word = true;
+            }
+            c if c.is_whitespace() && !quoted => {
+                if in_word {
+                    words.push(std::mem::take(&mut word));
+                }
+                in_word = false;
+            }
+            c => {
+                word.push(c);
+                in_word = true;
+            }
+        }
+    }
+    if in_word {
+        words.push(word);
+    }
+    words
+}
+
+#[test]
+fn the_readmes_other_logger_examples_run_as_written() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let section = &readme[readme.find("## Other loggers").expect("the section")..];
+    let block = section.split("```sh\n").nth(1).unwrap().split("```").next().unwrap();
+    let commands: Vec<String> = block
+        .replace("\\\n", " ")
+        .lines()
+        .map(|l| l.split(" # ").next().unwrap().trim().to_string())
+        .filter(|l| !l.is_empty())
+        .collect();
+    assert_eq!(commands.len(), 5, "{commands:?}");
+    let direct = vdamp_at_root(&["check", "fixtures/logs/front_degraded.csv"]);
+    for command in &commands {
+        let words = shell_words(command);
+        assert_eq!(words[0], "vdamp", "{command}");
+        let args: Vec<&str> = words[1..].iter().map(String::as_str).collect();
+        let run = vdamp_at_root(&args);
+        assert_eq!(run.status.code(), Some(1), "{command}: {}", String::from_utf8_lossy(&run.stderr));
+        assert_eq!(without_file_line(&run.stdout), without_file_line(&direct.stdout), "{command}");
     }
 }

@@ -17,7 +17,7 @@ use vdamp_core::evaluator::{Evaluator, Method, MethodName};
 use vdamp_core::{Log, Sample};
 
 use crate::errors::parameter;
-use crate::log::{read_file, read_options, Failure, PyLog};
+use crate::log::{read_file, read_options, Failure, Layout, PyLog};
 use vdamp_core::sweep::limits::LimitsError;
 
 /// The limit values compiled in: `fixtures/limits/default.json`.
@@ -589,7 +589,7 @@ impl Input {
 #[pyfunction]
 #[pyo3(signature = (
     logs, *, wheelbase_m = None, limits = None, method = None, raise_on_refusal = false, columns = None,
-    gyro_unit = "rad/s", accel_unit = "m/s2", box_side = "left", wheelbase = None
+    gyro_unit = "rad/s", accel_unit = "m/s2", time_unit = "s", delimiter = ",", box_side = "left", wheelbase = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn check(
@@ -602,6 +602,8 @@ fn check(
     columns: Option<&Bound<'_, PyAny>>,
     gyro_unit: &str,
     accel_unit: &str,
+    time_unit: &str,
+    delimiter: &str,
     box_side: &str,
     wheelbase: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
@@ -628,7 +630,7 @@ fn check(
         vdamp_core::judge::check_wheelbase_override(l)
             .map_err(|e| crate::errors::parameter_named(py, format!("wheelbase_m {e}"), "wheelbase_m", l))?;
     }
-    let opts = read_options(py, columns, gyro_unit, accel_unit)?;
+    let opts = read_options(py, &Layout { columns, gyro_unit, accel_unit, time_unit, delimiter })?;
     let single = logs.cast::<PyLog>().is_ok() || logs.extract::<PathBuf>().is_ok();
     let inputs: Vec<Input> = if single {
         vec![Input::from_object(logs)?]
