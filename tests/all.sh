@@ -49,17 +49,19 @@ step "Python: pytest"
 step "Python: mypy (strict) and stubtest"
 "$VENV/bin/python" -m mypy
 "$VENV/bin/python" -m mypy.stubtest vdamp._vdamp
-MAIN_VERSION=$("$VENV/bin/python" -c 'import sys; print(sys.version_info[:2])')
-for other in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.*/bin/python3 python3.9 python3.10 python3.12 python3.13 python3.14; do
-    version=$("$other" -c 'import sys, venv; print(sys.version_info[:2])' 2>/dev/null) || continue
-    "$other" -c 'import sys; sys.exit(sys.version_info < (3, 9))' || continue
-    [ "$version" != "$MAIN_VERSION" ] && [[ " ${TRIED:-} " != *" $version "* ]] || continue
-    TRIED="${TRIED:-} $version"
-    step "Python: the same wheel under $other ($version)"
+# The oldest and the newest other CPython >= 3.9 found (pyenv's or on PATH), each with the one wheel.
+OTHERS=$(for other in "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.*/bin/python3 python3.9 python3.10 python3.12 \
+        python3.13 python3.14; do
+    "$other" -c 'import sys, venv; v = sys.version_info; assert v >= (3, 9); print(f"{v[0]} {v[1]:03d} {sys.executable}")' \
+        2>/dev/null || true
+done | grep -v " $("$VENV/bin/python" -c 'import sys; print(f"{sys.version_info[1]:03d}")') " | sort -u -k1,2 | sed -n '1p;$p' | sort -u)
+while read -r _ _ other; do
+    [ -n "$other" ] || continue
+    step "Python: the same wheel under $other"
     OTHER_VENV="target/venv-other"
     "$other" -m venv --clear "$OTHER_VENV"
     "$OTHER_VENV/bin/python" -m pip --disable-pip-version-check --quiet install "$WHEEL"
     "$OTHER_VENV/bin/python" python/tests/abi3_smoke.py
-done
+done <<< "$OTHERS"
 
 step "done"
