@@ -135,6 +135,161 @@ pub fn crossing_in_wx(samples: &[Sample], quiet: usize, raw: &mut [f64], smooth:
     matches!(first_excursion(smooth, quiet, threshold), Ok(_) | Err(Refusal::WrongDirection))
 }
 
+/// The gate's three channel rules, [`check_spikes`], [`check_accelerometer_at_rest`] and [`check_plateaus`],
+/// in that order and with their verdicts, at the cost of about one pass over the samples: one pass gives each
+/// channel's extremes and whether it is finite, which clear most logs of a spike and of clipping at once.
+/// Wherever those bounds leave a rule open, the rule itself decides, so that a refusal and its figures are the
+/// rule's own.
+///
+/// # Errors
+/// The first refusal of the three rules.
+pub(crate) fn check_channels(samples: &[Sample], quiet: usize) -> Result<(), Refusal> {
+    let bounds = ChannelBounds::of(samples);
+    let spike_limit = |c: usize| if c < 3 { super::refusal::SPIKE_M_S2 } else { super::refusal::SPIKE_RAD_S };
+    if (0..6).any(|c| !bounds.clear_of_spikes(c, spike_limit(c)) && has_spike(samples, c, spike_limit(c))) {
+        check_spikes(samples)?;
+    }
+    if bounds.finite(samples, 2) {
+        let at_rest = samples[..quiet].iter().map(|s| s.az).sum::<f64>() / quiet as f64;
+        if !super::refusal::az_at_rest_is_gravity(at_rest) {
+            return Err(Refusal::AccelerometerAtRest { az_m_s2: at_rest });
+        }
+    }
+    if (0..6).any(|c| bounds.finite(samples, c) && may_be_clipped(samples, c, quiet, bounds.max[c], bounds.min[c])) {
+        check_plateaus(samples, quiet)?;
+    }
+    Ok(())
+}
+
+/// Channel `c` of a sample, in [`CHANNEL_NAMES`]' order.
+#[inline(always)]
+fn channel(s: &Sample, c: usize) -> f64 {
+    match c {
+        0 => s.ax,
+        1 => s.ay,
+        2 => s.az,
+        3 => s.wx,
+        4 => s.wy,
+        _ => s.wz,
+    }
+}
+
+/// `f` with the reader of channel `c`, one loop per channel so that no loop picks the channel per value.
+#[inline(always)]
+fn with_channel<R>(c: usize, f: impl ChannelFn<R>) -> R {
+    match c {
+        0 => f.call(|s| s.ax),
+        1 => f.call(|s| s.ay),
+        2 => f.call(|s| s.az),
+        3 => f.call(|s| s.wx),
+        4 => f.call(|s| s.wy),
+        _ => f.call(|s| s.wz),
+    }
+}
+
+/// A computation over one channel, given its reader.
+trait ChannelFn<R> {
+    fn call(self, value: impl Fn(&Sample) -> f64 + Copy) -> R;
+}
+
+/// Each channel's largest and smallest value (NaN left out; of two zeros either) and the sum of its values,
+/// from one pass over the samples.
+struct ChannelBounds {
+    max: [f64; 6],
+    min: [f64; 6],
+    /// Finite exactly when every value is (a NaN or an infinity stays in a sum), or where the sum overflows.
+    sum: [f64; 6],
+}
+
+impl ChannelBounds {
+    fn of(samples: &[Sample]) -> Self {
+        let mut bounds = Self { max: [f64::NEG_INFINITY; 6], min: [f64::INFINITY; 6], sum: [0.0; 6] };
+        for s in samples {
+            let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+            for c in 0..6 {
+                bounds.max[c] = if v[c] > bounds.max[c] { v[c] } else { bounds.max[c] };
+                bounds.min[c] = if v[c] < bounds.min[c] { v[c] } else { bounds.min[c] };
+                bounds.sum[c] += v[c];
+            }
+        }
+        bounds
+    }
+
+    /// Whether every value of channel `c` is finite (the samples are read only where the sum is not).
+    fn finite(&self, samples: &[Sample], c: usize) -> bool {
+        self.sum[c].is_finite() || samples.iter().all(|s| channel(s, c).is_finite())
+    }
+
+    /// Whether no value of channel `c` can stand further than `limit` from its neighbours' mean: none is
+    /// further than twice the largest magnitude `m` (`2m` and two roundings, which the margin covers).
+    fn clear_of_spikes(&self, c: usize, limit: f64) -> bool {
+        let largest = self.max[c].abs().max(self.min[c].abs());
+        largest * 2.000_000_01 < limit
+    }
+}
+
+/// Whether an interior value of channel `c` stands further than `limit` from its neighbours' mean, as
+/// [`check_spikes`] measures it (NaN never does).
+fn has_spike(samples: &[Sample], c: usize, limit: f64) -> bool {
+    struct Spike<'a>(&'a [Sample], f64);
+    impl ChannelFn<bool> for Spike<'_> {
+        fn call(self, value: impl Fn(&Sample) -> f64 + Copy) -> bool {
+            let Spike(samples, limit) = self;
+            samples.windows(3).any(|w| {
+                let neighbours = 0.5 * (value(&w[0]) + value(&w[2]));
+                (value(&w[1]) - neighbours).abs() > limit
+            })
+        }
+    }
+    with_channel(c, Spike(samples, limit))
+}
+
+/// Whether [`check_plateaus`] could find channel `c` (finite) clipped at `max` or `min`, its extremes: where
+/// the extreme is as far from the approach as the rule asks (the approach's mean and spread are the rule's, to
+/// the bit; an extreme's sign of zero changes neither its distance nor which values equal it), [`PLATEAU_SAMPLES`]
+/// values in a row hold it. Such a run holds one of every fourth sample, so only those are compared, and the
+/// run looked for around each that holds the extreme.
+fn may_be_clipped(samples: &[Sample], c: usize, quiet: usize, max: f64, min: f64) -> bool {
+    struct Clipped<'a> {
+        samples: &'a [Sample],
+        c: usize,
+        quiet: usize,
+        extremes: (f64, f64),
+    }
+    impl ChannelFn<bool> for Clipped<'_> {
+        fn call(self, value: impl Fn(&Sample) -> f64 + Copy) -> bool {
+            let Clipped { samples, c, quiet, extremes: (max, min) } = self;
+            let approach = &samples[..quiet];
+            let mean = approach.iter().map(value).sum::<f64>() / quiet as f64;
+            let spread = approach.iter().map(|s| (value(s) - mean) * (value(s) - mean)).sum::<f64>() / quiet as f64;
+            let offset = PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * crate::math::sqrt(spread));
+            let candidate = |e: f64| !((e - mean).abs() < offset);
+            // An extreme too close to the approach is compared with nothing (NaN equals no value).
+            let max = if candidate(max) { max } else { f64::NAN };
+            let min = if candidate(min) { min } else { f64::NAN };
+            if max.is_nan() && min.is_nan() {
+                return false;
+            }
+            let held = |i: usize, e: f64| {
+                let around = &samples[i.saturating_sub(PLATEAU_SAMPLES - 1)..(i + PLATEAU_SAMPLES).min(samples.len())];
+                around.windows(PLATEAU_SAMPLES).any(|w| w.iter().all(|s| value(s) == e))
+            };
+            let mut i = 0;
+            while i < samples.len() {
+                let v = value(&samples[i]);
+                if (v == max && held(i, max)) || (v == min && held(i, min)) {
+                    return true;
+                }
+                i += PLATEAU_SAMPLES;
+            }
+            false
+        }
+    }
+    const _: () = assert!(PLATEAU_SAMPLES == 4);
+    let quiet = quiet.min(samples.len());
+    quiet > 0 && with_channel(c, Clipped { samples, c, quiet, extremes: (max, min) })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -259,9 +259,7 @@ impl Stages {
         if !(approach.1 < detect::smoothing::MAX_APPROACH_NOISE_RAD_S) {
             return Err(Refusal::NoisyApproach { noise_rad_s: approach.1, window_s: self.cfg.quiet_s });
         }
-        gate::check_spikes(samples)?;
-        gate::check_accelerometer_at_rest(samples, self.cfg.quiet_samples())?;
-        gate::check_plateaus(samples, self.cfg.quiet_samples())?;
+        gate::check_channels(samples, self.cfg.quiet_samples())?;
         let detection = match self.detect(samples, wheelbase_m, speed_mps, approach) {
             Err(Refusal::NoCrossing)
                 if gate::crossing_in_wx(samples, self.cfg.quiet_samples(), &mut self.jerk, &mut self.score) =>
