@@ -381,25 +381,60 @@ impl HighPass {
         self.pass(x.iter_mut().rev());
     }
 
+    /// [`HighPass::apply_zero_phase`] of two signals of one length, each with the bits it has alone. Each
+    /// sample's output waits on the one before through four operations; the two signals' chains run side by
+    /// side.
+    ///
+    /// # Panics
+    /// If the two lengths differ (a programming error).
+    pub fn apply_zero_phase_pair(&self, x: &mut [f64], y: &mut [f64]) {
+        assert_eq!(x.len(), y.len(), "a pair of one length");
+        let (Some(&x0), Some(&y0)) = (x.first(), y.first()) else { return };
+        let (mut fx, mut fy) = (self.state(x0), self.state(y0));
+        for (u, v) in x.iter_mut().zip(y.iter_mut()) {
+            (*u, *v) = (fx.step(*u), fy.step(*v));
+        }
+        let (Some(&x0), Some(&y0)) = (x.last(), y.last()) else { return };
+        let (mut fx, mut fy) = (self.state(x0), self.state(y0));
+        for (u, v) in x.iter_mut().rev().zip(y.iter_mut().rev()) {
+            (*u, *v) = (fx.step(*u), fy.step(*v));
+        }
+    }
+
     /// One pass (transposed direct form II). A high-pass's steady output for a constant input is zero, so the
     /// starting state is that of the first sample held.
     fn pass<'a>(&self, mut x: impl Iterator<Item = &'a mut f64>) {
         let Some(first) = x.next() else { return };
+        let mut filter = self.state(*first);
+        *first = filter.step(*first);
+        for v in x {
+            *v = filter.step(*v);
+        }
+    }
+
+    /// The filter in the steady state of a constant input `x0`.
+    fn state(&self, x0: f64) -> HighPassState {
+        HighPassState { b: self.b, a: self.a, z: (-self.b[0] * x0, self.b[2] * x0) }
+    }
+}
+
+/// A [`HighPass`] and its two state values during one pass.
+struct HighPassState {
+    b: [f64; 3],
+    a: [f64; 2],
+    z: (f64, f64),
+}
+
+impl HighPassState {
+    /// The output of the next input.
+    #[inline(always)]
+    fn step(&mut self, input: f64) -> f64 {
         let [b0, b1, b2] = self.b;
         let [a1, a2] = self.a;
-        let x0 = *first;
-        let (mut z1, mut z2) = (-b0 * x0, b2 * x0);
-        let mut step = |v: &mut f64| {
-            let input = *v;
-            let out = b0 * input + z1;
-            z1 = b1 * input - a1 * out + z2;
-            z2 = b2 * input - a2 * out;
-            *v = out;
-        };
-        step(first);
-        for v in x {
-            step(v);
-        }
+        let (z1, z2) = self.z;
+        let out = b0 * input + z1;
+        self.z = (b1 * input - a1 * out + z2, b2 * input - a2 * out);
+        out
     }
 }
 
@@ -798,6 +833,21 @@ mod tests {
             let expected = 1.0 / (1.0 + (tan(cutoff) / tan(f)).powi(4));
             assert!((amplitude - expected).abs() < 0.01 * expected.max(0.01), "{f} Hz: {amplitude} vs {expected}");
         }
+    }
+
+    #[test]
+    fn a_pair_high_passed_together_has_the_bits_of_each_alone() {
+        let filter = HighPass::new(4.0, 0.01);
+        let x: Vec<f64> = (0..801).map(|i| sin(0.37 * i as f64) + 0.01 * i as f64).collect();
+        let y: Vec<f64> = (0..801).map(|i| 9.81 + cos(1.3 * i as f64) * sin(0.05 * i as f64)).collect();
+        let (mut x_alone, mut y_alone) = (x.clone(), y.clone());
+        filter.apply_zero_phase(&mut x_alone);
+        filter.apply_zero_phase(&mut y_alone);
+        let (mut x_pair, mut y_pair) = (x, y);
+        filter.apply_zero_phase_pair(&mut x_pair, &mut y_pair);
+        let bits = |v: &[f64]| v.iter().map(|f| f.to_bits()).collect::<Vec<u64>>();
+        assert_eq!(bits(&x_pair), bits(&x_alone));
+        assert_eq!(bits(&y_pair), bits(&y_alone));
     }
 
     #[test]

@@ -226,11 +226,10 @@ impl Stages {
         // front, or on a heavy car over a high bump, the body's own swing can jerk the floor down harder
         // than the climb jerks it up, and the climb's kick is then a dent in a falling jerk.
         self.az_high[..n].copy_from_slice(&self.az_smooth[..n]);
-        self.kick_high_pass.apply_zero_phase(&mut self.az_high[..n]);
-        let kick_noise = jerk_of(&self.az_high[..n], &mut self.kick[..n], quiet);
         self.pitch_acceleration(n);
         self.pitch_accel_high[..n].copy_from_slice(&self.pitch_accel[..n]);
-        self.kick_high_pass.apply_zero_phase(&mut self.pitch_accel_high[..n]);
+        self.kick_high_pass.apply_zero_phase_pair(&mut self.az_high[..n], &mut self.pitch_accel_high[..n]);
+        let kick_noise = jerk_of(&self.az_high[..n], &mut self.kick[..n], quiet);
         self.climb_score(n, rest, wheelbase_m);
         if lo + 1 >= hi {
             return Err(Refusal::Truncated {
