@@ -22,15 +22,21 @@ pub const HIDDEN: usize = 64;
 /// The network's cases: intact, front oil-empty, rear oil-empty, both.
 pub const CASES: usize = 4;
 
-// The layers are summed four rows at a time ([`dot4`]).
+// Training's output layer is summed four rows at a time ([`dot4`]).
 const _: () = assert!(CASES == 4 && HIDDEN % 4 == 0);
 
 /// One trained network: `z = W₂·max(0, W₁·x + b₁) + b₂` on a crossing's standardised features `x`, the
 /// four cases' logits.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "NetworkFile"))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "NetworkFile", into = "NetworkFile")
+)]
 pub struct Network {
-    /// `W₁`, [`HIDDEN`] rows of [`FEATURES`] weights, row after row.
+    /// `W₁` in blocks of [`INFERENCE_BLOCK`] units, each feature by feature ([`weight_at`]), so that the
+    /// forward pass loads a block's weights of one feature at once and reads the whole matrix in its order.
+    /// Files and [`Network::new`] hold it row by row.
     hidden_weights: Vec<f64>,
     /// `b₁`, one per hidden unit.
     hidden_biases: Vec<f64>,
@@ -40,9 +46,9 @@ pub struct Network {
     output_biases: [f64; CASES],
 }
 
-/// A [`Network`] as read, before its shape is checked.
+/// A [`Network`] as a file holds it (`W₁` row after row), before its shape is checked.
 #[cfg(feature = "serde")]
-#[derive(serde::Deserialize)]
+#[derive(serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct NetworkFile {
     hidden_weights: Vec<f64>,
@@ -60,8 +66,55 @@ impl TryFrom<NetworkFile> for Network {
     }
 }
 
+#[cfg(feature = "serde")]
+impl From<Network> for NetworkFile {
+    fn from(net: Network) -> Self {
+        Self {
+            hidden_weights: rows_of(&net.hidden_weights),
+            hidden_biases: net.hidden_biases,
+            output_weights: net.output_weights,
+            output_biases: net.output_biases,
+        }
+    }
+}
+
+/// Where a [`Network`] holds unit `u`'s hidden weight of feature `i`: in the block of [`INFERENCE_BLOCK`] units
+/// that holds `u`, after the block's weights of the features before `i`.
+fn weight_at(u: usize, i: usize) -> usize {
+    (u / INFERENCE_BLOCK) * FEATURES * INFERENCE_BLOCK + i * INFERENCE_BLOCK + u % INFERENCE_BLOCK
+}
+
+/// `W₁` row by row (`rows[u·FEATURES + i]`) into `blocks`, laid out as a [`Network`] holds it ([`weight_at`]).
+fn store_rows(rows: &[f64], blocks: &mut [f64]) {
+    for (u, row) in rows.chunks_exact(FEATURES).enumerate() {
+        for (i, &w) in row.iter().enumerate() {
+            blocks[weight_at(u, i)] = w;
+        }
+    }
+}
+
+/// `W₁` row by row laid out in place as a [`Network`] holds it.
+fn into_blocks(mut weights: Vec<f64>) -> Vec<f64> {
+    let rows = weights.clone();
+    store_rows(&rows, &mut weights);
+    weights
+}
+
+/// The inverse of [`store_rows`].
+#[cfg(feature = "serde")]
+fn rows_of(columns: &[f64]) -> Vec<f64> {
+    let mut rows = alloc::vec![0.0; HIDDEN * FEATURES];
+    for (u, row) in rows.chunks_exact_mut(FEATURES).enumerate() {
+        for (i, w) in row.iter_mut().enumerate() {
+            *w = columns[weight_at(u, i)];
+        }
+    }
+    rows
+}
+
 impl Network {
-    /// A network of its weights and biases, laid out as the fields' documentation says.
+    /// A network of its weights and biases: `hidden_weights` [`HIDDEN`] rows of [`FEATURES`] weights, row after
+    /// row, `output_weights` [`CASES`] rows of [`HIDDEN`] weights.
     ///
     /// # Errors
     /// A message naming the part whose length is not the layout's.
@@ -80,7 +133,7 @@ impl Network {
                 return Err(alloc::format!("{name} has {len} values, not {want}"));
             }
         }
-        Ok(Self { hidden_weights, hidden_biases, output_weights, output_biases })
+        Ok(Self { hidden_weights: into_blocks(hidden_weights), hidden_biases, output_weights, output_biases })
     }
 
     /// The four cases' logits of standardised features `x`.
@@ -98,11 +151,19 @@ impl Network {
         z
     }
 
-    /// The hidden units' inputs `W₁·x + b₁`, into `a`.
+    /// The hidden units' inputs `W₁·x + b₁`, into `a`. Each sum runs over the features in order from −0.0
+    /// (as `Iterator::sum` would, so it has that sum's bits); the [`INFERENCE_BLOCK`] sums of a block of units
+    /// advance side by side, in vector instructions.
     fn hidden_sums(&self, x: &[f64; FEATURES], a: &mut [f64; HIDDEN]) {
-        for (block, rows) in self.hidden_weights.chunks_exact(4 * FEATURES).enumerate() {
-            for (k, sum) in dot4(rows, x).into_iter().enumerate() {
-                let u = 4 * block + k;
+        for (block, weights) in self.hidden_weights.chunks_exact(FEATURES * INFERENCE_BLOCK).enumerate() {
+            let mut sums = [-0.0_f64; INFERENCE_BLOCK];
+            for (w, &xi) in weights.chunks_exact(INFERENCE_BLOCK).zip(x) {
+                for (sum, w) in sums.iter_mut().zip(w) {
+                    *sum += w * xi;
+                }
+            }
+            for (j, sum) in sums.into_iter().enumerate() {
+                let u = block * INFERENCE_BLOCK + j;
                 a[u] = self.hidden_biases[u] + sum;
             }
         }
@@ -191,19 +252,13 @@ fn dot4(rows: &[f64], x: &[f64]) -> [f64; 4] {
 /// Hidden units summed side by side in training's forward pass ([`hidden_sums_pair`]).
 const UNIT_BLOCK: usize = 8;
 
-const _: () = assert!(HIDDEN % UNIT_BLOCK == 0);
+/// Hidden units summed side by side in inference's forward pass ([`Network::hidden_sums`]): eight vector
+/// registers of sums, enough to hide an addition's latency behind the others.
+const INFERENCE_BLOCK: usize = 16;
 
-/// The hidden weights feature by feature (`columns[i·HIDDEN + u]` is unit `u`'s weight of feature `i`), so
-/// that training's forward pass loads the weights of [`UNIT_BLOCK`] units with one feature at once.
-fn transpose_hidden(net: &Network, columns: &mut [f64]) {
-    for (u, row) in net.hidden_weights.chunks_exact(FEATURES).enumerate() {
-        for (i, &w) in row.iter().enumerate() {
-            columns[i * HIDDEN + u] = w;
-        }
-    }
-}
+const _: () = assert!(HIDDEN % INFERENCE_BLOCK == 0 && INFERENCE_BLOCK % UNIT_BLOCK == 0);
 
-/// The hidden units' inputs `W₁·x + b₁` of two crossings, from the weights of [`transpose_hidden`]. Each sum
+/// The hidden units' inputs `W₁·x + b₁` of two crossings, from the weights as a [`Network`] holds them. Each sum
 /// runs over the features in order from −0.0, as [`Network::hidden_sums`] does, so each has its bits; the
 /// 16 sums of one block of units advance side by side (a sum's additions wait on each other, 16 at once
 /// keep the processor busy).
@@ -211,9 +266,10 @@ fn hidden_sums_pair(columns: &[f64], biases: &[f64], x: [&[f64; FEATURES]; 2], a
     let [a0, a1] = a;
     for block in 0..HIDDEN / UNIT_BLOCK {
         let (mut s0, mut s1) = ([-0.0_f64; UNIT_BLOCK], [-0.0_f64; UNIT_BLOCK]);
-        for (i, column) in columns.chunks_exact(HIDDEN).enumerate() {
-            let w: &[f64; UNIT_BLOCK] =
-                column[block * UNIT_BLOCK..(block + 1) * UNIT_BLOCK].try_into().expect("a block of units");
+        let (weights, half) = (block * UNIT_BLOCK / INFERENCE_BLOCK, block * UNIT_BLOCK % INFERENCE_BLOCK);
+        let weights = &columns[weights * FEATURES * INFERENCE_BLOCK..(weights + 1) * FEATURES * INFERENCE_BLOCK];
+        for (i, units) in weights.chunks_exact(INFERENCE_BLOCK).enumerate() {
+            let w: &[f64; UNIT_BLOCK] = units[half..half + UNIT_BLOCK].try_into().expect("a block of units");
             let (x0, x1) = (x[0][i], x[1][i]);
             for j in 0..UNIT_BLOCK {
                 s0[j] += w[j] * x0;
@@ -261,7 +317,7 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
     let hidden_limit = libm::sqrt(6.0 / FEATURES as f64);
     let output_limit = libm::sqrt(6.0 / HIDDEN as f64);
     let mut net = Network {
-        hidden_weights: (0..HIDDEN * FEATURES).map(|_| uniform(hidden_limit)).collect(),
+        hidden_weights: into_blocks((0..HIDDEN * FEATURES).map(|_| uniform(hidden_limit)).collect()),
         hidden_biases: alloc::vec![0.0; HIDDEN],
         output_weights: (0..CASES * HIDDEN).map(|_| uniform(output_limit)).collect(),
         output_biases: [0.0; CASES],
@@ -272,7 +328,8 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
     let mut order: Vec<usize> = (0..n).collect();
     let decay = training.weight_decay / n as f64;
     let mut steps = 0_i32;
-    let mut columns = alloc::vec![0.0; HIDDEN * FEATURES];
+    // The hidden weights' gradient row by row, as a crossing's contributions run, stored for the step.
+    let mut hidden_gradient = alloc::vec![0.0; HIDDEN * FEATURES];
     let mut pair = [[0.0; HIDDEN]; 2];
     let mut h = [0.0; HIDDEN];
     for _ in 0..training.epochs {
@@ -281,17 +338,16 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
             order.swap(i, j);
         }
         for batch in order.chunks(training.batch) {
-            for part in gradient.parts_mut() {
+            for part in gradient.parts_mut().into_iter().chain([&mut hidden_gradient[..]]) {
                 part.fill(0.0);
             }
             let share = 1.0 / batch.len() as f64;
-            transpose_hidden(&net, &mut columns);
             let mut examples = batch.iter().map(|&i| example(i));
             while let Some(first) = examples.next() {
                 let second = examples.next();
                 let [p0, p1] = &mut pair;
                 hidden_sums_pair(
-                    &columns,
+                    &net.hidden_weights,
                     &net.hidden_biases,
                     [&first.0, second.as_ref().map_or(&first.0, |s| &s.0)],
                     [p0, p1],
@@ -324,13 +380,14 @@ pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), trai
                         }
                         let da: f64 = (0..CASES).map(|c| net.output_weights[c * HIDDEN + u] * dz[c]).sum();
                         gradient.hidden_biases[u] += da;
-                        let row = &mut gradient.hidden_weights[u * FEATURES..(u + 1) * FEATURES];
+                        let row = &mut hidden_gradient[u * FEATURES..(u + 1) * FEATURES];
                         for (g, xi) in row.iter_mut().zip(&x) {
                             *g += da * xi;
                         }
                     }
                 }
             }
+            store_rows(&hidden_gradient, &mut gradient.hidden_weights);
             for (g, w) in gradient.hidden_weights.iter_mut().zip(&net.hidden_weights) {
                 *g += decay * w;
             }
@@ -402,15 +459,40 @@ mod tests {
             |i| data[i],
             &Training { epochs: 2, batch: 2, learning_rate: 1e-2, weight_decay: 1.0, seed: 5 },
         );
-        let mut columns = alloc::vec![0.0; HIDDEN * FEATURES];
-        transpose_hidden(&net, &mut columns);
         let (mut a0, mut a1) = ([0.0; HIDDEN], [0.0; HIDDEN]);
-        hidden_sums_pair(&columns, &net.hidden_biases, [&data[1].0, &data[2].0], [&mut a0, &mut a1]);
+        hidden_sums_pair(&net.hidden_weights, &net.hidden_biases, [&data[1].0, &data[2].0], [&mut a0, &mut a1]);
         for (x, a) in [(&data[1].0, a0), (&data[2].0, a1)] {
             let mut want = [0.0; HIDDEN];
             net.hidden_sums(x, &mut want);
             assert_eq!(a.map(f64::to_bits), want.map(f64::to_bits));
         }
+    }
+
+    #[test]
+    fn the_forward_pass_has_the_bits_of_each_units_sum_in_feature_order() {
+        let mut rng = crate::rng::Rng::new(9);
+        let mut values = |n: usize| (0..n).map(|_| rng.range(-0.5, 0.5)).collect::<Vec<f64>>();
+        let rows = values(HIDDEN * FEATURES);
+        let net = Network::new(rows.clone(), values(HIDDEN), values(CASES * HIDDEN), [0.1, -0.2, 0.3, 0.0]).unwrap();
+        let x: [f64; FEATURES] = core::array::from_fn(|i| (i as f64 * 0.37).sin() * 2.0);
+        let mut a = [0.0; HIDDEN];
+        net.hidden_sums(&x, &mut a);
+        for u in 0..HIDDEN {
+            let sum: f64 = rows[u * FEATURES..(u + 1) * FEATURES].iter().zip(&x).map(|(w, xi)| w * xi).sum();
+            assert_eq!(a[u].to_bits(), (net.hidden_biases[u] + sum).to_bits(), "unit {u}");
+        }
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn a_file_holds_the_hidden_weights_row_by_row() {
+        let rows: Vec<f64> = (0..HIDDEN * FEATURES).map(|k| k as f64).collect();
+        let net = Network::new(rows.clone(), alloc::vec![0.0; HIDDEN], alloc::vec![0.0; CASES * HIDDEN], [0.0; CASES])
+            .unwrap();
+        let json = serde_json::to_value(&net).unwrap();
+        let written: Vec<f64> = serde_json::from_value(json["hidden_weights"].clone()).unwrap();
+        assert_eq!(written, rows);
+        assert_eq!(serde_json::from_value::<Network>(json).unwrap(), net);
     }
 
     #[test]
