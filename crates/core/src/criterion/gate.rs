@@ -155,7 +155,7 @@ pub(crate) fn check_channels(samples: &[Sample], quiet: usize) -> Result<(), Ref
             return Err(Refusal::AccelerometerAtRest { az_m_s2: at_rest });
         }
     }
-    if (0..6).any(|c| bounds.finite(samples, c) && may_be_clipped(samples, c, quiet, bounds.max[c], bounds.min[c])) {
+    if may_be_clipped(samples, quiet, &bounds) {
         check_plateaus(samples, quiet)?;
     }
     Ok(())
@@ -244,50 +244,58 @@ fn has_spike(samples: &[Sample], c: usize, limit: f64) -> bool {
     with_channel(c, Spike(samples, limit))
 }
 
-/// Whether [`check_plateaus`] could find channel `c` (finite) clipped at `max` or `min`, its extremes: where
-/// the extreme is as far from the approach as the rule asks (the approach's mean and spread are the rule's, to
-/// the bit; an extreme's sign of zero changes neither its distance nor which values equal it), [`PLATEAU_SAMPLES`]
-/// values in a row hold it. Such a run holds one of every fourth sample, so only those are compared, and the
-/// run looked for around each that holds the extreme.
-fn may_be_clipped(samples: &[Sample], c: usize, quiet: usize, max: f64, min: f64) -> bool {
-    struct Clipped<'a> {
-        samples: &'a [Sample],
-        c: usize,
-        quiet: usize,
-        extremes: (f64, f64),
-    }
-    impl ChannelFn<bool> for Clipped<'_> {
-        fn call(self, value: impl Fn(&Sample) -> f64 + Copy) -> bool {
-            let Clipped { samples, c, quiet, extremes: (max, min) } = self;
-            let approach = &samples[..quiet];
-            let mean = approach.iter().map(value).sum::<f64>() / quiet as f64;
-            let spread = approach.iter().map(|s| (value(s) - mean) * (value(s) - mean)).sum::<f64>() / quiet as f64;
-            let offset = PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * crate::math::sqrt(spread));
-            let candidate = |e: f64| !((e - mean).abs() < offset);
-            // An extreme too close to the approach is compared with nothing (NaN equals no value).
-            let max = if candidate(max) { max } else { f64::NAN };
-            let min = if candidate(min) { min } else { f64::NAN };
-            if max.is_nan() && min.is_nan() {
-                return false;
-            }
-            let held = |i: usize, e: f64| {
-                let around = &samples[i.saturating_sub(PLATEAU_SAMPLES - 1)..(i + PLATEAU_SAMPLES).min(samples.len())];
-                around.windows(PLATEAU_SAMPLES).any(|w| w.iter().all(|s| value(s) == e))
-            };
-            let mut i = 0;
-            while i < samples.len() {
-                let v = value(&samples[i]);
-                if (v == max && held(i, max)) || (v == min && held(i, min)) {
-                    return true;
-                }
-                i += PLATEAU_SAMPLES;
-            }
-            false
-        }
-    }
+/// Whether [`check_plateaus`] could find a finite channel clipped at one of its extremes: where the extreme is
+/// as far from the approach as the rule asks (the approach's mean and spread are the rule's, to the bit; an
+/// extreme's sign of zero changes neither its distance nor which values equal it), [`PLATEAU_SAMPLES`] values
+/// in a row hold it. Such a run holds one of every fourth sample, so only those are compared, the six channels
+/// at once, and the run looked for around each that holds an extreme.
+fn may_be_clipped(samples: &[Sample], quiet: usize, bounds: &ChannelBounds) -> bool {
     const _: () = assert!(PLATEAU_SAMPLES == 4);
     let quiet = quiet.min(samples.len());
-    quiet > 0 && with_channel(c, Clipped { samples, c, quiet, extremes: (max, min) })
+    if quiet == 0 {
+        return false;
+    }
+    let approach = &samples[..quiet];
+    // Summed from −0.0 in the samples' order, as the rule's `Iterator::sum` does.
+    let mut mean = [-0.0_f64; 6];
+    for s in approach {
+        let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+        for c in 0..6 {
+            mean[c] += v[c];
+        }
+    }
+    let mean = mean.map(|sum| sum / quiet as f64);
+    let mut spread = [-0.0_f64; 6];
+    for s in approach {
+        let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+        for c in 0..6 {
+            spread[c] += (v[c] - mean[c]) * (v[c] - mean[c]);
+        }
+    }
+    // The extremes the rule looks for runs of; NaN, which no value equals, where it looks for none.
+    let (mut max, mut min) = ([f64::NAN; 6], [f64::NAN; 6]);
+    for c in 0..6 {
+        if !bounds.finite(samples, c) {
+            continue;
+        }
+        let offset = PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * crate::math::sqrt(spread[c] / quiet as f64));
+        let candidate = |e: f64| if (e - mean[c]).abs() < offset { f64::NAN } else { e };
+        (max[c], min[c]) = (candidate(bounds.max[c]), candidate(bounds.min[c]));
+    }
+    if max.iter().chain(&min).all(|e| e.is_nan()) {
+        return false;
+    }
+    samples.iter().enumerate().step_by(PLATEAU_SAMPLES).any(|(i, s)| {
+        let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+        (0..6)
+            .any(|c| (v[c] == max[c] && held(samples, c, i, max[c])) || (v[c] == min[c] && held(samples, c, i, min[c])))
+    })
+}
+
+/// Whether [`PLATEAU_SAMPLES`] values of channel `c` in a row, sample `i` among them, hold `e`.
+fn held(samples: &[Sample], c: usize, i: usize, e: f64) -> bool {
+    let around = &samples[i.saturating_sub(PLATEAU_SAMPLES - 1)..(i + PLATEAU_SAMPLES).min(samples.len())];
+    around.windows(PLATEAU_SAMPLES).any(|w| w.iter().all(|s| channel(s, c) == e))
 }
 
 #[cfg(test)]
@@ -389,6 +397,56 @@ mod tests {
             } else if longest < PLATEAU_SAMPLES {
                 proptest::prop_assert_eq!(result, Ok(()));
             }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 512,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(21),
+            ..Default::default()
+        })]
+
+        /// The one-pass gate gives each rule's verdict, in the rules' order, on crossings spiked, clipped, missing
+        /// a channel, read in g or held constant.
+        #[test]
+        fn the_one_pass_gate_gives_the_rules_verdicts(
+            seed in 1u64..u64::MAX,
+            noise in (0.0..0.1_f64, 0.0..0.02_f64),
+            spike in proptest::option::of((0usize..6, 1usize..399, -200.0..200.0_f64)),
+            clip in proptest::option::of((0usize..6, proptest::bool::ANY, 0.3..1.0_f64)),
+            missing in proptest::option::of(0usize..6),
+            constant in proptest::option::of((0usize..6, -1.0..1.0_f64)),
+            az_in_g in proptest::bool::ANY,
+        ) {
+            let mut log = noisy_crossing(seed, [noise.0, noise.1]);
+            if let Some((c, at, size)) = spike {
+                *channel(&mut log[at], c) += size;
+            }
+            if let Some((c, upper, share)) = clip {
+                let values: Vec<f64> = log.iter_mut().map(|s| *channel(s, c)).collect();
+                let extreme = if upper { values.iter().copied().fold(f64::MIN, f64::max) } else { values.iter().copied().fold(f64::MAX, f64::min) };
+                let level = values[0] + share * (extreme - values[0]);
+                for s in &mut log {
+                    let v = channel(s, c);
+                    *v = if upper { v.min(level) } else { v.max(level) };
+                }
+            }
+            for s in &mut log {
+                if let Some(c) = missing {
+                    *channel(s, c) = f64::NAN;
+                }
+                if let Some((c, value)) = constant {
+                    *channel(s, c) = value;
+                }
+                if az_in_g {
+                    s.az /= G;
+                }
+            }
+            let rules = check_spikes(&log)
+                .and_then(|()| check_accelerometer_at_rest(&log, 50))
+                .and_then(|()| check_plateaus(&log, 50));
+            proptest::prop_assert_eq!(check_channels(&log, 50), rules);
         }
     }
 
