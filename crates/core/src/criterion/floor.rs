@@ -157,13 +157,13 @@ impl Stages {
         let bins = &self.floor_bins;
         let mut energies = [[0.0; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         for first in (0..FLOOR_WINDOWS).step_by(2) {
-            let (window, lever) = windows[first];
-            tapered_floor(samples, (pitch_accel, lever), window, &mut self.range[..FLOOR_SAMPLES]);
-            match windows.get(first + 1) {
-                Some(&(second, lever)) => {
-                    tapered_floor(samples, (pitch_accel, lever), second, &mut self.range_pair[..FLOOR_SAMPLES]);
-                }
-                None => self.range_pair[..FLOOR_SAMPLES].fill(0.0),
+            let outs = [&mut self.range[..FLOOR_SAMPLES], &mut self.range_pair[..FLOOR_SAMPLES]];
+            if let Some(&second) = windows.get(first + 1) {
+                tapered_floor_pair(samples, pitch_accel, [windows[first], second], outs);
+            } else {
+                let (window, lever) = windows[first];
+                tapered_floor(samples, (pitch_accel, lever), window, outs[0]);
+                outs[1].fill(0.0);
             }
             let [a, b] = &mut self.floor_spectra;
             self.floor_plan.esd_pair(&self.range[..FLOOR_SAMPLES], &self.range_pair[..FLOOR_SAMPLES], a, b);
@@ -186,15 +186,74 @@ fn tapered_floor(samples: &[Sample], (pitch_accel, lever): (&[f64], f64), window
     let window = samples[i0..i0 + len].iter().zip(&pitch_accel[i0..i0 + len]);
     let value = |(s, p): (&Sample, &f64)| s.az + lever * p;
     let mean = window.clone().map(value).sum::<f64>() / len.max(1) as f64;
-    let step = if len > 1 { 2.0 * core::f64::consts::PI / (len - 1) as f64 } else { 0.0 };
-    // cos(step·k) by rotation: one sine and cosine per window instead of one per sample.
-    let (turn_sin, turn_cos) = (crate::math::sin(step), crate::math::cos(step));
-    let (mut sin_k, mut cos_k) = (0.0, 1.0);
+    let mut taper = Taper::of(len);
     for (v, x) in out[..len].iter_mut().zip(window) {
-        *v = (value(x) - mean) * (0.5 - 0.5 * cos_k);
-        (sin_k, cos_k) = (sin_k * turn_cos + cos_k * turn_sin, cos_k * turn_cos - sin_k * turn_sin);
+        *v = (value(x) - mean) * taper.next();
     }
     out[len..].fill(0.0);
+}
+
+/// [`tapered_floor`] of two windows, each with its lever, into the two outputs: each with the bits it has alone,
+/// its sum and its taper's rotation (each step waits on the one before) advancing beside the other's.
+fn tapered_floor_pair(samples: &[Sample], pitch_accel: &[f64], windows: [(Range, f64); 2], outs: [&mut [f64]; 2]) {
+    let (t0, n) = (samples[0].t, samples.len());
+    let [(a, lever_a), (b, lever_b)] = windows;
+    let [out_a, out_b] = outs;
+    let cut = |window: Range, out: &[f64]| {
+        let i0 = sample_index(window.start_s, t0, n);
+        (i0, sample_index(window.end_s, t0, n).saturating_sub(i0).min(out.len()))
+    };
+    let ((ia, len_a), (ib, len_b)) = (cut(a, out_a), cut(b, out_b));
+    let value_a = |k: usize| samples[ia + k].az + lever_a * pitch_accel[ia + k];
+    let value_b = |k: usize| samples[ib + k].az + lever_b * pitch_accel[ib + k];
+    let common = len_a.min(len_b);
+    let (mut sum_a, mut sum_b) = (-0.0_f64, -0.0_f64);
+    for k in 0..common {
+        (sum_a, sum_b) = (sum_a + value_a(k), sum_b + value_b(k));
+    }
+    for k in common..len_a {
+        sum_a += value_a(k);
+    }
+    for k in common..len_b {
+        sum_b += value_b(k);
+    }
+    let (mean_a, mean_b) = (sum_a / len_a.max(1) as f64, sum_b / len_b.max(1) as f64);
+    let mut taper_a = Taper::of(len_a);
+    let mut taper_b = Taper::of(len_b);
+    for k in 0..common {
+        out_a[k] = (value_a(k) - mean_a) * taper_a.next();
+        out_b[k] = (value_b(k) - mean_b) * taper_b.next();
+    }
+    for k in common..len_a {
+        out_a[k] = (value_a(k) - mean_a) * taper_a.next();
+    }
+    for k in common..len_b {
+        out_b[k] = (value_b(k) - mean_b) * taper_b.next();
+    }
+    out_a[len_a..].fill(0.0);
+    out_b[len_b..].fill(0.0);
+}
+
+/// The Hann taper of a window of `len` samples, sample after sample: `cos(step·k)` by rotation, one sine and
+/// cosine per window instead of one per sample.
+struct Taper {
+    turn: (f64, f64),
+    at: (f64, f64),
+}
+
+impl Taper {
+    fn of(len: usize) -> Self {
+        let step = if len > 1 { 2.0 * core::f64::consts::PI / (len - 1) as f64 } else { 0.0 };
+        Self { turn: (crate::math::sin(step), crate::math::cos(step)), at: (0.0, 1.0) }
+    }
+
+    /// The taper's next factor.
+    #[inline(always)]
+    fn next(&mut self) -> f64 {
+        let ((turn_sin, turn_cos), (sin_k, cos_k)) = (self.turn, self.at);
+        self.at = (sin_k * turn_cos + cos_k * turn_sin, cos_k * turn_cos - sin_k * turn_sin);
+        0.5 - 0.5 * cos_k
+    }
 }
 
 /// The bins of each of the [`FLOOR_BANDS_HZ`] in a one-sided spectrum of `bins` bins `df` apart.
