@@ -104,18 +104,9 @@ pub(super) fn front_pattern_rear(
         }
         sum
     };
-    // The correlations at CORRELATION_LANES neighbouring places at once, each summed in `correlation`'s
-    // order (so with its bits): the lanes share each pattern value and vectorise.
-    let correlations = |i: usize| -> [f64; CORRELATION_LANES] {
-        let mut sums = [0.0; CORRELATION_LANES];
-        let shifted = kick[i - PATTERN_LEAD..].windows(CORRELATION_LANES);
-        for (p, k) in pattern.iter().zip(shifted) {
-            for (sum, k) in sums.iter_mut().zip(k) {
-                *sum += p * k;
-            }
-        }
-        sums
-    };
+    // Places from `i` on whose lanes stay inside the signal (the last place of all, `hi − 1`, reads up to
+    // its end).
+    let fits = |i: usize, lanes: usize| i >= PATTERN_LEAD && i + lanes <= hi.max(PATTERN_LEAD);
     let mut best = (f64::NEG_INFINITY, lo);
     let mut keep = |c: f64, i: usize| {
         if c > best.0 {
@@ -123,21 +114,38 @@ pub(super) fn front_pattern_rear(
         }
     };
     let mut i = lo;
-    while i + CORRELATION_LANES <= hi {
-        for (lane, c) in correlations(i).into_iter().enumerate() {
-            keep(c, i + lane);
+    while i < hi {
+        if fits(i, CORRELATION_LANES) {
+            for (lane, c) in correlations::<CORRELATION_LANES>(pattern, kick, i).into_iter().enumerate() {
+                keep(c, i + lane);
+            }
+            i += CORRELATION_LANES;
+        } else if hi >= CORRELATION_LANES && fits(hi - CORRELATION_LANES, CORRELATION_LANES) {
+            // The last places as the block that ends at `hi`, those already kept left out.
+            let from = hi - CORRELATION_LANES;
+            for (lane, c) in correlations::<CORRELATION_LANES>(pattern, kick, from).into_iter().enumerate() {
+                if from + lane >= i {
+                    keep(c, from + lane);
+                }
+            }
+            i = hi;
+        } else {
+            keep(correlation(i), i);
+            i += 1;
         }
-        i += CORRELATION_LANES;
-    }
-    for i in i..hi {
-        keep(correlation(i), i);
     }
     if !(best.0 > 0.0) {
         return None;
     }
     let near = |at: f64| ((at as usize).saturating_sub(3).max(lo), (at as usize + 4).min(hi));
     let (a, b) = near(picked);
-    let at_picked = (a..b).map(correlation).fold(f64::NEG_INFINITY, f64::max);
+    let at_picked = if a < b && fits(b - NEAR_LANES.min(b), NEAR_LANES) {
+        let from = b - NEAR_LANES;
+        let near = correlations::<NEAR_LANES>(pattern, kick, from);
+        near[a - from..].iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    } else {
+        (a..b).map(correlation).fold(f64::NEG_INFINITY, f64::max)
+    };
     if at_picked >= PATTERN_AGREEMENT * best.0 {
         return None;
     }
@@ -146,8 +154,26 @@ pub(super) fn front_pattern_rear(
     score[rises].iter().any(|&s| s > 0.0).then_some(matched)
 }
 
-/// Places of the front passage's pattern correlated at once by [`front_pattern_rear`].
-const CORRELATION_LANES: usize = 8;
+/// Places of the front passage's pattern correlated at once by [`front_pattern_rear`]: eight vector registers
+/// of sums, enough for the additions of one place to wait on each other while the others' run.
+const CORRELATION_LANES: usize = 16;
+
+/// Places around the picked arrival correlated at once (at most seven are needed).
+const NEAR_LANES: usize = 8;
+
+/// The correlations of `pattern` with `kick` at `LANES` neighbouring places from `i` (the pattern's start at
+/// `i − PATTERN_LEAD`), each summed in [`front_pattern_rear`]'s order (so with its bits): the lanes share
+/// each pattern value and vectorise.
+fn correlations<const LANES: usize>(pattern: &[f64], kick: &[f64], i: usize) -> [f64; LANES] {
+    let mut sums = [0.0; LANES];
+    let shifted = kick[i - PATTERN_LEAD..].windows(LANES);
+    for (p, k) in pattern.iter().zip(shifted) {
+        for (sum, k) in sums.iter_mut().zip(k) {
+            *sum += p * k;
+        }
+    }
+    sums
+}
 
 #[cfg(test)]
 mod tests {
