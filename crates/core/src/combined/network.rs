@@ -225,10 +225,11 @@ pub fn axle_log_odds(z: &[f64; CASES]) -> [f64; 2] {
     [ln_sum(z[1], z[3]) - ln_sum(z[0], z[2]), ln_sum(z[2], z[3]) - ln_sum(z[0], z[1])]
 }
 
-/// `ln(eᵃ + eᵇ)` without overflow.
+/// `ln(eᵃ + eᵇ)` without overflow. One of the two exponents is 0, whose power `exp` gives as exactly 1.
 fn ln_sum(a: f64, b: f64) -> f64 {
     let m = a.max(b);
-    m + libm::log(libm::exp(a - m) + libm::exp(b - m))
+    let power = |d: f64| if d == 0.0 { 1.0 } else { libm::exp(d) };
+    m + libm::log(power(a - m) + power(b - m))
 }
 
 /// The dot products of the four consecutive rows of `rows` (each as long as `x`) with `x`. Each is summed in
@@ -493,6 +494,17 @@ mod tests {
         let written: Vec<f64> = serde_json::from_value(json["hidden_weights"].clone()).unwrap();
         assert_eq!(written, rows);
         assert_eq!(serde_json::from_value::<Network>(json).unwrap(), net);
+    }
+
+    #[test]
+    fn exp_of_zero_is_exactly_one() {
+        assert_eq!(libm::exp(0.0).to_bits(), 1.0_f64.to_bits());
+        assert_eq!(libm::exp(-0.0).to_bits(), 1.0_f64.to_bits());
+        for (a, b) in [(0.3, -1.2), (-1.2, 0.3), (2.0, 2.0), (f64::NAN, 1.0), (1.0, f64::NAN), (f64::INFINITY, 1.0)] {
+            let m = f64::max(a, b);
+            let plain = m + libm::log(libm::exp(a - m) + libm::exp(b - m));
+            assert_eq!(ln_sum(a, b).to_bits(), plain.to_bits(), "{a} {b}");
+        }
     }
 
     #[test]
