@@ -135,6 +135,169 @@ pub fn crossing_in_wx(samples: &[Sample], quiet: usize, raw: &mut [f64], smooth:
     matches!(first_excursion(smooth, quiet, threshold), Ok(_) | Err(Refusal::WrongDirection))
 }
 
+/// The gate's three channel rules, [`check_spikes`], [`check_accelerometer_at_rest`] and [`check_plateaus`],
+/// in that order and with their verdicts, at the cost of about one pass over the samples: one pass gives each
+/// channel's extremes and whether it is finite, which clear most logs of a spike and of clipping at once.
+/// Wherever those bounds leave a rule open, the rule itself decides, so that a refusal and its figures are the
+/// rule's own.
+///
+/// # Errors
+/// The first refusal of the three rules.
+pub(crate) fn check_channels(samples: &[Sample], quiet: usize) -> Result<(), Refusal> {
+    let bounds = ChannelBounds::of(samples);
+    let spike_limit = |c: usize| if c < 3 { super::refusal::SPIKE_M_S2 } else { super::refusal::SPIKE_RAD_S };
+    if (0..6).any(|c| !bounds.clear_of_spikes(c, spike_limit(c)) && has_spike(samples, c, spike_limit(c))) {
+        check_spikes(samples)?;
+    }
+    if bounds.finite(samples, 2) {
+        let at_rest = samples[..quiet].iter().map(|s| s.az).sum::<f64>() / quiet as f64;
+        if !super::refusal::az_at_rest_is_gravity(at_rest) {
+            return Err(Refusal::AccelerometerAtRest { az_m_s2: at_rest });
+        }
+    }
+    if may_be_clipped(samples, quiet, &bounds) {
+        check_plateaus(samples, quiet)?;
+    }
+    Ok(())
+}
+
+/// Channel `c` of a sample, in [`CHANNEL_NAMES`]' order.
+#[inline(always)]
+fn channel(s: &Sample, c: usize) -> f64 {
+    match c {
+        0 => s.ax,
+        1 => s.ay,
+        2 => s.az,
+        3 => s.wx,
+        4 => s.wy,
+        _ => s.wz,
+    }
+}
+
+/// `f` with the reader of channel `c`, one loop per channel so that no loop picks the channel per value.
+#[inline(always)]
+fn with_channel<R>(c: usize, f: impl ChannelFn<R>) -> R {
+    match c {
+        0 => f.call(|s| s.ax),
+        1 => f.call(|s| s.ay),
+        2 => f.call(|s| s.az),
+        3 => f.call(|s| s.wx),
+        4 => f.call(|s| s.wy),
+        _ => f.call(|s| s.wz),
+    }
+}
+
+/// A computation over one channel, given its reader.
+trait ChannelFn<R> {
+    fn call(self, value: impl Fn(&Sample) -> f64 + Copy) -> R;
+}
+
+/// Each channel's largest and smallest value (NaN left out; of two zeros either) and the sum of its values,
+/// from one pass over the samples.
+struct ChannelBounds {
+    max: [f64; 6],
+    min: [f64; 6],
+    /// Finite exactly when every value is (a NaN or an infinity stays in a sum), or where the sum overflows.
+    sum: [f64; 6],
+}
+
+impl ChannelBounds {
+    fn of(samples: &[Sample]) -> Self {
+        let mut bounds = Self { max: [f64::NEG_INFINITY; 6], min: [f64::INFINITY; 6], sum: [0.0; 6] };
+        for s in samples {
+            let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+            for c in 0..6 {
+                bounds.max[c] = if v[c] > bounds.max[c] { v[c] } else { bounds.max[c] };
+                bounds.min[c] = if v[c] < bounds.min[c] { v[c] } else { bounds.min[c] };
+                bounds.sum[c] += v[c];
+            }
+        }
+        bounds
+    }
+
+    /// Whether every value of channel `c` is finite (the samples are read only where the sum is not).
+    fn finite(&self, samples: &[Sample], c: usize) -> bool {
+        self.sum[c].is_finite() || samples.iter().all(|s| channel(s, c).is_finite())
+    }
+
+    /// Whether no value of channel `c` can stand further than `limit` from its neighbours' mean: none is
+    /// further than twice the largest magnitude `m` (`2m` and two roundings, which the margin covers).
+    fn clear_of_spikes(&self, c: usize, limit: f64) -> bool {
+        let largest = self.max[c].abs().max(self.min[c].abs());
+        largest * 2.000_000_01 < limit
+    }
+}
+
+/// Whether an interior value of channel `c` stands further than `limit` from its neighbours' mean, as
+/// [`check_spikes`] measures it (NaN never does).
+fn has_spike(samples: &[Sample], c: usize, limit: f64) -> bool {
+    struct Spike<'a>(&'a [Sample], f64);
+    impl ChannelFn<bool> for Spike<'_> {
+        fn call(self, value: impl Fn(&Sample) -> f64 + Copy) -> bool {
+            let Spike(samples, limit) = self;
+            samples.windows(3).any(|w| {
+                let neighbours = 0.5 * (value(&w[0]) + value(&w[2]));
+                (value(&w[1]) - neighbours).abs() > limit
+            })
+        }
+    }
+    with_channel(c, Spike(samples, limit))
+}
+
+/// Whether [`check_plateaus`] could find a finite channel clipped at one of its extremes: where the extreme is
+/// as far from the approach as the rule asks (the approach's mean and spread are the rule's, to the bit; an
+/// extreme's sign of zero changes neither its distance nor which values equal it), [`PLATEAU_SAMPLES`] values
+/// in a row hold it. Such a run holds one of every fourth sample, so only those are compared, the six channels
+/// at once, and the run looked for around each that holds an extreme.
+fn may_be_clipped(samples: &[Sample], quiet: usize, bounds: &ChannelBounds) -> bool {
+    const _: () = assert!(PLATEAU_SAMPLES == 4);
+    let quiet = quiet.min(samples.len());
+    if quiet == 0 {
+        return false;
+    }
+    let approach = &samples[..quiet];
+    // Summed from −0.0 in the samples' order, as the rule's `Iterator::sum` does.
+    let mut mean = [-0.0_f64; 6];
+    for s in approach {
+        let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+        for c in 0..6 {
+            mean[c] += v[c];
+        }
+    }
+    let mean = mean.map(|sum| sum / quiet as f64);
+    let mut spread = [-0.0_f64; 6];
+    for s in approach {
+        let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+        for c in 0..6 {
+            spread[c] += (v[c] - mean[c]) * (v[c] - mean[c]);
+        }
+    }
+    // The extremes the rule looks for runs of; NaN, which no value equals, where it looks for none.
+    let (mut max, mut min) = ([f64::NAN; 6], [f64::NAN; 6]);
+    for c in 0..6 {
+        if !bounds.finite(samples, c) {
+            continue;
+        }
+        let offset = PLATEAU_MIN_OFFSET[c].max(PLATEAU_NOISE_FACTOR * crate::math::sqrt(spread[c] / quiet as f64));
+        let candidate = |e: f64| if (e - mean[c]).abs() < offset { f64::NAN } else { e };
+        (max[c], min[c]) = (candidate(bounds.max[c]), candidate(bounds.min[c]));
+    }
+    if max.iter().chain(&min).all(|e| e.is_nan()) {
+        return false;
+    }
+    samples.iter().enumerate().step_by(PLATEAU_SAMPLES).any(|(i, s)| {
+        let v = [s.ax, s.ay, s.az, s.wx, s.wy, s.wz];
+        (0..6)
+            .any(|c| (v[c] == max[c] && held(samples, c, i, max[c])) || (v[c] == min[c] && held(samples, c, i, min[c])))
+    })
+}
+
+/// Whether [`PLATEAU_SAMPLES`] values of channel `c` in a row, sample `i` among them, hold `e`.
+fn held(samples: &[Sample], c: usize, i: usize, e: f64) -> bool {
+    let around = &samples[i.saturating_sub(PLATEAU_SAMPLES - 1)..(i + PLATEAU_SAMPLES).min(samples.len())];
+    around.windows(PLATEAU_SAMPLES).any(|w| w.iter().all(|s| channel(s, c) == e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -234,6 +397,56 @@ mod tests {
             } else if longest < PLATEAU_SAMPLES {
                 proptest::prop_assert_eq!(result, Ok(()));
             }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 512,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(21),
+            ..Default::default()
+        })]
+
+        /// The one-pass gate gives each rule's verdict, in the rules' order, on crossings spiked, clipped, missing
+        /// a channel, read in g or held constant.
+        #[test]
+        fn the_one_pass_gate_gives_the_rules_verdicts(
+            seed in 1u64..u64::MAX,
+            noise in (0.0..0.1_f64, 0.0..0.02_f64),
+            spike in proptest::option::of((0usize..6, 1usize..399, -200.0..200.0_f64)),
+            clip in proptest::option::of((0usize..6, proptest::bool::ANY, 0.3..1.0_f64)),
+            missing in proptest::option::of(0usize..6),
+            constant in proptest::option::of((0usize..6, -1.0..1.0_f64)),
+            az_in_g in proptest::bool::ANY,
+        ) {
+            let mut log = noisy_crossing(seed, [noise.0, noise.1]);
+            if let Some((c, at, size)) = spike {
+                *channel(&mut log[at], c) += size;
+            }
+            if let Some((c, upper, share)) = clip {
+                let values: Vec<f64> = log.iter_mut().map(|s| *channel(s, c)).collect();
+                let extreme = if upper { values.iter().copied().fold(f64::MIN, f64::max) } else { values.iter().copied().fold(f64::MAX, f64::min) };
+                let level = values[0] + share * (extreme - values[0]);
+                for s in &mut log {
+                    let v = channel(s, c);
+                    *v = if upper { v.min(level) } else { v.max(level) };
+                }
+            }
+            for s in &mut log {
+                if let Some(c) = missing {
+                    *channel(s, c) = f64::NAN;
+                }
+                if let Some((c, value)) = constant {
+                    *channel(s, c) = value;
+                }
+                if az_in_g {
+                    s.az /= G;
+                }
+            }
+            let rules = check_spikes(&log)
+                .and_then(|()| check_accelerometer_at_rest(&log, 50))
+                .and_then(|()| check_plateaus(&log, 50));
+            proptest::prop_assert_eq!(check_channels(&log, 50), rules);
         }
     }
 
