@@ -4,9 +4,9 @@
 //! `limits_source` and `results`, one entry per log in argument order:
 //! `file`, `verdict` (`intact` | `front_degraded` | `rear_degraded` | `both_degraded` | `refused`),
 //! `reason` (refused only), and for judged logs `speed_kmh`, `front` and `rear` (`k`, `limit`, `pass`,
-//! `excitation_esd_max`, `excitation_peak_hz`, `oscillation_esd_max`, `oscillation_peak_hz`, the decays and
-//! end evidence of `vdamp_core::criterion::AxleResult` and the combined method's `score`, `null` under the
-//! paper's), `instants` (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`),
+//! `excitation_esd_max`, `excitation_peak_hz`, `oscillation_esd_max`, `oscillation_peak_hz`, the decays,
+//! end evidence and roll evidence (`roll_ratio`, `roll_peak_rad_s`, reported, not judged) of
+//! `vdamp_core::criterion::AxleResult` and the combined method's `score`, `null` under the paper's), `instants` (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`),
 //! `gyro_bias_rad_s`, `noise_rad_s`, `floor_band_energies` (9 windows × 6 bands of
 //! `vdamp_core::criterion::Evaluation::floor_band_energies`, `null`s without `az`) and `warnings` (a list
 //! of strings).

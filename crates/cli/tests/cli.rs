@@ -779,10 +779,21 @@ fn a_box_on_the_right_judges_the_mirrored_car_like_the_car() {
         doc["results"][0]["file"] = serde_json::Value::Null;
         doc["results"][0].clone()
     };
-    let left = judge(&original, "left");
-    assert_eq!(judge(&mirror, "right"), left);
+    // The roll's sign is the side's: the mirror's roll peaks are the original's negated, all else the same.
+    let without_roll_sign = |mut doc: serde_json::Value| {
+        let peaks: Vec<f64> =
+            ["front", "rear"].iter().map(|a| doc[a]["roll_peak_rad_s"].as_f64().expect("a roll peak")).collect();
+        for a in ["front", "rear"] {
+            doc[a]["roll_peak_rad_s"] = serde_json::Value::Null;
+        }
+        (doc, peaks)
+    };
+    let (left, left_peaks) = without_roll_sign(judge(&original, "left"));
+    let (mirrored_right, mirrored_peaks) = without_roll_sign(judge(&mirror, "right"));
+    assert_eq!(mirrored_right, left);
+    assert_eq!(mirrored_peaks, left_peaks.iter().map(|p| -p).collect::<Vec<_>>());
     // The side matters: judged as if on the left, the mirrored car's end evidence is another one.
-    let wrong = judge(&mirror, "left");
+    let (wrong, _) = without_roll_sign(judge(&mirror, "left"));
     assert_ne!(wrong["rear"]["end_late_ratio"], left["rear"]["end_late_ratio"]);
 }
 

@@ -173,6 +173,8 @@ axle_result_methods!(
     end_drop_ratio: f64,
     end_rebound_ratio: f64,
     end_rebound_s: f64,
+    roll_ratio: f64,
+    roll_peak_rad_s: f64,
     score: Option<f64>,
 );
 

@@ -60,6 +60,8 @@ fn axle_criterion(exc: (f64, f64), osc: (f64, f64), wheelbase_m: f64) -> AxleRes
         end_drop_ratio: f64::NAN,
         end_rebound_ratio: f64::NAN,
         end_rebound_s: f64::NAN,
+        roll_ratio: f64::NAN,
+        roll_peak_rad_s: f64::NAN,
         score: None,
     }
 }

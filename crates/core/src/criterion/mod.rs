@@ -34,6 +34,7 @@ pub mod floor;
 pub mod gate;
 pub mod ranges;
 mod refusal;
+mod roll;
 mod verdict;
 
 use alloc::vec::Vec;
@@ -273,6 +274,7 @@ impl Stages {
             && self.second_crossing(n, &detection, sample_index(instants.rear_oscillation.end_s, samples[0].t, n));
         let (mut front, mut rear) = self.paper_criterion(samples, &instants, wheelbase_m);
         self.decays(samples, &instants, &detection, &mut front, &mut rear);
+        self.roll_evidence(samples, &instants, &mut front, &mut rear);
         let mut floor_band_energies = [[f64::NAN; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         if detection.has_az {
             self.end_evidence(samples, &instants, wheelbase_m, &mut front, &mut rear);

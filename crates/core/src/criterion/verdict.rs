@@ -90,8 +90,23 @@ pub struct AxleResult {
     /// Time from the axle's arrival to that rebound's peak, s: a damper's force leads the spring's, so an
     /// intact end rebounds earlier. NaN without `az`.
     pub end_rebound_s: f64,
+    /// The roll rate's RMS (its approach mean removed) over the axle's oscillation range, over the pitch
+    /// rate's RMS there: near 0.15 for an intact axle at a square-on crossing in the model, about 4 times that
+    /// with one of its absorbers oil-empty (see `criterion::roll`). Reported, not judged. NaN without `wx`.
+    #[cfg_attr(feature = "serde", serde(default = "nan"))]
+    pub roll_ratio: f64,
+    /// The roll rate's largest excursion from its approach mean in that range, rad/s, signed as `wx` (positive
+    /// lifts the left side). Reported, not judged. NaN without `wx`.
+    #[cfg_attr(feature = "serde", serde(default = "nan"))]
+    pub roll_peak_rad_s: f64,
     /// The combined method's score (the axle fails above 0); `None` under the paper's method.
     pub score: Option<f64>,
+}
+
+/// The value of an evidence field that an older record does not have.
+#[cfg(feature = "serde")]
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// A time range `[start_s, end_s)`.

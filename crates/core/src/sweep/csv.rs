@@ -307,6 +307,8 @@ pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
         end_drop_ratio: climb[0],
         end_rebound_ratio: climb[1],
         end_rebound_s: climb[2],
+        roll_ratio: f64::NAN,
+        roll_peak_rad_s: f64::NAN,
         ..AxleResult::default()
     };
     [

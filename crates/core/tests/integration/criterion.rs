@@ -647,3 +647,43 @@ fn a_second_crossing_is_warned_of_and_the_first_judged() {
         assert!(judged.warnings.messages().any(|m| m.contains("second crossing")));
     }
 }
+
+/// The roll evidence on the model (`criterion::roll`): at a square-on crossing one oil-empty absorber makes
+/// its axle's body roll several times as much against its pitch as an intact axle's, the other axle's roll
+/// stays near the intact one's, and the roll's largest excursion is negative for a left corner and positive
+/// for a right one; at low and at high suspension friction, through a real box's noise.
+#[test]
+fn one_worn_corner_rolls_the_body_after_its_axle() {
+    for friction_n in [40.0, 250.0] {
+        let mut vehicle = vdamp_core::estimate::passat_b8();
+        vehicle.front.friction_n = friction_n;
+        vehicle.rear.friction_n = friction_n;
+        let mut ev = evaluator();
+        let mut roll = |dampers: [f64; 4], seed: u64| {
+            let scenario = Scenario { damper_state: dampers, angle_deg: 90.0, ..Scenario::default() };
+            let (samples, _) = crossing(&vehicle, &scenario, &SensorModel::envelope(seed));
+            let e = ev.evaluate(&samples, vehicle.wheelbase_m).unwrap();
+            [(e.front.roll_ratio, e.front.roll_peak_rad_s), (e.rear.roll_ratio, e.rear.roll_peak_rad_s)]
+        };
+        let intact = roll([1.0; 4], 41);
+        for (corner, dampers) in [
+            ("FL", [0.0, 1.0, 1.0, 1.0]),
+            ("FR", [1.0, 0.0, 1.0, 1.0]),
+            ("RL", [1.0, 1.0, 0.0, 1.0]),
+            ("RR", [1.0, 1.0, 1.0, 0.0]),
+        ] {
+            let worn = roll(dampers, 42);
+            let (axle, other) = if corner.starts_with('F') { (0, 1) } else { (1, 0) };
+            let left = corner.ends_with('L');
+            let context = format!(
+                "friction {friction_n} N, {corner}: roll ratio {:.3} (intact {:.3}), other axle {:.3} (intact {:.3}), \
+                 peak {:+.3} rad/s",
+                worn[axle].0, intact[axle].0, worn[other].0, intact[other].0, worn[axle].1
+            );
+            // Measured: 2.2-3.8 times the intact axle's; the other axle 0.85-1.2 times its intact value.
+            assert!(worn[axle].0 > 2.0 * intact[axle].0, "{context}");
+            assert!((0.7..1.4).contains(&(worn[other].0 / intact[other].0)), "{context}");
+            assert_eq!(worn[axle].1 < 0.0, left, "{context}");
+        }
+    }
+}
