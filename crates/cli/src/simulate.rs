@@ -118,9 +118,34 @@ pub struct SimulateArgs {
         ]
     )]
     pub random: Option<u64>,
+    /// Damper states of a --random set: `service` (single oil-empty absorbers, partial oil loss at 30-60 %,
+    /// worn axles and intact cars) or `axle_pairs` (the paper's case: intact, or an axle's two absorbers
+    /// oil-empty). The same seed draws the same cars, crossings and boxes in both.
+    #[arg(long, value_enum, default_value_t = RandomMix::Service, requires = "random")]
+    pub mix: RandomMix,
     /// Output file (`-` for stdout); with --random the output directory.
     #[arg(long, value_name = "FILE.csv", required_unless_present = "print_vehicle")]
     pub out: Option<PathBuf>,
+}
+
+/// The damper mixes of `--random` ([`vdamp_core::validation::Mix`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RandomMix {
+    /// Two intact cars in eight, two with one oil-empty absorber, one each with the front and the rear pair
+    /// oil-empty, one with an axle at 30-60 % damping, one with all four worn.
+    Service,
+    /// The paper's case: intact, front, rear or both axles' absorbers oil-empty, a quarter each.
+    #[value(name = "axle_pairs")]
+    AxlePairs,
+}
+
+impl From<RandomMix> for vdamp_core::validation::Mix {
+    fn from(m: RandomMix) -> Self {
+        match m {
+            RandomMix::Service => Self::Service,
+            RandomMix::AxlePairs => Self::AxlePairs,
+        }
+    }
 }
 
 /// Loads a vehicle file (or the example vehicle).
@@ -189,7 +214,7 @@ use vdamp_core::sim::simulated_log;
 pub fn run(args: &SimulateArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> CliResult<()> {
     if let Some(n) = args.random {
         let dir = args.out.as_deref().unwrap_or(Path::new("-"));
-        return run_random(n, args.seed, dir, quiet);
+        return run_random(n, args.seed, args.mix.into(), dir, quiet);
     }
     let vehicle = load_vehicle(args.vehicle.as_deref())?;
     if args.print_vehicle {
@@ -215,8 +240,8 @@ pub fn random_log_name(index: u64) -> String {
     format!("log-{index:04}.csv")
 }
 
-/// Writes `n` random crossings of set `seed` and their `labels.csv` into `dir`.
-fn run_random(n: u64, seed: u64, dir: &Path, quiet: bool) -> CliResult<()> {
+/// Writes `n` random crossings of set `seed` in damper mix `mix` and their `labels.csv` into `dir`.
+fn run_random(n: u64, seed: u64, mix: vdamp_core::validation::Mix, dir: &Path, quiet: bool) -> CliResult<()> {
     if dir.as_os_str() == "-" {
         return Err(CliError::input("--random writes a directory: --out DIR, not -"));
     }
@@ -234,7 +259,7 @@ fn run_random(n: u64, seed: u64, dir: &Path, quiet: bool) -> CliResult<()> {
     let step = (n / 10).max(1);
     let mut sink = std::io::sink();
     for i in 0..n {
-        let case = vdamp_core::validation::random_case(seed, i);
+        let case = vdamp_core::validation::random_case_in(mix, seed, i);
         // The generator promises simulable cases; a failure here is its bug, reported with the case to rebuild.
         let fail = |e: vdamp_core::Error| {
             CliError::input(format!("random case {i} of seed {seed} cannot be simulated (generator bug): {e}"))
@@ -242,8 +267,7 @@ fn run_random(n: u64, seed: u64, dir: &Path, quiet: bool) -> CliResult<()> {
         let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).map_err(fail)?;
         let samples = sim.run_to_vec().map_err(fail)?;
         let sensor = format!("envelope seed {}", case.sensor.seed);
-        let log =
-            simulated_log(&case.vehicle, samples, &sim.truth(), case.condition.name().into(), &case.scenario, sensor);
+        let log = simulated_log(&case.vehicle, samples, &sim.truth(), case.name.into(), &case.scenario, sensor);
         let name = random_log_name(i);
         write_file(&dir.join(&name), log.to_csv().as_bytes(), &mut sink)?;
         labels.push_str(&name);

@@ -165,12 +165,17 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vdamp_core::criterion::Condition;
+    use vdamp_core::validation::AxleTruth;
 
     #[test]
     fn labels_errors_name_the_file_row_and_column() {
         let err = |t: &str| parse_labels(t, "l.csv").unwrap_err().message;
         assert!(err("file,condition\na.csv,broken\n").starts_with("l.csv:2:2: unknown condition \"broken\""));
-        assert_eq!(parse_labels("file,condition\na.csv,intact\n", "l.csv").unwrap()[0].truth, Condition::Intact);
+        let rows = parse_labels("file,condition\na.csv,intact\nb.csv,fr_degraded\n", "l.csv").unwrap();
+        assert_eq!(rows[0].truth, [AxleTruth::Intact; 2]);
+        assert_eq!(rows[1].truth, [AxleTruth::Worn, AxleTruth::Intact]);
+        let bad_share = "file,condition,damper_fl,damper_fr,damper_rl,damper_rr\na.csv,x,1,1,0.4,oil\n";
+        let err = parse_labels(bad_share, "l.csv").unwrap_err().message;
+        assert!(err.starts_with("l.csv:2:6: `damper_rr` is \"oil\", not a damper share"), "{err}");
     }
 }

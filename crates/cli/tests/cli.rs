@@ -325,9 +325,10 @@ fn dir_files(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
     files
 }
 
-fn simulate_random(n: &str, seed: &str, dir: &std::path::Path) {
+fn simulate_random(n: &str, seed: &str, mix: &str, dir: &std::path::Path) {
     let _ = std::fs::remove_dir_all(dir);
-    let run = vdamp(&["simulate", "--quiet", "--random", n, "--seed", seed, "--out", dir.to_str().unwrap()]);
+    let out = dir.to_str().unwrap();
+    let run = vdamp(&["simulate", "--quiet", "--random", n, "--seed", seed, "--mix", mix, "--out", out]);
     assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
     assert!(run.stderr.is_empty(), "--quiet");
 }
@@ -335,9 +336,9 @@ fn simulate_random(n: &str, seed: &str, dir: &std::path::Path) {
 #[test]
 fn simulate_random_is_deterministic_labelled_and_a_prefix() {
     let (a, b, short) = (tmp("random-a"), tmp("random-b"), tmp("random-short"));
-    simulate_random("8", "7", &a);
-    simulate_random("8", "7", &b);
-    simulate_random("3", "7", &short);
+    simulate_random("8", "7", "axle_pairs", &a);
+    simulate_random("8", "7", "axle_pairs", &b);
+    simulate_random("3", "7", "axle_pairs", &short);
     let files = dir_files(&a);
     assert_eq!(files.len(), 9, "8 logs and labels.csv");
     assert_eq!(files, dir_files(&b), "same N and seed: byte-identical files");
@@ -391,6 +392,33 @@ fn simulate_random_is_deterministic_labelled_and_a_prefix() {
         assert!(log.starts_with("# format: vdamp-log-1\n"));
         assert!(log.contains(&format!("# condition: {condition}\n")));
     }
+    // The default mix is the service one: the same cars, crossings and boxes with other dampers.
+    let service = tmp("random-service");
+    let _ = std::fs::remove_dir_all(&service);
+    let run = vdamp(&["simulate", "--quiet", "--random", "8", "--seed", "7", "--out", service.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let service_labels = std::fs::read_to_string(service.join("labels.csv")).unwrap();
+    let conditions: Vec<&str> =
+        service_labels.lines().skip(1).map(|l| l.split(',').nth(col("condition")).unwrap()).collect();
+    assert_eq!(
+        conditions,
+        [
+            "intact",
+            "fl_degraded",
+            "front_degraded",
+            "rl_degraded",
+            "intact",
+            "front_partial",
+            "rear_degraded",
+            "both_degraded"
+        ]
+    );
+    for (pair, other) in lines[1..].iter().zip(service_labels.lines().skip(1)) {
+        let (pair, other): (Vec<&str>, Vec<&str>) = (pair.split(',').collect(), other.split(',').collect());
+        assert_eq!(pair[col("mass_kg")..], other[col("mass_kg")..], "only the dampers differ");
+    }
+    let bad = vdamp(&["simulate", "--mix", "service", "--out", a.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2), "--mix needs --random");
     let bad = vdamp(&["simulate", "--random", "2", "--speed-kmh", "9", "--out", a.to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2), "--random draws its own speeds");
     let bad = vdamp(&["simulate", "--random", "2", "--out", "-"]);
@@ -400,7 +428,7 @@ fn simulate_random_is_deterministic_labelled_and_a_prefix() {
 #[test]
 fn validate_counts_every_log_of_a_random_set() {
     let dir = tmp("random-validate");
-    simulate_random("8", "7", &dir);
+    simulate_random("8", "7", "axle_pairs", &dir);
     let run = vdamp(&["validate", dir.to_str().unwrap(), "--format", "json"]);
     assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
     assert!(String::from_utf8_lossy(&run.stderr).contains("validate: 8/8 logs"), "progress on stderr");

@@ -2,7 +2,7 @@
 //! changed at a time (box, bump-stop gaps, rebound slope, bump height, absorbers, friction, speed and angle),
 //! each judged by the combined method of a limits file, to find which condition decides its verdict. Run:
 //! `cargo run --release -p vdamp-core --features serde --example what_if -- SEED INDEX LIMITS.json`, e.g.
-//! `-- 2026 58 fixtures/limits/default.json` for log-0058 of `vdamp simulate --random 400 --seed 2026`.
+//! `-- 2026 58 fixtures/limits/default.json` for log-0058 of `vdamp simulate --random 400 --seed 2026 --mix axle_pairs`.
 use vdamp_core::criterion::CriterionConfig;
 use vdamp_core::evaluator::Evaluator;
 use vdamp_core::sweep::limits::LimitsInput;

@@ -26,7 +26,7 @@ pub struct LabelledCrossing {
 /// 10 on the cars judged; an intact car the sweep has not seen still scores high more often than the
 /// sweep's own intact crossings, even held out by set, so the sweep's false fails weigh more.
 /// Chosen on the goal's cost (10 × false fails + false passes) on the development set (`--random 800
-/// --seed 77`) and the 3000 (`--random 3000 --seed 555`) together, with real default sweeps of seeds 1, 2
+/// --seed 77`) and the 3000 (`--random 3000 --seed 555 --mix axle_pairs`) together, with real default sweeps of seeds 1, 2
 /// and 3 (each weight's thresholds placed on the same held-out scores): weight 20 cost 54 / 112 / 71, 30
 /// 57 / 99 / 84, 40 64 / 99 / 99, 70 80 / 106 / 106, 100 96 / 125 / 149, 150 96 / 143 / 165. At 30 each
 /// seed meets the goal there on both axles (specificity 99.89–99.95 %, sensitivity 97.2–99.4 %); at 20

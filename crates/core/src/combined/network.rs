@@ -7,7 +7,7 @@
 //! oil-empty front the body still swings when the rear wheels climb) and of the car's suspension friction,
 //! which a linear model of the values can only approximate with products of them. Trained on the same
 //! default sweep and scored on 3693 judged crossings of the development set and the 3000 (`vdamp simulate
-//! --random 800 --seed 77` and `--random 3000 --seed 555`), a scikit-learn prototype of one such network
+//! --random 800 --seed 77 --mix axle_pairs` and `--random 3000 --seed 555 --mix axle_pairs`), a scikit-learn prototype of one such network
 //! passed 23 worn front and 46 worn rear axles at the thresholds best for that data, where the logistic
 //! regression it replaces passed 50 and 105; with the sweep's own thresholds (see
 //! [`super::fit::FALSE_FAIL_WEIGHT`]) the goal's cost there fell from 229 to 126.

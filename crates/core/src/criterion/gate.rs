@@ -13,7 +13,7 @@ const CHANNEL_NAMES: [&str; 6] = ["ax", "ay", "az", "wx", "wy", "wz"];
 /// A channel that holds its largest (or smallest) value for this many consecutive samples is clipped: a
 /// sensor at the end of its range repeats one reading, where a real peak at 100 Hz with a box's noise and
 /// 16-bit resolution rarely repeats its value. On 600 random crossings of the envelope (`vdamp simulate
-/// --random 600 --seed 99`) the longest run at any channel's extreme is 2 samples; among the default sweep's
+/// --random 600 --seed 99 --mix axle_pairs`) the longest run at any channel's extreme is 2 samples; among the default sweep's
 /// 76,896 crossings (each channel, both extremes) 3 samples occur 10 times, by the 16-bit steps alone, and 4
 /// or more only where the simulated box's ±4 g accelerometer clips.
 pub const PLATEAU_SAMPLES: usize = 4;

@@ -94,7 +94,7 @@ impl Boxes {
 
 /// Draws of the stations' conditions per set, angle and level in the default sweep. The combined method's
 /// thresholds sit in the tails of its scores, which one draw places by chance. On the goal's cost (10 ×
-/// false fails + false passes) over 3000 crossings of `vdamp simulate --random 3000 --seed 555`, single-draw
+/// false fails + false passes) over 3000 crossings of `vdamp simulate --random 3000 --seed 555 --mix axle_pairs`, single-draw
 /// sweeps of seeds 1–3 cost 355–869 in a scikit-learn prototype of the fit, three-draw ones 288–549 (this
 /// fit, seeds 1–3; 309–567 in the prototype over seeds 1–4); on the development set (`--random 800 --seed
 /// 77`) 51–161 and 39–94 (all before the climb values). With them (band up to 8 Hz), five draws instead of

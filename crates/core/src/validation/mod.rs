@@ -1,11 +1,24 @@
 //! Independent validation data: random bump crossings drawn across the operating envelope, with
 //! the truth as labels, and the counting of verdicts against that truth ([`Confusion`]).
 //!
-//! [`random_case`]`(seed, index)` is a pure function: case `index` of set `seed` depends on nothing else, so a
-//! set of 10 is a prefix of a set of 20 and every case can be rebuilt alone. The condition cycles through
-//! intact, front oil-empty, rear oil-empty, both oil-empty with the index (equal shares in every block of
-//! four); everything else is drawn from a generator seeded by `(seed, index)` ([`case_seed`]), the vehicles'
-//! variations and the bump by [`crate::envelope`], as a sweep under stations' conditions draws its own.
+//! [`random_case_in`]`(mix, seed, index)` is a pure function: case `index` of set `seed` depends on nothing
+//! else, so a set of 10 is a prefix of a set of 20 and every case can be rebuilt alone. The [`Mix`] says which
+//! damper states the cases take, cycling with the index so that every block has the same shares:
+//! - [`Mix::AxlePairs`], the paper's case ([`random_case`]): intact, front oil-empty, rear oil-empty, both
+//!   oil-empty, in blocks of four;
+//! - [`Mix::Service`], what a station meets: in every block of eight, two intact cars, two with one oil-empty
+//!   absorber (the corner cycling FL, FR, RL, RR over the blocks), one each with the front and the rear pair
+//!   oil-empty, one with one axle's absorbers at 30–60 % of their damping (front and rear in turn), and one
+//!   with all four worn (oil-empty and at 30–60 % in turn).
+//!
+//! Everything else is drawn from a generator seeded by `(seed, index)` ([`case_seed`]), the vehicles'
+//! variations and the bump by [`crate::envelope`], as a sweep under stations' conditions draws its own. The two
+//! mixes draw the same vehicle, crossing and box for the same seed and index: only the dampers differ (the
+//! worn shares come from a generator of their own), so a case's evidence can be compared across mixes.
+//!
+//! The truth is per corner: a corner is worn at or below [`WORN_SHARE`] of its damping, intact at or above
+//! [`INTACT_SHARE`]; an axle is worn when one of its corners is, intact when both are, marginal otherwise
+//! (no rate counts a marginal axle; [`report`] lists them).
 //!
 //! [`report`] parses a set's labels file and builds the report of `vdamp validate` (for the CLI and the
 //! Python module alike).
@@ -42,7 +55,7 @@
 //! | approach | 1–3 s | envelope |
 //! | run-out | 2.5–5 s after the last rear wheel has left the bump | envelope (≥ 2.5 s); the short end tests whether the criterion copes with what the envelope promises |
 //! | sensor | [`SensorModel::envelope`] from a drawn seed: misalignment ±2° per axis, gyro bias ±0.01 rad/s, gyro noise 0.005–0.01 rad/s, accelerometer noise 0.02–0.05 m/s², engine vibration, 16 bits | envelope |
-//! | damper states | intact corners 0.85–1.0 each, oil-empty corners 0 | a new-ish damper is not exactly the model's 1.0 |
+//! | damper states | intact corners 0.85–1.0 each, oil-empty corners 0, partly worn corners 0.30–0.60 each | a new-ish damper is not exactly the model's 1.0; partial oil loss on both sides of the line |
 //!
 //! Every case passes [`Vehicle::validate`] and [`Simulation::new`](crate::Simulation::new) (a test simulates
 //! 200, and the 400 and 2000 of `docs/validation.md` all ran); a draw that could not would be a bug of this
@@ -67,6 +80,82 @@ use crate::road::BumpShape;
 use crate::sensor::SensorModel;
 use crate::sim::Scenario;
 use crate::vehicle::{AxleConcept, Vehicle};
+
+/// A corner at or below this share of an intact absorber's damping is worn: the line of a plate tester's
+/// "half the damping gone", which one oil-empty absorber of an axle and an axle at half damping both reach.
+pub const WORN_SHARE: f64 = 0.5;
+
+/// A corner at or above this share is intact: the generator's intact absorbers are 0.85–1.0, a new-ish damper
+/// not exactly the model's 1.0.
+pub const INTACT_SHARE: f64 = 0.85;
+
+/// The damper states a random set draws (see the module doc).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Mix {
+    /// What a station meets: single worn absorbers, partial oil loss, worn axles and intact cars.
+    #[default]
+    Service,
+    /// The paper's case: intact, or both absorbers of the front, the rear or both axles oil-empty.
+    AxlePairs,
+}
+
+impl Mix {
+    /// Every mix, the default first.
+    pub const ALL: [Mix; 2] = [Mix::Service, Mix::AxlePairs];
+
+    /// The name on the command line and in Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mix::Service => "service",
+            Mix::AxlePairs => "axle_pairs",
+        }
+    }
+
+    /// The mix named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// The truth about one axle, from its two corners' damper shares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AxleTruth {
+    /// Both corners at or above [`INTACT_SHARE`].
+    Intact,
+    /// A corner at or below [`WORN_SHARE`].
+    Worn,
+    /// Neither: a corner between the two lines and none worn. No rate counts it.
+    Marginal,
+}
+
+/// The truth of an axle whose corners keep `shares` of their damping.
+pub fn axle_truth(shares: [f64; 2]) -> AxleTruth {
+    if shares.iter().any(|&s| s <= WORN_SHARE) {
+        AxleTruth::Worn
+    } else if shares.iter().all(|&s| s >= INTACT_SHARE) {
+        AxleTruth::Intact
+    } else {
+        AxleTruth::Marginal
+    }
+}
+
+/// The axles' truth `[front, rear]` of damper shares `[FL, FR, RL, RR]`.
+pub fn axle_truths(shares: [f64; 4]) -> [AxleTruth; 2] {
+    [axle_truth([shares[0], shares[1]]), axle_truth([shares[2], shares[3]])]
+}
+
+/// The condition whose failing axles are the worn ones of `truths` (a marginal axle counts as not worn).
+pub fn condition_of(truths: [AxleTruth; 2]) -> Condition {
+    match truths.map(|t| t == AxleTruth::Worn) {
+        [false, false] => Condition::Intact,
+        [true, false] => Condition::FrontDegraded,
+        [false, true] => Condition::RearDegraded,
+        [true, true] => Condition::BothDegraded,
+    }
+}
+
+/// The names of the single-corner conditions, per corner `[FL, FR, RL, RR]`.
+pub const CORNER_CONDITIONS: [&str; 4] = ["fl_degraded", "fr_degraded", "rl_degraded", "rr_degraded"];
 
 /// The four true conditions, in the order used everywhere (index = [`condition_index`]).
 pub const CONDITIONS: [Condition; 4] =
@@ -106,8 +195,11 @@ pub struct Case {
     pub scenario: Scenario,
     /// The box.
     pub sensor: SensorModel,
-    /// The true condition.
+    /// The axles' true condition: which axles have a worn corner ([`condition_of`]).
     pub condition: Condition,
+    /// The damper condition by name, the labels' `condition`: one of [`Condition::name`], of
+    /// [`CORNER_CONDITIONS`] or `front_partial`, `rear_partial`, `all_partial`.
+    pub name: &'static str,
     /// Everything drawn, for the labels file.
     pub labels: Labels,
 }
@@ -142,9 +234,38 @@ pub struct Labels {
     pub run_out_s: f64,
 }
 
-/// Case `index` of the validation set `seed` (see the module doc for every range).
+/// Case `index` of the validation set `seed` of the paper's case, [`Mix::AxlePairs`] (see the module doc for
+/// every range).
 pub fn random_case(seed: u64, index: u64) -> Case {
-    let condition = CONDITIONS[(index % 4) as usize];
+    random_case_in(Mix::AxlePairs, seed, index)
+}
+
+/// The worn corners of case `index` of a [`Mix::Service`] set: its name and, per corner, the share it keeps
+/// (`None` for an intact corner), drawn from `r` (the case's own generator of worn shares).
+fn service_wear(index: u64, r: &mut Rng) -> (&'static str, [Option<f64>; 4]) {
+    let block = index / 8;
+    let single = |corner: usize| {
+        let mut wear = [None; 4];
+        wear[corner] = Some(0.0);
+        (CORNER_CONDITIONS[corner], wear)
+    };
+    let mut partial = || Some(r.range(0.30, 0.60));
+    match index % 8 {
+        1 => single((block % 4) as usize),
+        2 => ("front_degraded", [Some(0.0), Some(0.0), None, None]),
+        3 => single(((block + 2) % 4) as usize),
+        5 if block % 2 == 0 => ("front_partial", [partial(), partial(), None, None]),
+        5 => ("rear_partial", [None, None, partial(), partial()]),
+        6 => ("rear_degraded", [None, None, Some(0.0), Some(0.0)]),
+        7 if block % 2 == 0 => ("both_degraded", [Some(0.0); 4]),
+        7 => ("all_partial", [partial(), partial(), partial(), partial()]),
+        _ => ("intact", [None; 4]),
+    }
+}
+
+/// Case `index` of the validation set `seed` of damper mix `mix` (see the module doc for every range).
+pub fn random_case_in(mix: Mix, seed: u64, index: u64) -> Case {
+    let pair_condition = CONDITIONS[(index % 4) as usize];
     let cs = case_seed(seed, index);
     let mut r = Rng::new(cs);
     // Relative position of the mass in the envelope, for the sensible correlations.
@@ -228,12 +349,16 @@ pub fn random_case(seed: u64, index: u64) -> Case {
     let rad = angle_deg.to_radians();
     let path = wheelbase + bump.length_m / sin(rad) + track_rear / 2.0 * cos(rad) / sin(rad);
     let duration_s = approach_s + path / (speed_kmh / 3.6) + run_out_s;
-    let degraded = degraded_axles(condition);
-    let mut damper_state = [0.0; 4];
-    for (i, d) in damper_state.iter_mut().enumerate() {
-        let intact = r.range(0.85, 1.0);
-        *d = if degraded[i / 2] { 0.0 } else { intact };
-    }
+    let degraded = degraded_axles(pair_condition);
+    // Every corner draws its intact share, worn or not, so that both mixes draw the rest alike.
+    let intact: [f64; 4] = core::array::from_fn(|_| r.range(INTACT_SHARE, 1.0));
+    let (name, wear) = match mix {
+        Mix::AxlePairs => (pair_condition.name(), core::array::from_fn(|i| degraded[i / 2].then_some(0.0))),
+        // The worn shares from a generator of their own, for the same reason.
+        Mix::Service => service_wear(index, &mut Rng::new(cs ^ 0x5eed_0f3a_7e00_0000)),
+    };
+    let damper_state: [f64; 4] = core::array::from_fn(|i| wear[i].unwrap_or(intact[i]));
+    let condition = condition_of(axle_truths(damper_state));
     let scenario = Scenario { speed_kmh, angle_deg, bump, damper_state, approach_s, duration_s, ..Scenario::default() };
     let sensor = SensorModel::envelope(r.next_u64());
 
@@ -251,7 +376,7 @@ pub fn random_case(seed: u64, index: u64) -> Case {
         bump_ramp_mm,
         run_out_s,
     };
-    Case { vehicle, scenario, sensor, condition, labels }
+    Case { vehicle, scenario, sensor, condition, name, labels }
 }
 
 impl Case {
@@ -271,7 +396,7 @@ impl Case {
         let d = s.damper_state;
         let deg = |rad: f64| rad.to_degrees();
         alloc::vec![
-            ("condition", self.condition.name().into()),
+            ("condition", self.name.into()),
             ("damper_fl", format!("{:.4}", d[0])),
             ("damper_fr", format!("{:.4}", d[1])),
             ("damper_rl", format!("{:.4}", d[2])),
@@ -437,33 +562,60 @@ pub struct AxleRates {
     pub sensitivity: Rate,
 }
 
-/// Truth × verdict counts: rows are the true conditions ([`CONDITIONS`] order), columns the four verdicts
-/// and then "refused".
+/// Truth × verdict counts of a set's logs.
+///
+/// `counts` holds the logs whose axles are each intact or worn ([`AxleTruth`]): rows are the axles' true
+/// condition ([`condition_of`], [`CONDITIONS`] order), columns the four verdicts and then "refused". A log
+/// with a marginal axle has no row there; `axles` counts every axle, marginal ones too.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Confusion {
     /// `counts[truth][verdict]`, verdict 4 = refused.
     pub counts: [[usize; 5]; 4],
+    /// Per axle `[front, rear]`: `[truth][outcome]`, truth intact / worn / marginal, outcome pass / fail /
+    /// refused.
+    pub axles: [[[usize; 3]; 3]; 2],
+    /// Logs with a marginal axle.
+    pub marginal: usize,
 }
 
 impl Confusion {
     /// Column index of refused logs.
     pub const REFUSED: usize = 4;
 
-    /// Counts one log: its truth and its verdict (`None` = refused).
-    pub fn add(&mut self, truth: Condition, verdict: Option<Condition>) {
+    /// Counts one log: its axles' truth and its verdict (`None` = refused).
+    pub fn add(&mut self, truth: [AxleTruth; 2], verdict: Option<Condition>) {
         let column = verdict.map_or(Self::REFUSED, condition_index);
-        self.counts[condition_index(truth)][column] += 1;
+        if truth.contains(&AxleTruth::Marginal) {
+            self.marginal += 1;
+        } else {
+            self.counts[condition_index(condition_of(truth))][column] += 1;
+        }
+        for (axle, t) in truth.into_iter().enumerate() {
+            let outcome = verdict.map_or(2, |v| usize::from(degraded_axles(v)[axle]));
+            let row = match t {
+                AxleTruth::Intact => 0,
+                AxleTruth::Worn => 1,
+                AxleTruth::Marginal => 2,
+            };
+            self.axles[axle][row][outcome] += 1;
+        }
+    }
+
+    /// Counts one log whose truth is a condition of [`CONDITIONS`].
+    pub fn add_condition(&mut self, truth: Condition, verdict: Option<Condition>) {
+        let worn = degraded_axles(truth).map(|w| if w { AxleTruth::Worn } else { AxleTruth::Intact });
+        self.add(worn, verdict);
     }
 
     /// Every log counted.
     pub fn total(&self) -> usize {
-        self.counts.iter().flatten().sum()
+        self.axles[0].iter().flatten().sum()
     }
 
     /// Logs refused.
     pub fn refused(&self) -> usize {
-        self.counts.iter().map(|row| row[Self::REFUSED]).sum()
+        self.axles[0].iter().map(|row| row[2]).sum()
     }
 
     /// Logs judged (not refused).
@@ -473,24 +625,23 @@ impl Confusion {
 
     /// Specificity and sensitivity of axle `axle` (0 front, 1 rear) over the judged logs.
     pub fn axle(&self, axle: usize) -> AxleRates {
-        let mut rates = AxleRates::default();
-        for (t, row) in self.counts.iter().enumerate() {
-            let truly_degraded = degraded_axles(CONDITIONS[t])[axle];
-            for (v, &n) in row.iter().take(4).enumerate() {
-                let judged_fail = degraded_axles(CONDITIONS[v])[axle];
-                let rate = if truly_degraded { &mut rates.sensitivity } else { &mut rates.specificity };
-                rate.total += n;
-                if judged_fail == truly_degraded {
-                    rate.hits += n;
-                }
-            }
+        let [intact, worn, _] = self.axles[axle];
+        AxleRates {
+            specificity: Rate { hits: intact[0], total: intact[0] + intact[1] },
+            sensitivity: Rate { hits: worn[1], total: worn[0] + worn[1] },
         }
-        rates
     }
 
-    /// Judged logs whose verdict is exactly the true condition.
+    /// Marginal axles of judged logs that fail, of the marginal axles of judged logs.
+    pub fn marginal_failed(&self, axle: usize) -> Rate {
+        let marginal = self.axles[axle][2];
+        Rate { hits: marginal[1], total: marginal[0] + marginal[1] }
+    }
+
+    /// Judged logs without a marginal axle whose verdict is exactly the axles' true condition.
     pub fn accuracy(&self) -> Rate {
-        Rate { hits: (0..4).map(|i| self.counts[i][i]).sum(), total: self.judged() }
+        let judged = self.counts.iter().map(|row| row[..Self::REFUSED].iter().sum::<usize>()).sum();
+        Rate { hits: (0..4).map(|i| self.counts[i][i]).sum(), total: judged }
     }
 }
 
@@ -551,26 +702,26 @@ mod tests {
         let mut c = Confusion::default();
         // Truth intact: 8 intact, 1 front, 1 refused.
         for _ in 0..8 {
-            c.add(Condition::Intact, Some(Condition::Intact));
+            c.add_condition(Condition::Intact, Some(Condition::Intact));
         }
-        c.add(Condition::Intact, Some(Condition::FrontDegraded));
-        c.add(Condition::Intact, None);
+        c.add_condition(Condition::Intact, Some(Condition::FrontDegraded));
+        c.add_condition(Condition::Intact, None);
         // Truth front degraded: 3 right, 2 called intact, 1 called both.
         for _ in 0..3 {
-            c.add(Condition::FrontDegraded, Some(Condition::FrontDegraded));
+            c.add_condition(Condition::FrontDegraded, Some(Condition::FrontDegraded));
         }
-        c.add(Condition::FrontDegraded, Some(Condition::Intact));
-        c.add(Condition::FrontDegraded, Some(Condition::Intact));
-        c.add(Condition::FrontDegraded, Some(Condition::BothDegraded));
+        c.add_condition(Condition::FrontDegraded, Some(Condition::Intact));
+        c.add_condition(Condition::FrontDegraded, Some(Condition::Intact));
+        c.add_condition(Condition::FrontDegraded, Some(Condition::BothDegraded));
         // Truth rear degraded: 4 right, 1 called front.
         for _ in 0..4 {
-            c.add(Condition::RearDegraded, Some(Condition::RearDegraded));
+            c.add_condition(Condition::RearDegraded, Some(Condition::RearDegraded));
         }
-        c.add(Condition::RearDegraded, Some(Condition::FrontDegraded));
+        c.add_condition(Condition::RearDegraded, Some(Condition::FrontDegraded));
         // Truth both degraded: 2 right, 1 refused.
-        c.add(Condition::BothDegraded, Some(Condition::BothDegraded));
-        c.add(Condition::BothDegraded, Some(Condition::BothDegraded));
-        c.add(Condition::BothDegraded, None);
+        c.add_condition(Condition::BothDegraded, Some(Condition::BothDegraded));
+        c.add_condition(Condition::BothDegraded, Some(Condition::BothDegraded));
+        c.add_condition(Condition::BothDegraded, None);
 
         assert_eq!(c.counts[0], [8, 1, 0, 0, 1]);
         assert_eq!(c.counts[1], [2, 3, 0, 1, 0]);

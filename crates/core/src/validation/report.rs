@@ -9,7 +9,7 @@ use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 use core::fmt::Write as _;
 
-use super::{condition_from_name, Confusion, Rate, CONDITIONS};
+use super::{axle_truths, condition_from_name, AxleTruth, Confusion, Rate, CONDITIONS, CORNER_CONDITIONS};
 use crate::criterion::{Condition, Refusal};
 
 /// One row of a labels file.
@@ -17,12 +17,24 @@ use crate::criterion::{Condition, Refusal};
 pub struct LabelRow {
     /// The `file` cell as written.
     pub file: String,
-    /// The true condition.
-    pub truth: Condition,
+    /// The `condition` cell: a [`Condition::name`], a single corner's ([`CORNER_CONDITIONS`]) or any name
+    /// when the damper columns give the truth.
+    pub condition: String,
+    /// The axles' truth `[front, rear]`: from the `damper_fl` … `damper_rr` columns where the file has them
+    /// ([`axle_truths`]), else from the condition's name.
+    pub truth: [AxleTruth; 2],
     /// Line number in the labels file (1-based).
     pub row: usize,
     /// Column of `file` (1-based), for messages.
     pub file_column: usize,
+}
+
+impl LabelRow {
+    /// The row `row` of log `file` whose truth is condition `truth` (its `file` in column 1).
+    pub fn of_condition(file: &str, truth: Condition, row: usize) -> Self {
+        let worn = super::degraded_axles(truth).map(|w| if w { AxleTruth::Worn } else { AxleTruth::Intact });
+        Self { file: file.to_string(), condition: truth.name().to_string(), truth: worn, row, file_column: 1 }
+    }
 }
 
 /// A labels file that does not parse: where and why.
@@ -48,8 +60,24 @@ fn label_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
     text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty())
 }
 
+/// The damper columns of a labels file, per corner `[FL, FR, RL, RR]`.
+pub const DAMPER_COLUMNS: [&str; 4] = ["damper_fl", "damper_fr", "damper_rl", "damper_rr"];
+
+/// The damper shares `[FL, FR, RL, RR]` a condition's name stands for (1 intact, 0 oil-empty), for labels
+/// files without damper columns.
+fn shares_of_name(name: &str) -> Option<[f64; 4]> {
+    if let Some(c) = condition_from_name(name) {
+        let worn = super::degraded_axles(c);
+        return Some(core::array::from_fn(|i| if worn[i / 2] { 0.0 } else { 1.0 }));
+    }
+    let corner = CORNER_CONDITIONS.iter().position(|n| *n == name)?;
+    Some(core::array::from_fn(|i| if i == corner { 0.0 } else { 1.0 }))
+}
+
 /// Parses a labels file's text: CSV without quoting, a header naming at least `file` and `condition`
-/// (other columns ignored), one row per log, no file twice.
+/// (other columns ignored), one row per log, no file twice. Where the header has the four damper columns
+/// ([`DAMPER_COLUMNS`]: each corner's share of an intact absorber's damping, 0–1), they give the truth;
+/// else the condition must be one of [`CONDITIONS`] or [`CORNER_CONDITIONS`].
 ///
 /// # Errors
 /// [`LabelsError`] naming the row and column at fault.
@@ -66,6 +94,8 @@ pub fn parse_labels(text: &str) -> Result<Vec<LabelRow>, LabelsError> {
         })
     };
     let (file_col, condition_col) = (column("file")?, column("condition")?);
+    let damper_cols: Option<Vec<usize>> =
+        DAMPER_COLUMNS.iter().map(|name| names.iter().position(|n| n == name)).collect();
     let mut rows: Vec<LabelRow> = Vec::new();
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     for (row, line) in lines {
@@ -81,17 +111,44 @@ pub fn parse_labels(text: &str) -> Result<Vec<LabelRow>, LabelsError> {
         if let Some(first) = seen.insert(file.to_string(), row) {
             return Err(bad(row, file_col + 1, format!("{file} is listed twice (first in row {first})")));
         }
-        let truth = condition_from_name(cells[condition_col]).ok_or_else(|| {
-            bad(
-                row,
-                condition_col + 1,
-                format!(
-                    "unknown condition {:?} (known: intact, front_degraded, rear_degraded, both_degraded)",
-                    cells[condition_col]
-                ),
-            )
-        })?;
-        rows.push(LabelRow { file: file.to_string(), truth, row, file_column: file_col + 1 });
+        let name = cells[condition_col];
+        let shares = match &damper_cols {
+            Some(cols) => {
+                let mut shares = [0.0; 4];
+                for (share, &col) in shares.iter_mut().zip(cols) {
+                    *share = cells[col].parse::<f64>().ok().filter(|v| (0.0..=1.5).contains(v)).ok_or_else(|| {
+                        bad(
+                            row,
+                            col + 1,
+                            format!(
+                                "`{}` is {:?}, not a damper share (0 oil-empty … 1 intact)",
+                                names[col], cells[col]
+                            ),
+                        )
+                    })?;
+                }
+                shares
+            }
+            None => shares_of_name(name).ok_or_else(|| {
+                bad(
+                    row,
+                    condition_col + 1,
+                    format!(
+                        "unknown condition {name:?} (known: intact, front_degraded, rear_degraded, both_degraded, \
+                         fl_degraded, fr_degraded, rl_degraded, rr_degraded; other names need the damper_fl … \
+                         damper_rr columns)"
+                    ),
+                )
+            })?,
+        };
+        let truth = axle_truths(shares);
+        rows.push(LabelRow {
+            file: file.to_string(),
+            condition: name.to_string(),
+            truth,
+            row,
+            file_column: file_col + 1,
+        });
     }
     if rows.is_empty() {
         return Err(bad(header_row + 1, 1, "no logs listed".into()));
@@ -141,17 +198,13 @@ impl Breakdown {
     /// as [`label_column`] gives them): into `bins` bins of equal counts (the last ones one log more where
     /// they do not divide; ties may straddle two bins) if every judged log's cell is a finite number, else
     /// one group per distinct cell. Refused logs are left out, as from the rates.
-    ///
-    /// # Panics
-    /// If a log's `truth` is not a condition's name (a [`LogOutcome`] that [`Tally::add`] did not make).
     pub fn new(tally: &Tally, cells: &[String], column: &str, bins: usize) -> Self {
         let judged: Vec<(&LogOutcome, &str)> =
             tally.logs.iter().zip(cells).filter(|(l, _)| l.kind.is_none()).map(|(l, c)| (l, c.as_str())).collect();
         let count = |members: &mut dyn Iterator<Item = &LogOutcome>| {
             let mut c = Confusion::default();
             for log in members {
-                let truth = condition_from_name(log.truth).expect("a log's truth is a condition's name");
-                c.add(truth, condition_from_name(log.verdict));
+                c.add(log.axle_truth, condition_from_name(log.verdict));
             }
             c
         };
@@ -315,8 +368,11 @@ pub struct LogOutcome {
     pub file: String,
     /// Its row in the labels file.
     pub row: usize,
-    /// The true condition.
-    pub truth: &'static str,
+    /// The true condition, as the labels name it.
+    pub truth: String,
+    /// The axles' truth.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub axle_truth: [AxleTruth; 2],
     /// The verdict, or `refused`.
     pub verdict: &'static str,
     /// Criterion values `[front, rear]` of a judged log.
@@ -361,7 +417,8 @@ impl Tally {
         self.logs.push(LogOutcome {
             file: label.file.clone(),
             row: label.row,
-            truth: label.truth.name(),
+            truth: label.condition.clone(),
+            axle_truth: label.truth,
             verdict: verdict.map_or("refused", Condition::name),
             k,
             speed_kmh,
@@ -375,21 +432,27 @@ impl Tally {
         self.logs.iter().filter(|l| l.kind.is_some())
     }
 
-    /// Refusals per true condition, in [`CONDITIONS`] order: a refusal that falls on worn cars more often than on
+    /// Refusals per true condition as the labels name it: every one of [`CONDITIONS`], then the single
+    /// corners ([`CORNER_CONDITIONS`]) and other names that the set has, as they first appear: a refusal that falls on worn cars more often than on
     /// intact ones is systematic (a worn car then never gets a verdict), so each condition's share is compared
     /// with the intact cars'.
     pub fn refusals_by_condition(&self) -> Vec<ConditionRefusals> {
-        let mut rows: Vec<ConditionRefusals> = CONDITIONS
-            .iter()
-            .map(|c| ConditionRefusals {
-                truth: c.name(),
-                logs: 0,
-                refused: 0,
-                share: None,
-                times_intact: None,
-                by_reason: BTreeMap::new(),
-            })
-            .collect();
+        let row_of = |truth: String| ConditionRefusals {
+            truth,
+            logs: 0,
+            refused: 0,
+            share: None,
+            times_intact: None,
+            by_reason: BTreeMap::new(),
+        };
+        let mut rows: Vec<ConditionRefusals> = CONDITIONS.iter().map(|c| row_of(c.name().to_string())).collect();
+        let present = |name: &str| self.logs.iter().any(|l| l.truth == name);
+        rows.extend(CORNER_CONDITIONS.iter().filter(|n| present(n)).map(|n| row_of((*n).to_string())));
+        for log in &self.logs {
+            if !rows.iter().any(|r| r.truth == log.truth) {
+                rows.push(row_of(log.truth.clone()));
+            }
+        }
         for log in &self.logs {
             let Some(row) = rows.iter_mut().find(|r| r.truth == log.truth) else { continue };
             row.logs += 1;
@@ -493,7 +556,7 @@ pub struct ConfusionRow {
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ConditionRefusals {
     /// The true condition.
-    pub truth: &'static str,
+    pub truth: String,
     /// Its logs.
     pub logs: usize,
     /// Those refused.
@@ -504,6 +567,16 @@ pub struct ConditionRefusals {
     pub times_intact: Option<f64>,
     /// Its refusals by kind.
     pub by_reason: BTreeMap<&'static str, usize>,
+}
+
+/// The marginal axles of the report: neither rate counts them.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct MarginalReport {
+    /// Logs with a marginal axle.
+    pub logs: usize,
+    /// `front` and `rear`: marginal axles of judged logs that fail.
+    pub failed: BTreeMap<&'static str, RateReport>,
 }
 
 /// The refusals of the report.
@@ -540,8 +613,10 @@ pub struct Report<'a> {
     pub confusion: Vec<ConfusionRow>,
     /// `front` and `rear` rates.
     pub axles: BTreeMap<&'static str, AxleReport>,
-    /// Judged logs whose verdict is exactly the truth.
+    /// Judged logs whose verdict is exactly the truth (of those without a marginal axle).
     pub accuracy: RateReport,
+    /// Logs with a marginal axle ([`AxleTruth::Marginal`]), and per axle its marginal axles that failed.
+    pub marginal: MarginalReport,
     /// The refusals.
     pub refusals: Refusals<'a>,
     /// Every log in labels order.
@@ -585,6 +660,10 @@ impl<'a> Report<'a> {
             confusion,
             axles,
             accuracy: c.accuracy().into(),
+            marginal: MarginalReport {
+                logs: c.marginal,
+                failed: [("front", c.marginal_failed(0).into()), ("rear", c.marginal_failed(1).into())].into(),
+            },
             refusals: Refusals {
                 by_reason: tally.by_reason(),
                 by_condition: tally.refusals_by_condition(),
@@ -620,7 +699,12 @@ fn percent(r: Rate) -> String {
 pub fn report_text(tally: &Tally) -> String {
     let c = &tally.confusion;
     let mut s = String::new();
-    let _ = write!(s, "\n{:<16}", "truth \\ verdict");
+    let _ = writeln!(
+        s,
+        "\nrows: the axles' truth (an axle is worn when a corner keeps at most {:.0} % of its damping)",
+        100.0 * super::WORN_SHARE
+    );
+    let _ = write!(s, "{:<16}", "truth \\ verdict");
     for v in VERDICTS {
         let _ = write!(s, "{v:>15}");
     }
@@ -643,6 +727,17 @@ pub fn report_text(tally: &Tally) -> String {
         let _ = writeln!(s, "{name:<7}{:<44}{}", percent(a.specificity), percent(a.sensitivity));
     }
     let _ = writeln!(s, "accuracy (verdict = truth, of judged logs): {}", percent(c.accuracy()));
+    if c.marginal > 0 {
+        let _ = writeln!(
+            s,
+            "marginal (a corner at {:.0}–{:.0} % and none worn; in no rate): {} logs; failed: front {}, rear {}",
+            100.0 * super::WORN_SHARE,
+            100.0 * super::INTACT_SHARE,
+            c.marginal,
+            share(c.marginal_failed(0)).unwrap_or_else(|| "n/a".into()),
+            share(c.marginal_failed(1)).unwrap_or_else(|| "n/a".into()),
+        );
+    }
     let _ = writeln!(s, "(95 %: the true share's exact Clopper–Pearson interval, in %)");
     let _ = writeln!(s, "judged {} of {} logs, refused {}", c.judged(), c.total(), c.refused());
     for (kind, n) in tally.by_reason() {
@@ -675,7 +770,7 @@ mod tests {
         let text = "file,mass_kg,condition\nlog-0000.csv,1200,intact\n\nlog-0001.csv,1500,both_degraded\n";
         let rows = parse_labels(text).unwrap();
         assert_eq!(rows.len(), 2);
-        assert_eq!((rows[1].file.as_str(), rows[1].truth, rows[1].row), ("log-0001.csv", Condition::BothDegraded, 4));
+        assert_eq!((rows[1].file.as_str(), rows[1].truth, rows[1].row), ("log-0001.csv", [AxleTruth::Worn; 2], 4));
         let err = |t: &str| parse_labels(t).unwrap_err().to_string();
         assert!(err("file,condition\na.csv,broken\n").starts_with("2:2: unknown condition \"broken\""));
         assert!(err("file,mass\na.csv,1\n").starts_with("1:1: the header has no `condition` column"));
@@ -684,6 +779,48 @@ mod tests {
         assert!(err("file,condition\n,intact\n").starts_with("2:1: empty `file` cell"));
         assert!(err("").starts_with("1:1: empty labels file"));
         assert!(err("file,condition\n").starts_with("2:1: no logs listed"));
+    }
+
+    #[test]
+    fn damper_columns_give_each_axle_its_truth() {
+        use AxleTruth::{Intact, Marginal, Worn};
+        let text = "file,condition,damper_fl,damper_fr,damper_rl,damper_rr\n\
+                    a.csv,fl_degraded,0,0.9,0.95,1\n\
+                    b.csv,front_partial,0.55,0.58,0.9,0.9\n\
+                    c.csv,rear_partial,0.9,0.9,0.5,0.7\n\
+                    d.csv,my_own_name,0.9,0.9,0.86,0.84\n";
+        let rows = parse_labels(text).unwrap();
+        let truths: Vec<[AxleTruth; 2]> = rows.iter().map(|r| r.truth).collect();
+        assert_eq!(truths, [[Worn, Intact], [Marginal, Intact], [Intact, Worn], [Intact, Marginal]]);
+        assert_eq!(rows[3].condition, "my_own_name");
+        // The worn and the intact axles count in the rates, the marginal ones apart.
+        let mut tally = Tally::default();
+        for r in &rows {
+            tally.add(r, Ok((Condition::FrontDegraded, [1.0, 1.0], 8.0)));
+        }
+        let c = &tally.confusion;
+        assert_eq!(c.axle(0).sensitivity, Rate { hits: 1, total: 1 });
+        assert_eq!(c.axle(0).specificity, Rate { hits: 0, total: 2 });
+        assert_eq!(c.axle(1).sensitivity, Rate { hits: 0, total: 1 });
+        assert_eq!(c.axle(1).specificity, Rate { hits: 2, total: 2 });
+        assert_eq!(
+            (c.marginal, c.marginal_failed(0), c.marginal_failed(1)),
+            (2, Rate { hits: 1, total: 1 }, Rate { hits: 0, total: 1 })
+        );
+        // Only a and c have a row of the matrix: front worn judged front (exact), rear worn judged front.
+        assert_eq!(c.counts[1][1] + c.counts[2][1], 2);
+        assert_eq!(c.accuracy(), Rate { hits: 1, total: 2 });
+        let text = report_text(&tally);
+        assert!(text.contains("marginal (a corner at 50–85 % and none worn; in no rate): 2 logs"), "{text}");
+        let rows = tally.refusals_by_condition();
+        assert_eq!(rows.last().map(|r| (r.truth.as_str(), r.logs)), Some(("my_own_name", 1)));
+        // Without damper columns a name must say the truth.
+        let err = parse_labels("file,condition\na.csv,front_partial\n").unwrap_err();
+        assert_eq!((err.row, err.column), (2, 2));
+        assert!(err.message.contains("other names need the damper_fl … damper_rr columns"), "{}", err.message);
+        let err =
+            parse_labels("file,condition,damper_fl,damper_fr,damper_rl,damper_rr\na.csv,x,1,1,-0.1,1\n").unwrap_err();
+        assert_eq!((err.row, err.column), (2, 5));
     }
 
     #[test]
@@ -742,7 +879,7 @@ mod tests {
     #[test]
     fn text_report_of_hand_made_counts() {
         let mut tally = Tally::default();
-        let label = |file: &str, truth, row| LabelRow { file: file.into(), truth, row, file_column: 1 };
+        let label = LabelRow::of_condition;
         tally.add(&label("a.csv", Condition::Intact, 2), Ok((Condition::Intact, [1.0, 2.0], 8.7)));
         tally.add(&label("b.csv", Condition::FrontDegraded, 3), Ok((Condition::Intact, [1.0, 2.0], 8.7)));
         tally.add(&label("x.csv", Condition::RearDegraded, 4), Err(("truncated", Some("too short".into()))));
@@ -763,7 +900,7 @@ mod tests {
     #[test]
     fn refusals_by_condition_compare_each_with_the_intact_cars() {
         let mut tally = Tally::default();
-        let label = |truth, row| LabelRow { file: format!("{row}.csv"), truth, row, file_column: 1 };
+        let label = |truth, row: usize| LabelRow::of_condition(&format!("{row}.csv"), truth, row);
         let judged = Ok((Condition::Intact, [1.0, 1.0], 8.0));
         for row in 0..4 {
             let intact = if row == 0 { Err(("only_one_axle", None)) } else { judged.clone() };
@@ -772,7 +909,8 @@ mod tests {
             tally.add(&label(Condition::BothDegraded, 10 + row), worn);
         }
         let rows = tally.refusals_by_condition();
-        assert_eq!(rows.iter().map(|r| r.truth).collect::<Vec<_>>(), CONDITIONS.map(Condition::name));
+        let names: Vec<&str> = CONDITIONS.iter().map(|c| c.name()).collect();
+        assert_eq!(rows.iter().map(|r| r.truth.as_str()).collect::<Vec<_>>(), names);
         assert_eq!((rows[0].refused, rows[0].logs, rows[0].share, rows[0].times_intact), (1, 4, Some(0.25), Some(1.0)));
         assert_eq!((rows[3].refused, rows[3].share, rows[3].times_intact), (3, Some(0.75), Some(3.0)));
         assert_eq!(rows[3].by_reason.get("too_fast"), Some(&3));

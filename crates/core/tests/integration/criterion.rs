@@ -445,7 +445,7 @@ fn a_small_climb_at_a_noisy_box_is_found_and_not_taken_for_a_reversed_crossing()
     assert_eq!(streamed, e);
 }
 
-/// Development case `index` (`vdamp simulate --random 800 --seed 77`) is judged with the time between its
+/// Development case `index` (`vdamp simulate --random 800 --seed 77 --mix axle_pairs`) is judged with the time between its
 /// axles within 50 ms of the truth.
 fn assert_rear_arrival_within_50_ms(index: u64) {
     let case = vdamp_core::validation::random_case(77, index);

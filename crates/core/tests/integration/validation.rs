@@ -5,7 +5,9 @@ use std::collections::HashSet;
 
 use vdamp_core::criterion::Condition;
 use vdamp_core::estimate::Level;
-use vdamp_core::validation::{random_case, CONDITIONS};
+use vdamp_core::validation::{
+    axle_truths, random_case, random_case_in, AxleTruth, Mix, CONDITIONS, CORNER_CONDITIONS, INTACT_SHARE, WORN_SHARE,
+};
 use vdamp_core::{AxleConcept, BumpShape, Simulation};
 
 const DRAWS: u64 = 200;
@@ -101,6 +103,65 @@ fn two_hundred_draws_respect_the_envelope() {
     // above 11.5 km/h, where the judged range used to end.
     assert!(nominal_speed > 100 && nominal_speed < 145, "{nominal_speed} of {DRAWS} at 7-9 km/h");
     assert!(fast > 18 && fast < 50, "{fast} of {DRAWS} above 11.5 km/h");
+}
+
+#[test]
+fn the_service_mix_draws_its_shares_of_worn_corners_on_the_same_cars() {
+    let mut names = std::collections::BTreeMap::new();
+    let (mut partial_shares, mut worn_axles, mut intact_axles, mut marginal_axles) = (Vec::new(), 0, 0, 0);
+    for i in 0..DRAWS {
+        let c = random_case_in(Mix::Service, SEED, i);
+        let pair = random_case(SEED, i);
+        // Only the dampers differ from the paper's mix.
+        assert_eq!(c.vehicle, pair.vehicle, "case {i}");
+        assert_eq!(c.sensor, pair.sensor, "case {i}");
+        let mut scenario = c.scenario.clone();
+        scenario.damper_state = pair.scenario.damper_state;
+        assert_eq!(scenario, pair.scenario, "case {i}");
+        *names.entry(c.name).or_insert(0) += 1;
+        let d = c.scenario.damper_state;
+        let expected_worn: Vec<usize> = match c.name {
+            "intact" => vec![],
+            "front_degraded" | "front_partial" => vec![0, 1],
+            "rear_degraded" | "rear_partial" => vec![2, 3],
+            "both_degraded" | "all_partial" => vec![0, 1, 2, 3],
+            single => vec![CORNER_CONDITIONS.iter().position(|n| *n == single).expect(single)],
+        };
+        for (corner, &share) in d.iter().enumerate() {
+            if !expected_worn.contains(&corner) {
+                within("intact damper state", share, INTACT_SHARE, 1.0);
+            } else if c.name.ends_with("_partial") {
+                within("partial damper state", share, 0.30, 0.60);
+                partial_shares.push(share);
+            } else {
+                assert_eq!(share, 0.0, "case {i} {}", c.name);
+            }
+        }
+        for t in axle_truths(d) {
+            match t {
+                AxleTruth::Worn => worn_axles += 1,
+                AxleTruth::Intact => intact_axles += 1,
+                AxleTruth::Marginal => marginal_axles += 1,
+            }
+        }
+        // The case's condition is which axles have a worn corner.
+        let worn = axle_truths(d).map(|t| t == AxleTruth::Worn);
+        assert_eq!(worn, vdamp_core::validation::degraded_axles(c.condition), "case {i}");
+    }
+    // Per block of eight: two intact, two single corners, one each front / rear pair, one partial axle, one of
+    // all four worn; over the 25 blocks every corner is the worn one alike (12 or 13 times).
+    let count = |n: &str| names.get(n).copied().unwrap_or(0);
+    assert_eq!(count("intact"), 50);
+    assert_eq!((count("front_degraded"), count("rear_degraded")), (25, 25));
+    assert_eq!(count("front_partial") + count("rear_partial"), 25);
+    assert_eq!(count("both_degraded") + count("all_partial"), 25);
+    for corner in CORNER_CONDITIONS {
+        assert!((12..=13).contains(&count(corner)), "{corner}: {names:?}");
+    }
+    // Partial shares on both sides of the worn line; marginal axles only where both corners are above it.
+    assert!(partial_shares.iter().any(|&s| s <= WORN_SHARE) && partial_shares.iter().any(|&s| s > WORN_SHARE));
+    assert!(marginal_axles > 0 && marginal_axles < 20, "{marginal_axles} marginal axles");
+    assert!(worn_axles > 150 && intact_axles > 150, "{worn_axles} worn, {intact_axles} intact axles");
 }
 
 #[test]

@@ -19,7 +19,7 @@ use super::{CriterionConfig, Refusal, Stages, BODY_BAND_HZ, DT};
 const FIRST_KICK_SHARE: f64 = 0.3;
 
 /// The rear wheels' kick is the floor's jerk above this frequency, Hz: the upper edge of the body modes
-/// ([`BODY_BAND_HZ`]). Chosen on the development set (`vdamp simulate --random 800 --seed 77`): the raw
+/// ([`BODY_BAND_HZ`]). Chosen on the development set (`vdamp simulate --random 800 --seed 77 --mix axle_pairs`): the raw
 /// jerk misplaced 76 of its 800 rear arrivals by more than 0.1 s, a high-pass at 2.5 / 3 / 4 / 5 Hz
 /// 56 / 53 / 51 / –; on 3000 more crossings (seed 555) the raw jerk misplaced 297, 3 / 3.5 / 4 / 5 Hz
 /// 225 / 218 / 217 / 225.
@@ -31,7 +31,7 @@ const REAR_KICK_SHARE: f64 = 0.15;
 /// The rear wheels' climb lifts the body's rear: the climb score weighs the floor's kick by the rise, over
 /// the next 0.1 s, of the vertical velocity of a point this share of the wheelbase behind the box. A point
 /// behind the rear axle moves least with a ringing front end's pitch; chosen on the development set
-/// (`vdamp simulate --random 800 --seed 77`): 0.35 (the rear axle itself) misplaced 122 of its 746 rear
+/// (`vdamp simulate --random 800 --seed 77 --mix axle_pairs`): 0.35 (the rear axle itself) misplaced 122 of its 746 rear
 /// arrivals by more than 0.1 s, 0.65 misplaced 71 and a score by the pitch rate's rise alone 154.
 const REAR_RISE_LEVER_SHARE: f64 = 0.65;
 
@@ -39,7 +39,7 @@ const REAR_RISE_LEVER_SHARE: f64 = 0.65;
 /// taken above the body modes ([`KICK_HIGH_PASS_HZ`]); the kicks of a badly damped front (its wheels
 /// bouncing, its end ringing) jerk the front end harder. Above the body modes, because an oil-empty body's
 /// free swing after the front passage jerks its front end as hard as the rear climb jerks the rear.
-/// Chosen on the development set (`vdamp simulate --random 600 --seed 99`, with the front passage's repeat of
+/// Chosen on the development set (`vdamp simulate --random 600 --seed 99 --mix axle_pairs`, with the front passage's repeat of
 /// [`FrontPassage::recurs_at`]), refused / rear arrivals misplaced by more than 0.1 s among those found: at
 /// 0.5 / 0.7 / 0.8 / 0.9 / 1.0 13 / 16, 14 / 14, 14 / 13, 13 / 14, 13 / 13; on 1000 more crossings (seed 555)
 /// 13 / 14, 10 / 13, 10 / 12, 11 / 10, 11 / 11. With the body modes in and a share of 0.5, and without the
@@ -53,7 +53,7 @@ const REAR_END_JERK_SHARE: f64 = 0.8;
 const FASTEST_FOUND_FACTOR: f64 = 1.25;
 
 /// Without `az`, the rear wheels' climb is the first nose-down rise of the pitch rate of at least this
-/// share of the window's steepest. On the development set (`vdamp simulate --random 800 --seed 77`, its
+/// share of the window's steepest. On the development set (`vdamp simulate --random 800 --seed 77 --mix axle_pairs`, its
 /// logs cut to `t,wy`): rear arrivals misplaced by more than 0.1 s 214, refused 171, where the steepest rise
 /// (which also asks for twice the noise threshold) misplaced 356 and refused 258.
 const PITCH_RISE_SHARE: f64 = 0.5;

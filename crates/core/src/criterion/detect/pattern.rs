@@ -14,14 +14,14 @@ const LANDING_SEARCH: (usize, usize) = (8, 45);
 /// this share of its best in the rear window. Then the pattern's best place is taken, where the rear end
 /// rises as the floor kicks. Chosen with a Python port of the detection (equal to it on every development
 /// log), counting the rear arrivals misplaced by more than 0.1 s among the crossings found: on the
-/// development set (`vdamp simulate --random 800 --seed 77`) 50 of 797 without the pattern, 30 / 28 / 28 / 30
+/// development set (`vdamp simulate --random 800 --seed 77 --mix axle_pairs`) 50 of 797 without the pattern, 30 / 28 / 28 / 30
 /// at shares 0.4 / 0.5 / 0.6 / 0.7; on 3000 more crossings (seed 555) 212 of 2992, then 127 / 111 / 111 /
 /// 120. Among the logs `vdamp check` judges, the misplaced went from 32 of 779 to 18 of 787 and from 134 of
 /// 2914 to 67 of 2948.
 const PATTERN_AGREEMENT: f64 = 0.5;
 
 /// A kick repeats the front passage ([`FrontPassage::recurs_at`]) when it is at least this share of the front
-/// climb's kick... Chosen on the development set (`vdamp simulate --random 600 --seed 99`), refused / rear
+/// climb's kick... Chosen on the development set (`vdamp simulate --random 600 --seed 99 --mix axle_pairs`), refused / rear
 /// arrivals misplaced by more than 0.1 s among those found: without the repeat 18 / 10, at 0.6 / 0.8 / 1.0
 /// 14 / 14, 14 / 13, 15 / 11; on 1000 more crossings (seed 555) 15 / 18, then 8 / 15, 10 / 12, 12 / 15.
 const REPEAT_CLIMB_SHARE: f64 = 0.8;
