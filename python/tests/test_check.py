@@ -73,6 +73,18 @@ def test_options_equal_the_cli(cli: Path) -> None:
     assert strict.front.limit == 100.0 and not strict.front.passed and strict.verdict == "front_degraded"
 
 
+def test_the_built_in_service_calibration_equals_the_cli(cli: Path) -> None:
+    logs = ["fixtures/corners/fl_degraded.csv", "fixtures/corners/rr_degraded.csv"]
+    report = run_cli(cli, "check", "--format", "json", "--limits", "builtin:service", *logs)
+    ours = vdamp.check(logs, limits="builtin:service")
+    assert [r.verdict for r in ours] == ["front_degraded", "rear_degraded"]
+    assert [r.verdict for r in vdamp.check(logs)] == ["intact", "intact"]
+    for result, theirs in zip(ours, report["results"]):
+        assert_same(result.to_dict(), theirs, theirs["file"])
+    with pytest.raises(vdamp.ParameterError, match="unknown built-in limits"):
+        vdamp.check(logs[0], limits="builtin:nope")
+
+
 def test_a_log_object_and_its_file_give_the_same_result() -> None:
     log = vdamp.read_log("fixtures/logs/front_degraded.csv")
     assert vdamp.check(log).to_dict() == vdamp.check("fixtures/logs/front_degraded.csv").to_dict()

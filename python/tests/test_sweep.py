@@ -17,7 +17,7 @@ import pytest
 import vdamp
 from conftest import ROOT
 
-# 4 sets x 2 angles x 2 draws x 3 levels x (3 + 2 partial + both + 4 single cases) x 2 speeds = 960 crossings.
+# 4 sets x 2 angles x 2 draws x 3 levels x (3 + 3 partial + both + 4 single cases) x 2 speeds = 1056 crossings.
 OPTIONS: dict[str, Any] = {
     "top": 4, "speeds_kmh": (7.0, 9.5), "angles_deg": (85.0, 90.0), "partial": (0.5,), "single": True, "draws": 2
 }
@@ -53,7 +53,7 @@ def test_rows_and_limits_equal_the_cli(cli: Path, whole: vdamp.SweepResult, tmp_
     assert whole.limits == json.loads((out / "limits.json").read_text())
     with open(out / "crossings.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert len(rows) == len(whole) == whole.total == 960
+    assert len(rows) == len(whole) == whole.total == 1056
     assert list(rows[0]) == vdamp.SWEEP_CSV_HEADER.split(",") == list(whole.columns)
     for name, column in whole.columns.items():
         for cell, value in zip((r[name] for r in rows), column.tolist()):
@@ -89,7 +89,7 @@ def test_pickles_threads_progress_and_pandas(whole: vdamp.SweepResult) -> None:
     np.testing.assert_array_equal(part["front_k"], whole["front_k"][:480])  # NaN for refused rows
     pandas = pytest.importorskip("pandas")
     frame = whole.to_pandas()
-    assert isinstance(frame, pandas.DataFrame) and frame.shape == (960, len(vdamp.SWEEP_CSV_HEADER.split(",")))
+    assert isinstance(frame, pandas.DataFrame) and frame.shape == (1056, len(vdamp.SWEEP_CSV_HEADER.split(",")))
     assert set(frame["case"]) >= {"intact", "front_50pct", "rr_oil_empty"}
 
 
@@ -126,6 +126,8 @@ def test_bad_options_raise_parameter_error() -> None:
         assert info.value.name == name, kwargs
     with pytest.raises(vdamp.ParameterError, match="partial"):
         vdamp.sweep(top=1, partial=(1.5,))
+    with pytest.raises(vdamp.ParameterError, match="false_fail_weight"):
+        vdamp.sweep(top=1, false_fail_weight=0)
     with pytest.raises(vdamp.ParameterError, match="speed"):
         vdamp.sweep(top=1, speeds_kmh=(-3.0,))
     # A bump of one's own replaces the stations' bumps only under nominal conditions.

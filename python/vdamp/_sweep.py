@@ -116,12 +116,13 @@ def sweep(
     bump_length_mm: float = 500.0,
     bump_ramp_mm: float = 150.0,
     draws: Optional[int] = None,
+    false_fail_weight: int = 30,
     method: str = "combined",
 ) -> SweepResult:
     """Simulates the ``top`` most common parameter sets of a registry (default: the shipped one) intact and with
     worn dampers and judges every crossing: the rows and limits of ``vdamp sweep`` with the same options
     (``noise_seed`` and ``conditions_seed`` as ``--seed``, ``noise_seed=None`` as ``--ideal-box``,
-    ``conditions_seed=None`` as ``--nominal-conditions``, which the ``bump*`` arguments need; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``; ``draws`` as ``--draws``, by default 3 under the stations' conditions and 1 with ``conditions_seed=None``; ``method="paper_esd"`` as ``--method paper_esd``, limits of the paper's method alone without the combined method's fit). Runs on ``threads`` threads
+    ``conditions_seed=None`` as ``--nominal-conditions``, which the ``bump*`` arguments need; ``both=False`` as ``--no-both``; ``shard=(i, n)`` as ``--shard i/n``; ``draws`` as ``--draws``, by default 3 under the stations' conditions and 1 with ``conditions_seed=None``; ``false_fail_weight`` as ``--false-fail-weight``; ``method="paper_esd"`` as ``--method paper_esd``, limits of the paper's method alone without the combined method's fit). Runs on ``threads`` threads
     (default: all cores) without the GIL; ``progress(done, total)`` is called now and then."""
     options: dict[str, Any] = {
         "registry": None if registry is None else os.fspath(registry),
@@ -140,6 +141,7 @@ def sweep(
         "noise_seed": noise_seed,
         "envelope_seed": conditions_seed,
         "draws": None if draws is None else int(draws),
+        "false_fail_weight": int(false_fail_weight),
         "method": method,
     }
     raw = _vdamp.sweep(options, shard, threads, progress)

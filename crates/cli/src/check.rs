@@ -45,6 +45,8 @@ pub struct CheckArgs {
     #[arg(required = true, value_name = "LOG")]
     pub logs: Vec<PathBuf>,
     /// Limit values (JSON with `front` and `rear`); default: the compiled-in fixtures/limits/default.json.
+    /// `builtin:service` is the compiled-in service calibration, which also finds single worn absorbers
+    /// and partial oil loss at a lower specificity (see the README's Accuracy).
     #[arg(long, value_name = "FILE.json")]
     pub limits: Option<PathBuf>,
     /// Wheelbase in m, for logs without `# wheelbase_m` (overrides the log's value).
@@ -123,15 +125,19 @@ pub fn parse_limits(text: &str, source: &str) -> CliResult<LimitsFile> {
     vdamp_core::sweep::limits::parse_limits(text, source).map_err(|e| CliError::input(e.to_string()))
 }
 
-/// Loads the limits file at `path`, or the compiled-in default; returns it with a description of its source.
+/// Loads the limits file at `path` (a built-in one for `builtin:NAME`), or the compiled-in default; returns it
+/// with a description of its source.
 pub fn load_limits(path: Option<&Path>) -> CliResult<(LimitsFile, String)> {
-    let (text, source) = match path {
-        Some(path) => {
+    let builtin = path.and_then(|p| p.to_str()).and_then(vdamp_core::judge::builtin_limits);
+    let (text, source) = match (path, builtin) {
+        (_, Some(Err(message))) => return Err(CliError::input(format!("--limits: {message}"))),
+        (_, Some(Ok((text, source)))) => (text.to_string(), source.to_string()),
+        (Some(path), None) => {
             let text = vdamp_core::log::read_text_file(path)
                 .map_err(|e| CliError::input(format!("{}: cannot read: {e}", path.display())))?;
             (text, path.display().to_string())
         }
-        None => (DEFAULT_LIMITS.to_string(), DEFAULT_LIMITS_SOURCE.to_string()),
+        (None, None) => (DEFAULT_LIMITS.to_string(), DEFAULT_LIMITS_SOURCE.to_string()),
     };
     Ok((parse_limits(&text, &source)?, source))
 }

@@ -128,6 +128,13 @@ pub struct SweepArgs {
     /// three-draw ones 288–549 (measured before the climb values; five draws did not do better).
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
     pub draws: Option<usize>,
+    /// How many false passes one false fail weighs when the combined method's thresholds are placed on the
+    /// sweep's held-out scores. With `--single --partial 0.4 --draws 2`, which teach single oil-empty
+    /// absorbers and partial oil loss as worn axles, 100 keeps the intact axles of unseen cars at 99.4-99.9 %
+    /// (30 gives 99.0-99.4 %).
+    #[arg(long, default_value_t = vdamp_core::sweep::FALSE_FAIL_WEIGHT,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100_000))]
+    pub false_fail_weight: usize,
     /// The limits file's method: `combined` (default) fits the combined method's networks on the crossings
     /// as well as the paper's limits; `paper_esd` derives the paper's limits of K alone, without the fit
     /// (most of a small sweep's time), and writes a file of that method.
@@ -183,6 +190,7 @@ fn spec(args: &SweepArgs) -> CliResult<(SweepSpec, String)> {
         noise_seed: (!args.ideal_box).then_some(args.seed),
         envelope_seed: (!args.nominal_conditions).then_some(args.seed),
         draws: args.draws,
+        false_fail_weight: args.false_fail_weight,
     };
     let spec = options.spec(space.top(args.top).to_vec()).map_err(|e| match e {
         vdamp_core::Error::InvalidParameter { name, value, reason } if name == "partial" => {
@@ -453,7 +461,7 @@ fn derive(
     let limits = derivation.derive().map_err(|e| CliError::input(format!("cannot derive limits: {e}")))?;
     let combined = match args.method {
         MethodArg::Combined => Some(
-            pool.install(|| derivation.fit_combined_with(&OnAllCores))
+            pool.install(|| derivation.fit_combined_with(&OnAllCores, args.false_fail_weight))
                 .map_err(|e| CliError::input(format!("cannot fit the combined method: {e}")))?,
         ),
         MethodArg::PaperEsd => None,

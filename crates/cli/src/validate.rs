@@ -54,6 +54,8 @@ pub struct ValidateArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub labels: Option<PathBuf>,
     /// Limit values (JSON with `method`, `front` and `rear`); default: the compiled-in fixtures/limits/default.json.
+    /// `builtin:service` is the compiled-in service calibration, which also finds single worn absorbers
+    /// and partial oil loss at a lower specificity (see the README's Accuracy).
     #[arg(long, value_name = "FILE.json")]
     pub limits: Option<PathBuf>,
     /// Method (default: the limits file's): `combined` or `paper_esd`.

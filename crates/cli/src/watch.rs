@@ -61,6 +61,8 @@ pub struct WatchArgs {
     #[arg(long, short)]
     pub follow: bool,
     /// Limit values (JSON with `front` and `rear`); default: the compiled-in fixtures/limits/default.json.
+    /// `builtin:service` is the compiled-in service calibration, which also finds single worn absorbers
+    /// and partial oil loss at a lower specificity (see the README's Accuracy).
     #[arg(long, value_name = "FILE.json")]
     pub limits: Option<PathBuf>,
     /// Wheelbase in m, for cars without `# wheelbase_m` (overrides the stream's values).

@@ -587,6 +587,46 @@ fn default_sweep_reproduces_the_compiled_in_limits() {
 }
 
 #[test]
+fn service_sweep_reproduces_the_compiled_in_service_limits() {
+    let dir = sweep("sweep-service", &["--single", "--partial", "0.4", "--draws", "2", "--false-fail-weight", "100"]);
+    let committed =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits/service.json"))
+            .unwrap();
+    assert_eq!(
+        read(&dir, "limits.json"),
+        committed,
+        "regenerate with `vdamp sweep --single --partial 0.4 --draws 2 --false-fail-weight 100 --out DIR` and copy \
+         DIR/limits.json to fixtures/limits/service.json"
+    );
+    // 178 sets x 3 angles x 2 draws x 3 levels x 11 cases (the paper's 3, front / rear / all at 40 %, both
+    // oil-empty, 4 single absorbers) x 4 speeds, plus the header.
+    assert_eq!(read(&dir, "crossings.csv").lines().count(), 178 * 3 * 2 * 3 * 11 * 4 + 1);
+}
+
+#[test]
+fn the_service_calibration_fails_single_worn_absorbers_the_default_passes() {
+    let logs = ["fixtures/corners/fl_degraded.csv", "fixtures/corners/rr_degraded.csv"];
+    let default = vdamp_at_root(&[&["check"][..], &logs[..]].concat());
+    assert_eq!(default.status.code(), Some(0), "the paper's calibration passes both");
+    let service = vdamp_at_root(&[&["check", "--limits", "builtin:service"][..], &logs[..]].concat());
+    assert_eq!(service.status.code(), Some(1), "{}", String::from_utf8_lossy(&service.stderr));
+    golden("check_service.txt", &String::from_utf8(service.stdout).unwrap());
+    let json = vdamp_at_root(&[&["check", "--format", "json", "--limits", "builtin:service"][..], &logs[..]].concat());
+    let json: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(json["limits_source"], "built-in service calibration (fixtures/limits/service.json)");
+    let verdicts: Vec<&str> =
+        json["results"].as_array().unwrap().iter().map(|r| r["verdict"].as_str().unwrap()).collect();
+    assert_eq!(verdicts, ["front_degraded", "rear_degraded"]);
+    let unknown = vdamp_at_root(&["check", "--limits", "builtin:nope", logs[0]]);
+    assert_eq!(unknown.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&unknown.stderr);
+    assert!(
+        err.contains("unknown built-in limits \"builtin:nope\" (known: builtin:axle_pairs, builtin:service)"),
+        "{err}"
+    );
+}
+
+#[test]
 fn sweep_output_does_not_depend_on_threads_or_shards() {
     let args = [
         "--top",
@@ -605,8 +645,8 @@ fn sweep_output_does_not_depend_on_threads_or_shards() {
     let two = sweep("sweep-2-threads", &[&args[..], &["--threads", "2"]].concat());
     assert_eq!(read(&one, "crossings.csv"), read(&two, "crossings.csv"));
     assert_eq!(read(&one, "limits.json"), read(&two, "limits.json"));
-    // 4 sets x 2 angles x 2 draws x 3 levels x (3 + 2 partial + both + 4 single cases) x 2 speeds.
-    assert_eq!(read(&one, "crossings.csv").lines().count(), 4 * 2 * 2 * 3 * 10 * 2 + 1);
+    // 4 sets x 2 angles x 2 draws x 3 levels x (3 + 3 partial + both + 4 single cases) x 2 speeds.
+    assert_eq!(read(&one, "crossings.csv").lines().count(), 4 * 2 * 2 * 3 * 11 * 2 + 1);
     let mut union = String::new();
     for shard in ["0/3", "1/3", "2/3"] {
         let part = read(

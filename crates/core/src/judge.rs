@@ -18,6 +18,34 @@ pub const DEFAULT_LIMITS_JSON: &str = include_str!("../../../fixtures/limits/def
 /// How reports name the compiled-in limits.
 pub const DEFAULT_LIMITS_SOURCE: &str = "built-in (fixtures/limits/default.json)";
 
+/// The service calibration compiled in: `fixtures/limits/service.json`, from `vdamp sweep --single --partial
+/// 0.4 --draws 2 --false-fail-weight 100`. Its combined method also learnt one oil-empty absorber and partial
+/// oil loss as worn axles: it finds most single worn absorbers, at a lower specificity than the default.
+pub const SERVICE_LIMITS_JSON: &str = include_str!("../../../fixtures/limits/service.json");
+
+/// The prefix of a built-in limits file's name where a limits file is asked for (`builtin:service`).
+pub const BUILTIN_PREFIX: &str = "builtin:";
+
+/// The compiled-in limits files by name: `axle_pairs` (the default, the paper's case) and `service`.
+pub const BUILTIN_LIMITS: [(&str, &str, &str); 2] = [
+    ("axle_pairs", DEFAULT_LIMITS_JSON, DEFAULT_LIMITS_SOURCE),
+    ("service", SERVICE_LIMITS_JSON, "built-in service calibration (fixtures/limits/service.json)"),
+];
+
+/// The text and source name of the built-in limits file that `name` asks for (`builtin:axle_pairs`,
+/// `builtin:service`): `None` for a name without the [`BUILTIN_PREFIX`] (a path), `Some(Err(known names))`
+/// for an unknown built-in.
+pub fn builtin_limits(name: &str) -> Option<Result<(&'static str, &'static str), String>> {
+    let wanted = name.strip_prefix(BUILTIN_PREFIX)?;
+    Some(BUILTIN_LIMITS.iter().find(|(n, _, _)| *n == wanted).map(|(_, text, source)| (*text, *source)).ok_or_else(
+        || {
+            let known: Vec<String> =
+                BUILTIN_LIMITS.iter().map(|(n, _, _)| alloc::format!("{BUILTIN_PREFIX}{n}")).collect();
+            alloc::format!("unknown built-in limits {name:?} (known: {})", known.join(", "))
+        },
+    ))
+}
+
 /// Samples an evaluator is set up for (60 s at 100 Hz); a longer log gets one of its own size.
 pub const EVALUATOR_CAPACITY: usize = 6000;
 

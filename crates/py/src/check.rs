@@ -75,9 +75,15 @@ pub fn limits_with_source(value: Option<&Bound<'_, PyAny>>) -> PyResult<(LimitsF
         Some(v) if v.cast::<PyMapping>().is_ok() => (crate::convert::json_text(v)?, "limits".to_string()),
         Some(v) => {
             let path: PathBuf = v.extract().map_err(|_| parameter("`limits` must be a mapping or a path"))?;
-            let text = vdamp_core::log::read_text_file(&path)
-                .map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
-            (text, path.display().to_string())
+            match path.to_str().and_then(vdamp_core::judge::builtin_limits) {
+                Some(Ok((text, source))) => (text.to_string(), source.to_string()),
+                Some(Err(message)) => return Err(parameter(message)),
+                None => {
+                    let text = vdamp_core::log::read_text_file(&path)
+                        .map_err(|e| crate::errors::os_error(&e, &path.display().to_string()))?;
+                    (text, path.display().to_string())
+                }
+            }
         }
     };
     Ok((parse_limits(&text, &source)?, source))

@@ -44,6 +44,7 @@ struct Options {
     noise_seed: Option<u64>,
     envelope_seed: Option<u64>,
     draws: Option<i64>,
+    false_fail_weight: i64,
     method: String,
 }
 
@@ -87,6 +88,9 @@ fn spec(py: Python<'_>, o: &Options) -> PyResult<(SweepSpec, String)> {
         noise_seed: o.noise_seed,
         envelope_seed: o.envelope_seed,
         draws,
+        false_fail_weight: usize::try_from(o.false_fail_weight).ok().filter(|&w| w >= 1).ok_or_else(|| {
+            parameter_named(py, "false_fail_weight must be at least 1".into(), "false_fail_weight", o.false_fail_weight)
+        })?,
     };
     crate::check::method_name(py, &o.method)?;
     let (name, registry) = crate::fleet::load_registry(py, o.registry.as_deref())?;
@@ -109,7 +113,7 @@ fn limits_text(
     let limits = derivation.derive().map_err(|e| parameter(format!("cannot derive limits: {e}")))?;
     let combined = if method == MethodName::Combined {
         Some(
-            py.detach(|| pool.install(|| derivation.fit_combined_with(&OnAllCores)))
+            py.detach(|| pool.install(|| derivation.fit_combined_with(&OnAllCores, spec.false_fail_weight)))
                 .map_err(|e| parameter(format!("cannot fit the combined method: {e}")))?,
         )
     } else {
@@ -294,13 +298,7 @@ fn derive_limits(py: Python<'_>, options: Options, columns: Bound<'_, PyDict>) -
                 }
                 let [front, rear] = axle_results(&values);
                 let job = spec.job(i);
-                derivation.add_judged(
-                    spec.cases[job.case].truth(),
-                    job.set,
-                    &front,
-                    &rear,
-                    &floor_band_energies(&values),
-                );
+                derivation.add_judged(&spec.cases[job.case], job.set, &front, &rear, &floor_band_energies(&values));
             }
             Some(Status::Refused) => derivation.add_refused(),
             Some(Status::NotSimulated) => {}

@@ -108,7 +108,7 @@ pub(crate) fn fold_of(data: &[LabelledCrossing]) -> Vec<usize> {
 /// trained as `training` (fit `i`, without fold `i mod` the folds, with the seed `training.seed + i`); then
 /// per axle the threshold on the log-odds of being worn, placed on each crossing's held-out log-odds (the
 /// mean of the networks that did not see its set) where the fewest labelled axles are misjudged, a false
-/// fail counting [`FALSE_FAIL_WEIGHT`] times, at the midpoint of the gap. A sweep of one parameter set is
+/// fail counting `false_fail_weight` times ([`FALSE_FAIL_WEIGHT`] by default), at the midpoint of the gap. A sweep of one parameter set is
 /// dealt into folds crossing by crossing instead. Returns the model and the held-out scores' figures
 /// (scores in place of criterion values).
 ///
@@ -119,6 +119,7 @@ pub fn fit(
     data: &[LabelledCrossing],
     runner: &dyn FitRunner,
     training: &Training,
+    false_fail_weight: usize,
 ) -> Result<(CombinedModel, [AxleLimit; 2])> {
     let missing = |name: &str| Error::InvalidParameter {
         name: name.into(),
@@ -164,7 +165,7 @@ pub fn fit(
             }
         }
         let name = if axle == 0 { "front" } else { "rear" };
-        let chosen = choose_threshold(&intact, &degraded, false, FALSE_FAIL_WEIGHT).ok_or_else(|| missing(name))?;
+        let chosen = choose_threshold(&intact, &degraded, false, false_fail_weight).ok_or_else(|| missing(name))?;
         model.thresholds[axle] = chosen.limit;
         limits[axle] = Some(AxleLimit {
             limit: 0.0,
@@ -223,24 +224,24 @@ mod tests {
         // Fewer crossings than a sweep's, so smaller steps, more of them.
         let training = Training { epochs: 25, batch: 50, learning_rate: 2e-3, ..TRAINING };
         let crossings = synthetic_crossings(2000, 7);
-        let (model, figures) = fit(&crossings, &InTurn, &training).expect("all four cases");
+        let (model, figures) = fit(&crossings, &InTurn, &training, FALSE_FAIL_WEIGHT).expect("all four cases");
         assert_eq!(model.networks.len(), FOLDS * NETWORKS_PER_FOLD);
         let fresh = synthetic_crossings(1000, 8);
         // Fresh crossings of the same rule: of their 2000 axles, always judging intact misjudges 800.
         assert!(misjudged(&model, &fresh) <= 100, "{}", misjudged(&model, &fresh));
         // The held-out figures count every labelled crossing.
         assert_eq!(figures[0].intact + figures[0].degraded, 2000);
-        let (again, _) = fit(&crossings, &Backwards, &training).expect("all four cases");
+        let (again, _) = fit(&crossings, &Backwards, &training, FALSE_FAIL_WEIGHT).expect("all four cases");
         assert_eq!(again, model);
         // Without the both case the fit still tells the axles apart.
         let three: Vec<LabelledCrossing> = crossings.iter().copied().filter(|c| c.case != 3).collect();
-        let (model, _) = fit(&three, &InTurn, &training).expect("intact, front and rear");
+        let (model, _) = fit(&three, &InTurn, &training, FALSE_FAIL_WEIGHT).expect("intact, front and rear");
         let fresh: Vec<LabelledCrossing> = fresh.into_iter().filter(|c| c.case != 3).collect();
         assert!(misjudged(&model, &fresh) <= 100, "{}", misjudged(&model, &fresh));
         // Without intact crossings, or without a worn rear, there is nothing to fit.
         for keep in [|c: u8| c != 0, |c: u8| c <= 1] {
             let some: Vec<LabelledCrossing> = crossings.iter().copied().filter(|c| keep(c.case)).collect();
-            let err = fit(&some, &InTurn, &TRAINING);
+            let err = fit(&some, &InTurn, &TRAINING, FALSE_FAIL_WEIGHT);
             assert!(matches!(err, Err(Error::InvalidParameter { .. })), "{err:?}");
         }
     }

@@ -79,41 +79,37 @@ impl LimitDerivation {
     pub fn add(&mut self, spec: &SweepSpec, row: &Row) {
         match &row.outcome {
             Outcome::Judged(e) => {
-                self.add_judged(
-                    spec.cases[row.job.case].truth(),
-                    row.job.set,
-                    &e.front,
-                    &e.rear,
-                    &e.floor_band_energies,
-                );
+                self.add_judged(&spec.cases[row.job.case], row.job.set, &e.front, &e.rear, &e.floor_band_energies);
             }
             Outcome::Refused(_) => self.add_refused(),
         }
     }
 
-    /// Adds a judged crossing from its axles' truth, its parameter set ([`Job::set`](crate::sweep::Job::set)), its axles' results
-    /// and its floor's band energies (of the results only what [`super::csv::axle_results`] recovers from a row of
-    /// `crossings.csv` is used).
+    /// Adds a judged crossing from its damper case, its parameter set ([`Job::set`](crate::sweep::Job::set)),
+    /// its axles' results and its floor's band energies (of the results only what
+    /// [`super::csv::axle_results`] recovers from a row of `crossings.csv` is used). The paper's K is labelled
+    /// by the case's [`truth`](super::DamperCase::truth) where both axles have one (both absorbers of each
+    /// axle intact or oil-empty: the paper's cases and all four oil-empty), the
+    /// combined method by its [`wear`](super::DamperCase::wear) (an axle with a corner at half its damping or
+    /// less is worn, so one oil-empty absorber and partial loss are learnt as worn axles).
     pub fn add_judged(
         &mut self,
-        truth: [AxleTruth; 2],
+        case: &super::DamperCase,
         set: usize,
         front: &AxleResult,
         rear: &AxleResult,
         floor_band_energies: &FloorEnergies,
     ) {
         self.judged += 1;
-        let mut labels = [None, None];
-        for (axle, k) in [front.k, rear.k].into_iter().enumerate() {
-            let degraded = match truth[axle] {
-                AxleTruth::Intact => false,
-                AxleTruth::Degraded => true,
-                AxleTruth::Unlabelled => continue,
-            };
-            labels[axle] = Some(degraded);
-            self.keep(axle, Labelled { k, degraded });
+        // The paper's K from the paper's cases alone: a case with a partly worn axle labels neither axle, so
+        // that an intact axle beside a single worn absorber does not move the paper's limits.
+        let truth = case.truth();
+        if !truth.contains(&AxleTruth::Unlabelled) {
+            for (axle, k) in [front.k, rear.k].into_iter().enumerate() {
+                self.keep(axle, Labelled { k, degraded: truth[axle] == AxleTruth::Degraded });
+            }
         }
-        if let [Some(f), Some(r)] = labels {
+        if let [Some(f), Some(r)] = case.wear() {
             let item = LabelledCrossing {
                 features: features(front, rear, floor_band_energies),
                 case: u8::from(f) + 2 * u8::from(r),
@@ -185,8 +181,8 @@ impl LimitDerivation {
     ///
     /// # Errors
     /// As [`LimitDerivation::fit_combined_with`].
-    pub fn fit_combined(&self) -> Result<(CombinedModel, [AxleLimit; 2])> {
-        self.fit_combined_with(&InTurn)
+    pub fn fit_combined(&self, false_fail_weight: usize) -> Result<(CombinedModel, [AxleLimit; 2])> {
+        self.fit_combined_with(&InTurn, false_fail_weight)
     }
 
     /// Fits the combined method on the crossings with both axles labelled: their features standardised,
@@ -194,20 +190,29 @@ impl LimitDerivation {
     /// [`TRAINING`](crate::combined::fit::TRAINING)), trained without that fold; then per axle the threshold on the log-odds of being worn,
     /// placed on each crossing's held-out log-odds (the mean of the networks that did not see its set) like
     /// [`LimitDerivation::derive`]'s limits: where the fewest labelled axles are misjudged, a false fail
-    /// counting [`FALSE_FAIL_WEIGHT`](crate::combined::fit::FALSE_FAIL_WEIGHT) times, at the midpoint of the gap. A sweep of one parameter set is
+    /// counting `false_fail_weight` times ([`SweepSpec::false_fail_weight`](super::SweepSpec::false_fail_weight)), at the midpoint of the gap. A sweep of one parameter set is
     /// dealt into folds crossing by crossing instead. Returns the model and the held-out scores' figures
     /// (scores in place of criterion values).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless intact crossings and a worn case of each axle were judged (or an
     /// axle has no threshold to place).
-    pub fn fit_combined_with(&self, runner: &dyn FitRunner) -> Result<(CombinedModel, [AxleLimit; 2])> {
-        self.fit(runner, &TRAINING)
+    pub fn fit_combined_with(
+        &self,
+        runner: &dyn FitRunner,
+        false_fail_weight: usize,
+    ) -> Result<(CombinedModel, [AxleLimit; 2])> {
+        self.fit(runner, &TRAINING, false_fail_weight)
     }
 
     /// [`LimitDerivation::fit_combined_with`] with each network trained as `training`.
-    fn fit(&self, runner: &dyn FitRunner, training: &Training) -> Result<(CombinedModel, [AxleLimit; 2])> {
-        fit::fit(&self.crossings, runner, training)
+    fn fit(
+        &self,
+        runner: &dyn FitRunner,
+        training: &Training,
+        false_fail_weight: usize,
+    ) -> Result<(CombinedModel, [AxleLimit; 2])> {
+        fit::fit(&self.crossings, runner, training, false_fail_weight)
     }
 }
 
@@ -230,5 +235,21 @@ mod tests {
         assert_eq!(a.labelled[0], b.labelled[0]);
         // Late items do get in: the sample is of the whole stream, not its beginning.
         assert!(a.labelled[0].iter().any(|l| l.k >= MAX_LABELLED as f64));
+    }
+
+    #[test]
+    fn single_and_partial_cases_teach_the_combined_method_not_the_papers_limits() {
+        let mut d = LimitDerivation::default();
+        let axle = AxleResult { k: 100.0, ..AxleResult::default() };
+        let floor = FloorEnergies::default();
+        d.add_judged(&super::super::DamperCase::single(0), 0, &axle, &axle, &floor);
+        d.add_judged(&super::super::DamperCase::partial(true, 0.4), 0, &axle, &axle, &floor);
+        assert_eq!(d.kept(), [0, 0], "no K labels from a case with a partly worn axle");
+        assert_eq!(d.crossings.iter().map(|c| c.case).collect::<Vec<_>>(), [1, 1], "both taught as a worn front");
+        d.add_judged(&super::super::DamperCase::partial(false, 0.7), 0, &axle, &axle, &floor);
+        assert_eq!(d.crossings.len(), 2, "a rear at 70 % is neither worn nor intact");
+        d.add_judged(&super::super::DamperCase::new("rear_oil_empty", [1.0, 1.0, 0.0, 0.0]), 0, &axle, &axle, &floor);
+        assert_eq!(d.kept(), [1, 1]);
+        assert_eq!(d.crossings.last().map(|c| c.case), Some(2));
     }
 }

@@ -200,7 +200,7 @@ impl LimitsFile {
                     super::TRAINING.batch,
                     super::TRAINING.learning_rate,
                     super::TRAINING.weight_decay,
-                    super::FALSE_FAIL_WEIGHT,
+                    spec.false_fail_weight,
                 );
             }
             None => derivation_text.push_str("; the paper's method alone (no combined model fitted)"),

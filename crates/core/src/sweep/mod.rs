@@ -191,12 +191,29 @@ impl DamperCase {
         }
     }
 
+    /// Partial oil loss on all four corners: `remaining` of the damping left.
+    pub fn partial_all(remaining: f64) -> DamperCase {
+        let pct = crate::math::round(remaining * 100.0) as i64;
+        DamperCase { name: alloc::format!("all_{pct}pct"), states: [remaining; 4] }
+    }
+
     /// One oil-empty absorber at `corner` (0 FL, 1 FR, 2 RL, 3 RR).
     pub fn single(corner: usize) -> DamperCase {
         let mut states = [1.0; 4];
         states[corner.min(3)] = 0.0;
         let name = ["fl_oil_empty", "fr_oil_empty", "rl_oil_empty", "rr_oil_empty"][corner.min(3)];
         DamperCase::new(name, states)
+    }
+
+    /// Whether the front and the rear axle are worn for the combined method: a corner at most
+    /// [`crate::validation::WORN_SHARE`] of its damping (one oil-empty absorber, partial loss to half or
+    /// less), intact when both corners are intact; `None` for an axle between.
+    pub fn wear(&self) -> [Option<bool>; 2] {
+        crate::validation::axle_truths(self.states).map(|t| match t {
+            crate::validation::AxleTruth::Intact => Some(false),
+            crate::validation::AxleTruth::Worn => Some(true),
+            crate::validation::AxleTruth::Marginal => None,
+        })
     }
 
     /// The truth of the front and the rear axle.
@@ -249,6 +266,9 @@ pub struct SweepSpec {
     /// variation of the vehicle and bump under [`SweepSpec::envelope_seed`], its own sensor seeds and
     /// absorber scatter). At least 1.
     pub draws: usize,
+    /// How many false passes one false fail weighs when the combined method's thresholds are placed
+    /// ([`FALSE_FAIL_WEIGHT`] by default; at least 1).
+    pub false_fail_weight: usize,
     /// The criterion's settings.
     pub criterion: CriterionConfig,
 }
@@ -289,6 +309,7 @@ impl SweepSpec {
             boxes: Boxes::One(SensorModel::ideal()),
             envelope_seed: None,
             draws: 1,
+            false_fail_weight: FALSE_FAIL_WEIGHT,
             criterion: CriterionConfig::default(),
         }
     }
@@ -312,6 +333,7 @@ impl SweepSpec {
             ("angles_deg", self.angles_deg.len()),
             ("friction_factors", self.friction_factors.len()),
             ("draws", self.draws),
+            ("false_fail_weight", self.false_fail_weight),
         ];
         for (name, n) in dims {
             if n == 0 {
@@ -464,6 +486,8 @@ pub struct SweepOptions {
     /// [`DEFAULT_DRAWS`] under the stations' conditions, 1 under nominal ones (each draw would be the same
     /// crossings but for the box's noise).
     pub draws: Option<usize>,
+    /// How many false passes one false fail weighs when the combined method's thresholds are placed.
+    pub false_fail_weight: usize,
 }
 
 impl Default for SweepOptions {
@@ -483,6 +507,7 @@ impl Default for SweepOptions {
             noise_seed: Some(DEFAULT_NOISE_SEED),
             envelope_seed: Some(DEFAULT_NOISE_SEED),
             draws: None,
+            false_fail_weight: FALSE_FAIL_WEIGHT,
         }
     }
 }
@@ -499,8 +524,8 @@ impl SweepOptions {
         Some(Bump { shape, height_m: height_mm / 1e3, length_m: length_mm / 1e3 })
     }
 
-    /// The damper cases: [`DamperCase::paper`], then per `partial` fraction front and rear, then
-    /// `both_oil_empty`, then the four single ones.
+    /// The damper cases: [`DamperCase::paper`], then per `partial` fraction front and rear, then per
+    /// fraction all four corners, then `both_oil_empty`, then the four single ones.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] named `partial` for a fraction outside `[0, 1]`.
@@ -516,6 +541,9 @@ impl SweepOptions {
             }
             cases.push(DamperCase::partial(true, f));
             cases.push(DamperCase::partial(false, f));
+        }
+        for &f in &self.partial {
+            cases.push(DamperCase::partial_all(f));
         }
         if self.both {
             cases.push(DamperCase::new("both_oil_empty", [0.0; 4]));
@@ -543,6 +571,7 @@ impl SweepOptions {
         }
         spec.envelope_seed = self.envelope_seed;
         spec.draws = self.draws.unwrap_or(if self.envelope_seed.is_some() { DEFAULT_DRAWS } else { 1 });
+        spec.false_fail_weight = self.false_fail_weight;
         if spec.envelope_seed.is_some() && self.bump != Bump::default() {
             return Err(Error::InvalidParameter {
                 name: "bump".into(),
@@ -658,8 +687,16 @@ mod tests {
     fn options_build_the_cases_in_order() {
         let options = SweepOptions { partial: alloc::vec![0.5], single: true, both: true, ..SweepOptions::default() };
         let names: Vec<String> = options.cases().expect("valid").into_iter().map(|c| c.name).collect();
-        assert_eq!(names[3..6], ["front_50pct", "rear_50pct", "both_oil_empty"]);
-        assert_eq!(names.len(), 10);
+        assert_eq!(names[3..7], ["front_50pct", "rear_50pct", "all_50pct", "both_oil_empty"]);
+        assert_eq!(names.len(), 11);
+        // The combined method's truth: a corner at half its damping or less makes its axle worn.
+        let wear: Vec<[Option<bool>; 2]> = options.cases().expect("valid").iter().map(DamperCase::wear).collect();
+        assert_eq!(wear[0], [Some(false), Some(false)]);
+        assert_eq!(wear[3], [Some(true), Some(false)], "front at 50 %");
+        assert_eq!(wear[5], [Some(true), Some(true)], "all four at 50 %");
+        assert_eq!(wear[7], [Some(true), Some(false)], "FL oil-empty");
+        assert_eq!(wear[10], [Some(false), Some(true)], "RR oil-empty");
+        assert_eq!(DamperCase::partial(false, 0.7).wear(), [Some(false), None], "70 % is neither");
         let bad = SweepOptions { partial: alloc::vec![1.5], ..SweepOptions::default() };
         assert!(matches!(bad.cases(), Err(Error::InvalidParameter { name, .. }) if name == "partial"));
         assert!(SweepOptions::bump_from("cosine", 50.0, 500.0, 150.0).is_some());
