@@ -13,6 +13,9 @@
 //! (a warning says so). Without `--follow` the input is read to its end; with it a file is read on at its end,
 //! polled every 50 ms, until interrupted.
 //!
+//! With `--report DIR` each car's inspection report (as `vdamp check --report` writes it) is written to
+//! `DIR/STEM-car-NNNN.html` (`STEM` the input's file stem, `stdin` for stdin) as soon as its verdict is given.
+//!
 //! Text output is `check`'s per log, headed `FILE car N: VERDICT`. JSON lines (`--format jsonl`): one object per
 //! car, `schema` (`vdamp-watch-1`), `car` (1-based), `row` (the car's first line), `decided_row` (the line at
 //! which the verdict was reached: the sample that completed the crossing, or the car's last line), then the
@@ -26,10 +29,11 @@ use std::time::Duration;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use vdamp_core::criterion::{CriterionConfig, Evaluation, Limits, Refusal};
-use vdamp_core::evaluator::{Method, StreamingEvaluator};
+use vdamp_core::evaluator::{Evaluator, Method, StreamingEvaluator};
 use vdamp_core::judge::{check_wheelbase_override, warnings_of, Record, EVALUATOR_CAPACITY};
 use vdamp_core::log::stream::{Line, LineReader, Step, MAX_LINE_BYTES};
 use vdamp_core::log::LogError;
+use vdamp_core::sample::Sample;
 
 use crate::check::{load_limits, method, BoxSide, MethodArg};
 use crate::error::{CliError, CliResult, EXIT_FAIL, EXIT_INPUT, EXIT_OK};
@@ -80,6 +84,23 @@ pub struct WatchArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub format: Format,
+    /// Write each car's inspection report (one self-contained HTML page, as `vdamp check --report`) into
+    /// this directory as `STEM-car-NNNN.html`, the moment its verdict is given.
+    #[arg(long, value_name = "DIR")]
+    pub report: Option<PathBuf>,
+}
+
+/// Where and how the cars' reports are written.
+struct Reports<'a> {
+    dir: PathBuf,
+    stem: String,
+    context: vdamp_core::report::Context<'a>,
+    /// Judges a finished car's samples again for the report's pitch-rate chart (the stream keeps none).
+    evaluator: Evaluator,
+    /// The current car's samples.
+    samples: Vec<Sample>,
+    /// The current car's wheelbase.
+    wheelbase: f64,
 }
 
 /// One line of `--format jsonl`.
@@ -132,6 +153,7 @@ struct Watcher<'a> {
     format: Format,
     quiet: bool,
     out: &'a mut dyn std::io::Write,
+    reports: Option<Reports<'a>>,
 }
 
 impl Watcher<'_> {
@@ -157,6 +179,10 @@ impl Watcher<'_> {
                 let Some(car) = self.car.as_ref().filter(|c| c.state == CarState::Judging) else {
                     return Ok(());
                 };
+                // As many as the evaluator holds: a car driving on is not kept for ever.
+                if let Some(r) = self.reports.as_mut().filter(|r| r.samples.len() < EVALUATOR_CAPACITY) {
+                    r.samples.push(sample);
+                }
                 let has_az = car.has_az;
                 let pushed = self.evaluator.as_mut().and_then(|(_, e)| e.push(sample));
                 match pushed {
@@ -191,6 +217,10 @@ impl Watcher<'_> {
             car.state = CarState::Judging;
             car.has_az = present[2];
             car.has_speed = has_speed;
+        }
+        if let Some(r) = &mut self.reports {
+            r.samples.clear();
+            r.wheelbase = wheelbase;
         }
         Ok(())
     }
@@ -262,6 +292,16 @@ impl Watcher<'_> {
             self.refused = true;
         } else if record.verdict != "intact" {
             self.failed = true;
+        }
+        if let Some(r) = &mut self.reports {
+            let path = r.dir.join(format!("{}-car-{:04}.html", r.stem, car.number));
+            // The stream keeps no samples: a judged car's are judged again for the pitch-rate chart.
+            let judged = !record.is_refused() && r.evaluator.evaluate(&r.samples, r.wheelbase).is_ok();
+            let pitch_rate = r.evaluator.last_pitch_rate(r.samples.len());
+            let series = judged.then_some(vdamp_core::report::Series { samples: &r.samples, pitch_rate });
+            let page = vdamp_core::report::html(record, series.as_ref(), &r.context);
+            std::fs::write(&path, page)
+                .map_err(|e| CliError::output(format!("{}: cannot write the report: {e}", path.display())))?;
         }
         let write_err = |e: std::io::Error| CliError::output(format!("stdout: {e}"));
         match self.format {
@@ -358,6 +398,50 @@ impl Lines {
     }
 }
 
+/// The report sink of `--report DIR` (`None` without it): the directory made, the stem of the input's name.
+fn reports<'a>(
+    args: &WatchArgs,
+    limits_file: &'a vdamp_core::sweep::limits::LimitsInput,
+    limits_source: &'a str,
+    method: &Method,
+    cfg: CriterionConfig,
+) -> CliResult<Option<Reports<'a>>> {
+    Ok(match &args.report {
+        None => None,
+        Some(dir) => {
+            if dir.exists() && !dir.is_dir() {
+                return Err(CliError::input(format!(
+                    "--report {}: a stream needs a directory, one report per car",
+                    dir.display()
+                )));
+            }
+            std::fs::create_dir_all(dir)
+                .map_err(|e| CliError::output(format!("{}: cannot make the report directory: {e}", dir.display())))?;
+            let stem = match args.input.file_stem() {
+                Some(s) if !input::is_stdin(&args.input) => s.to_string_lossy().into_owned(),
+                _ => "stdin".to_string(),
+            };
+            let mut evaluator = Evaluator::new(cfg, limits_file.limits(), EVALUATOR_CAPACITY);
+            evaluator.set_method(method.clone());
+            let kind = method.kind();
+            Some(Reports {
+                dir: dir.clone(),
+                stem,
+                context: vdamp_core::report::Context {
+                    method: kind,
+                    fleet: limits_file.fleet_percentiles(kind),
+                    limits_source,
+                    derivation: &limits_file.derivation,
+                    cfg,
+                },
+                evaluator,
+                samples: Vec::new(),
+                wheelbase: 0.0,
+            })
+        }
+    })
+}
+
 /// Runs `vdamp watch`; returns the exit code.
 pub fn run(args: &WatchArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> CliResult<u8> {
     let (limits_file, limits_source) = load_limits(args.limits.as_deref())?;
@@ -378,12 +462,14 @@ pub fn run(args: &WatchArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         )
     };
     let reader = LineReader::new(opts).map_err(|e| CliError::input(format!("--columns: {e}")))?;
+    let cfg = args.box_side.config();
+    let reports = reports(args, &limits_file, &limits_source, &method, cfg)?;
     let mut watcher = Watcher {
         reader,
         name: name.clone(),
         limits: limits_file.limits(),
         method,
-        cfg: args.box_side.config(),
+        cfg,
         wheelbase: args.wheelbase,
         evaluator: None,
         car: None,
@@ -393,6 +479,7 @@ pub fn run(args: &WatchArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         format: args.format,
         quiet,
         out: stdout,
+        reports,
     };
     let mut lines = Lines::default();
     let mut buf = vec![0_u8; 1 << 16];

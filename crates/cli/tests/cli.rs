@@ -1236,6 +1236,62 @@ fn watch_jsonl_holds_checks_numbers_for_each_car_of_a_concatenation() {
 }
 
 #[test]
+fn watch_writes_each_cars_report_as_check_does() {
+    let dir = tmp("watch-reports");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.to_str().unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut stream = String::new();
+    for log in ["fixtures/logs/intact.csv", "fixtures/corners/fl_degraded.csv", "fixtures/bad/gap.csv"] {
+        stream.push_str(&std::fs::read_to_string(root.join(log)).unwrap());
+    }
+    let stream_file = tmp("watch-reports-stream.csv");
+    std::fs::write(&stream_file, &stream).unwrap();
+    let run = vdamp_at_root(&[
+        "watch",
+        "--quiet",
+        "--limits",
+        "builtin:service",
+        "--report",
+        out,
+        stream_file.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(2), "the third car is refused");
+    let mut names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "watch-reports-stream-car-0001.html",
+            "watch-reports-stream-car-0002.html",
+            "watch-reports-stream-car-0003.html"
+        ]
+    );
+    let page = |n: &str| std::fs::read_to_string(dir.join(n)).unwrap();
+    assert!(page(&names[1]).contains("<svg"), "a judged car's report has its charts");
+    // A one-car stream's report is the page `vdamp check --report` writes for the same file.
+    let one = tmp("watch-report-one");
+    let _ = std::fs::remove_dir_all(&one);
+    let log = "fixtures/corners/fl_degraded.csv";
+    let run =
+        vdamp_at_root(&["watch", "--quiet", "--limits", "builtin:service", "--report", one.to_str().unwrap(), log]);
+    assert_eq!(run.status.code(), Some(1));
+    let checked = tmp("watch-report-check.html");
+    let run =
+        vdamp_at_root(&["check", "--quiet", "--limits", "builtin:service", "--report", checked.to_str().unwrap(), log]);
+    assert_eq!(run.status.code(), Some(1));
+    assert_eq!(
+        std::fs::read_to_string(one.join("fl_degraded-car-0001.html")).unwrap(),
+        std::fs::read_to_string(&checked).unwrap()
+    );
+    // A file where the directory should be.
+    let run = vdamp_at_root(&["watch", "--report", checked.to_str().unwrap(), log]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("a stream needs a directory"));
+}
+
+#[test]
 fn watch_refuses_a_bad_car_and_goes_on_with_the_next() {
     use std::io::Write as _;
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
