@@ -68,7 +68,7 @@ def test_rows_and_limits_equal_the_cli(cli: Path, whole: vdamp.SweepResult, tmp_
 def test_shards_join_to_the_whole_and_its_limits(cli: Path, whole: vdamp.SweepResult, tmp_path: Path) -> None:
     shards = [vdamp.sweep(**OPTIONS, shard=(i, 3), threads=1) for i in range(3)]
     assert [s.limits for s in shards] == [None, None, None]
-    assert [len(s) for s in shards] == [320, 320, 320] and shards[1].start == 320
+    assert [len(s) for s in shards] == [352, 352, 352] and shards[1].start == 352
     joined = vdamp.concat(shards)
     assert_same_rows(joined, whole)
     assert joined.limits == whole.limits == joined.derive_limits() == vdamp.derive_limits(joined)
@@ -85,8 +85,8 @@ def test_pickles_threads_progress_and_pandas(whole: vdamp.SweepResult) -> None:
     assert_same_rows(pickle.loads(pickle.dumps(whole)), whole)
     calls: list[tuple[int, int]] = []
     part = vdamp.sweep(**OPTIONS, shard=(0, 2), threads=2, progress=lambda done, total: calls.append((done, total)))
-    assert calls and calls[-1] == (480, 480) and all(a[0] < b[0] for a, b in zip(calls, calls[1:]))
-    np.testing.assert_array_equal(part["front_k"], whole["front_k"][:480])  # NaN for refused rows
+    assert calls and calls[-1] == (528, 528) and all(a[0] < b[0] for a, b in zip(calls, calls[1:]))
+    np.testing.assert_array_equal(part["front_k"], whole["front_k"][:528])  # NaN for refused rows
     pandas = pytest.importorskip("pandas")
     frame = whole.to_pandas()
     assert isinstance(frame, pandas.DataFrame) and frame.shape == (1056, len(vdamp.SWEEP_CSV_HEADER.split(",")))
