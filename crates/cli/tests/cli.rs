@@ -569,17 +569,23 @@ fn read(dir: &std::path::Path, file: &str) -> String {
     std::fs::read_to_string(dir.join(file)).unwrap()
 }
 
+/// Runs the sweep of `args` and checks that it writes the committed `fixtures/limits/FIXTURE` byte for byte;
+/// returns the sweep's directory.
+fn assert_sweep_writes(name: &str, args: &[&str], fixture: &str) -> PathBuf {
+    let dir = sweep(name, args);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits").join(fixture);
+    let committed = std::fs::read_to_string(path).unwrap();
+    let command = ["vdamp sweep"].into_iter().chain(args.iter().copied()).collect::<Vec<_>>().join(" ");
+    assert!(
+        read(&dir, "limits.json") == committed,
+        "regenerate with `{command} --out DIR` and copy DIR/limits.json to fixtures/limits/{fixture}"
+    );
+    dir
+}
+
 #[test]
 fn default_sweep_reproduces_the_compiled_in_limits() {
-    let dir = sweep("sweep-default", &[]);
-    let committed =
-        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits/default.json"))
-            .unwrap();
-    assert_eq!(
-        read(&dir, "limits.json"),
-        committed,
-        "regenerate with `vdamp sweep --out DIR` and copy DIR/limits.json"
-    );
+    let dir = assert_sweep_writes("sweep-default", &[], "default.json");
     let csv = read(&dir, "crossings.csv");
     // 178 parameter sets x 3 angles x 3 draws x 3 levels x 4 cases x 4 speeds, plus the header.
     assert_eq!(csv.lines().count(), 178 * 3 * 3 * 3 * 4 * 4 + 1);
@@ -588,16 +594,8 @@ fn default_sweep_reproduces_the_compiled_in_limits() {
 
 #[test]
 fn service_sweep_reproduces_the_compiled_in_service_limits() {
-    let dir = sweep("sweep-service", &["--single", "--partial", "0.4", "--draws", "2", "--false-fail-weight", "100"]);
-    let committed =
-        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/limits/service.json"))
-            .unwrap();
-    assert_eq!(
-        read(&dir, "limits.json"),
-        committed,
-        "regenerate with `vdamp sweep --single --partial 0.4 --draws 2 --false-fail-weight 100 --out DIR` and copy \
-         DIR/limits.json to fixtures/limits/service.json"
-    );
+    let args = ["--single", "--partial", "0.4", "--draws", "2", "--false-fail-weight", "100"];
+    let dir = assert_sweep_writes("sweep-service", &args, "service.json");
     // 178 sets x 3 angles x 2 draws x 3 levels x 11 cases (the paper's 3, front / rear / all at 40 %, both
     // oil-empty, 4 single absorbers) x 4 speeds, plus the header.
     assert_eq!(read(&dir, "crossings.csv").lines().count(), 178 * 3 * 2 * 3 * 11 * 4 + 1);
