@@ -78,6 +78,11 @@ def test_the_built_in_service_calibration_equals_the_cli(cli: Path) -> None:
     report = run_cli(cli, "check", "--format", "json", "--limits", "builtin:service", *logs)
     ours = vdamp.check(logs, limits="builtin:service")
     assert [r.verdict for r in ours] == ["front_degraded", "rear_degraded"]
+    # The damping estimate: the worn axle well below an intact one's share, within its own 90 % range.
+    front, rear = ours[0].front, ours[0].rear
+    assert front is not None and rear is not None and front.damping_left is not None and rear.damping_left is not None
+    low, estimate, high = front.damping_left
+    assert low <= estimate <= high < rear.damping_left[0]
     assert [r.verdict for r in vdamp.check(logs)] == ["intact", "intact"]
     for result, theirs in zip(ours, report["results"]):
         assert_same(result.to_dict(), theirs, theirs["file"])

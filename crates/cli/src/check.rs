@@ -387,6 +387,15 @@ pub fn write_text(out: &mut dyn std::io::Write, label: &str, r: &FileResult) -> 
                 _ => writeln!(out, "  {name:<5} {:>10.1} {:>10.1}  {result}", a.k, a.limit)?,
             }
         }
+        if let (Some(f), Some(r)) = (e.front.damping_left, e.rear.damping_left) {
+            let pct = |d: [f64; 3]| format!("{:.0} % ({:.0}–{:.0} %)", 100.0 * d[1], 100.0 * d[0], 100.0 * d[2]);
+            writeln!(
+                out,
+                "  damping left (estimate, 90 % range of the sweep's axles): front {}, rear {}",
+                pct(f),
+                pct(r)
+            )?;
+        }
     }
     for w in &r.warnings {
         writeln!(out, "  warning: {w}")?;

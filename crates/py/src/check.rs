@@ -182,6 +182,7 @@ axle_result_methods!(
     roll_ratio: f64,
     roll_peak_rad_s: f64,
     score: Option<f64>,
+    damping_left: Option<[f64; 3]>,
 );
 
 /// The detected instants (s) and the four ranges as `(start_s, end_s)`.

@@ -298,7 +298,15 @@ fn derive_limits(py: Python<'_>, options: Options, columns: Bound<'_, PyDict>) -
                 }
                 let [front, rear] = axle_results(&values);
                 let job = spec.job(i);
-                derivation.add_judged(&spec.cases[job.case], job.set, &front, &rear, &floor_band_energies(&values));
+                let state = spec.scenario(&job).damper_state;
+                derivation.add_judged(
+                    &spec.cases[job.case],
+                    state,
+                    job.set,
+                    &front,
+                    &rear,
+                    &floor_band_energies(&values),
+                );
             }
             Some(Status::Refused) => derivation.add_refused(),
             Some(Status::NotSimulated) => {}

@@ -19,6 +19,9 @@ pub struct LabelledCrossing {
     pub case: u8,
     /// The crossing's parameter set ([`crate::sweep::Job::set`]): the fit holds sets out, not crossings.
     pub set: usize,
+    /// Per axle `[front, rear]` the mean share of an intact absorber's damping its two corners kept, for
+    /// the damping estimate ([`super::ShareTable`]).
+    pub shares: [f64; 2],
 }
 
 /// How many false passes one false fail of the combined method's threshold weighs on the sweep. The goal
@@ -131,8 +134,13 @@ pub fn fit(
     if !has(&[0]) || !has(&[1, 3]) || !has(&[2, 3]) {
         return Err(missing("cases"));
     }
-    let mut model =
-        CombinedModel { mean: [0.0; FEATURES], scale: [0.0; FEATURES], networks: Vec::new(), thresholds: [0.0; 2] };
+    let mut model = CombinedModel {
+        mean: [0.0; FEATURES],
+        scale: [0.0; FEATURES],
+        networks: Vec::new(),
+        thresholds: [0.0; 2],
+        damping: None,
+    };
     standardise(data, &mut model);
     let folds = fold_of(data);
     let fold_count = folds.iter().copied().max().map_or(0, |f| f + 1);
@@ -177,6 +185,12 @@ pub fn fit(
         });
     }
     let [Some(lf), Some(lr)] = limits else { unreachable!("both filled above") };
+    // The damping estimate: the shares the sweep's axles kept, by their held-out scores.
+    let table = |axle: usize| {
+        let pairs = data.iter().zip(&held_out).map(|(d, s)| (s[axle] - model.thresholds[axle], d.shares[axle]));
+        super::ShareTable::new(pairs.collect())
+    };
+    model.damping = table(0).zip(table(1)).map(|(f, r)| [f, r]);
     Ok((model, [lf, lr]))
 }
 
@@ -192,7 +206,8 @@ mod tests {
             .map(|i| {
                 let features: [f64; FEATURES] = core::array::from_fn(|_| rng.uniform());
                 let case = u8::from(features[2] > 0.6) + 2 * u8::from(features[9] > 0.6);
-                LabelledCrossing { features, case, set: i % 20 }
+                let shares = [f64::from(case & 1 == 0), f64::from(case & 2 == 0)];
+                LabelledCrossing { features, case, set: i % 20, shares }
             })
             .collect()
     }

@@ -34,6 +34,65 @@ pub struct CombinedModel {
     pub networks: Vec<network::Network>,
     /// `[front, rear]` log-odds above which the axle fails.
     pub thresholds: [f64; 2],
+    /// Per axle `[front, rear]`: the damping left on the sweep's axles by their held-out score, for the
+    /// damping estimate ([`CombinedModel::damping_left`]); absent from older files.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub damping: Option<[ShareTable; 2]>,
+}
+
+/// The share of an intact absorber's damping that the sweep's axles kept, by their held-out score: the
+/// sweep's crossings sorted by score into bins of equal counts, and per bin the 5th, 50th and 95th percentile
+/// of the axle's mean damper share (1 the estimate's intact damper, 0 oil-empty; both corners averaged).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(deny_unknown_fields))]
+pub struct ShareTable {
+    /// The highest score of each bin but the last, rising.
+    pub edges: Vec<f64>,
+    /// Per bin `[5 %, 50 %, 95 %]` of the share, one more than `edges`.
+    pub shares: Vec<[f64; 3]>,
+}
+
+impl ShareTable {
+    /// Bins of a table.
+    pub const BINS: usize = 20;
+
+    /// The table of `(score, share)` pairs (at least one; NaN scores left out): [`ShareTable::BINS`] bins of
+    /// equal counts (fewer for fewer pairs).
+    pub fn new(mut pairs: Vec<(f64, f64)>) -> Option<Self> {
+        pairs.retain(|(score, share)| score.is_finite() && share.is_finite());
+        if pairs.is_empty() {
+            return None;
+        }
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let bins = Self::BINS.min(pairs.len());
+        let (mut edges, mut shares) = (Vec::with_capacity(bins - 1), Vec::with_capacity(bins));
+        for b in 0..bins {
+            let part = &pairs[b * pairs.len() / bins..(b + 1) * pairs.len() / bins];
+            let mut values: Vec<f64> = part.iter().map(|p| p.1).collect();
+            values.sort_by(f64::total_cmp);
+            let at = |q: f64| values[crate::math::round(q * (values.len() - 1) as f64) as usize];
+            shares.push([at(0.05), at(0.5), at(0.95)]);
+            if b + 1 < bins {
+                edges.push(part[part.len() - 1].0);
+            }
+        }
+        Some(Self { edges, shares })
+    }
+
+    /// `[5 %, 50 %, 95 %]` of the damping left at `score`: its bin's (the first whose edge is at least the
+    /// score, else the last). NaN for a NaN score.
+    pub fn at(&self, score: f64) -> [f64; 3] {
+        if score.is_nan() || self.shares.is_empty() {
+            return [f64::NAN; 3];
+        }
+        let bin = self.edges.partition_point(|&edge| edge < score);
+        self.shares[bin.min(self.shares.len() - 1)]
+    }
+
+    /// Heap bytes the table holds.
+    pub fn heap_bytes(&self) -> usize {
+        self.edges.capacity() * core::mem::size_of::<f64>() + self.shares.capacity() * core::mem::size_of::<[f64; 3]>()
+    }
 }
 
 /// (De)serialises a model's per-feature values as a list (serde's own arrays stop at 32 elements).
@@ -71,9 +130,55 @@ impl CombinedModel {
         [f - self.thresholds[0], r - self.thresholds[1]]
     }
 
+    /// The damping left on each axle `[front, rear]` at the scores `[front, rear]`, `[5 %, 50 %, 95 %]` as
+    /// the sweep's axles of such scores kept it (`None` without the tables).
+    pub fn damping_left(&self, scores: [f64; 2]) -> Option<[[f64; 3]; 2]> {
+        let tables = self.damping.as_ref()?;
+        Some([tables[0].at(scores[0]), tables[1].at(scores[1])])
+    }
+
     /// Heap bytes the model holds.
     pub fn heap_bytes(&self) -> usize {
         self.networks.capacity() * core::mem::size_of::<network::Network>()
             + self.networks.iter().map(network::Network::heap_bytes).sum::<usize>()
+            + self.damping.as_ref().map_or(0, |t| t.iter().map(ShareTable::heap_bytes).sum())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_share_table_bins_by_score_and_reads_the_percentiles() {
+        // 100 axles: scores 0..99, the first 40 keep 1.0, the next 30 half, the last 30 nothing.
+        let pairs: Vec<(f64, f64)> = (0..100)
+            .map(|i| {
+                (
+                    f64::from(i),
+                    if i < 40 {
+                        1.0
+                    } else if i < 70 {
+                        0.5
+                    } else {
+                        0.0
+                    },
+                )
+            })
+            .collect();
+        let t = ShareTable::new(pairs).expect("pairs");
+        assert_eq!((t.edges.len(), t.shares.len()), (19, 20));
+        assert!(t.edges.windows(2).all(|w| w[0] < w[1]), "{:?}", t.edges);
+        assert_eq!(t.at(-5.0), [1.0; 3], "below every score: the first bin");
+        assert_eq!(t.at(50.0), [0.5; 3]);
+        assert_eq!(t.at(1e9), [0.0; 3], "above every score: the last bin");
+        // The bin of scores 35..39 holds only intact axles, 40..44 only half ones.
+        assert_eq!(t.at(39.0), [1.0; 3]);
+        assert_eq!(t.at(39.5), [0.5; 3]);
+        assert!(t.at(f64::NAN)[0].is_nan());
+        // A bin that mixes: its 5 % and 95 % span the mix.
+        let mixed = ShareTable::new((0..80).map(|i| (f64::from(i), f64::from(i % 2))).collect()).expect("pairs");
+        assert_eq!(mixed.at(10.0), [0.0, 1.0, 1.0]);
+        assert_eq!(ShareTable::new(vec![(f64::NAN, 1.0)]), None);
     }
 }

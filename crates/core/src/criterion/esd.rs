@@ -63,5 +63,6 @@ fn axle_criterion(exc: (f64, f64), osc: (f64, f64), wheelbase_m: f64) -> AxleRes
         roll_ratio: f64::NAN,
         roll_peak_rad_s: f64::NAN,
         score: None,
+        damping_left: None,
     }
 }

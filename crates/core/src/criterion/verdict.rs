@@ -101,6 +101,11 @@ pub struct AxleResult {
     pub roll_peak_rad_s: f64,
     /// The combined method's score (the axle fails above 0); `None` under the paper's method.
     pub score: Option<f64>,
+    /// The damping estimate: the share of an intact absorber's damping left on this axle (its two corners'
+    /// mean), `[5 %, 50 %, 95 %]` of what the sweep's axles of this score kept (the 50 % is the estimate,
+    /// the others its 90 % interval); `None` under the paper's method or without the limits file's tables.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub damping_left: Option<[f64; 3]>,
 }
 
 /// The value of an evidence field that an older record does not have.

@@ -193,6 +193,10 @@ impl Evaluator {
             let [sf, sr] = model.scores(&features(&front, &rear, &m.floor_band_energies));
             front.score = Some(sf);
             rear.score = Some(sr);
+            if let Some([df, dr]) = model.damping_left([sf, sr]) {
+                front.damping_left = Some(df);
+                rear.damping_left = Some(dr);
+            }
             front.pass = !(sf > 0.0);
             rear.pass = !(sr > 0.0);
         }

@@ -33,6 +33,12 @@ pub fn round_model(m: &CombinedModel) -> CombinedModel {
         scale: m.scale.map(r),
         networks: m.networks.iter().map(|n| n.map(r)).collect(),
         thresholds: m.thresholds.map(r),
+        damping: m.damping.as_ref().map(|tables| {
+            tables.clone().map(|t| crate::combined::ShareTable {
+                edges: t.edges.iter().map(|&x| r(x)).collect(),
+                shares: t.shares.iter().map(|s| s.map(r)).collect(),
+            })
+        }),
     }
 }
 

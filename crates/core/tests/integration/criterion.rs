@@ -72,6 +72,7 @@ fn some_model() -> CombinedModel {
         )
         .expect("the layout's lengths")],
         thresholds: [0.0; 2],
+        damping: None,
     }
 }
 
