@@ -6,7 +6,8 @@
 //! `reason` (refused only), and for judged logs `speed_kmh`, `front` and `rear` (`k`, `limit`, `pass`,
 //! `excitation_esd_max`, `excitation_peak_hz`, `oscillation_esd_max`, `oscillation_peak_hz`, the decays,
 //! end evidence and roll evidence (`roll_ratio`, `roll_peak_rad_s`, reported, not judged) of
-//! `vdamp_core::criterion::AxleResult` and the combined method's `score`, `null` under the paper's), `instants` (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`),
+//! `vdamp_core::criterion::AxleResult`, the combined method's `score`, `null` under the paper's, and its damping
+//! estimate `damping_left`, `[5 %, 50 %, 95 %]` of the damping share left, `null` under the paper's), `instants` (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`),
 //! `gyro_bias_rad_s`, `noise_rad_s`, `floor_band_energies` (9 windows × 6 bands of
 //! `vdamp_core::criterion::Evaluation::floor_band_energies`, `null`s without `az`) and `warnings` (a list
 //! of strings).
