@@ -335,8 +335,7 @@ fn report_paths(args: &CheckArgs) -> CliResult<Vec<PathBuf>> {
             target.display()
         )));
     }
-    std::fs::create_dir_all(target)
-        .map_err(|e| CliError::output(format!("{}: cannot make the report directory: {e}", target.display())))?;
+    make_report_dir(target)?;
     let mut paths: Vec<PathBuf> = Vec::with_capacity(args.logs.len());
     for log in &args.logs {
         let stem = match log.file_stem() {
@@ -353,6 +352,12 @@ fn report_paths(args: &CheckArgs) -> CliResult<Vec<PathBuf>> {
         paths.push(path);
     }
     Ok(paths)
+}
+
+/// Makes the report directory `dir` (and its parents) where it is missing.
+pub fn make_report_dir(dir: &Path) -> CliResult<()> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::output(format!("{}: cannot make the report directory: {e}", dir.display())))
 }
 
 /// Writes the text report of one log, headed `LABEL: VERDICT`.

@@ -415,8 +415,7 @@ fn reports<'a>(
                     dir.display()
                 )));
             }
-            std::fs::create_dir_all(dir)
-                .map_err(|e| CliError::output(format!("{}: cannot make the report directory: {e}", dir.display())))?;
+            crate::check::make_report_dir(dir)?;
             let stem = match args.input.file_stem() {
                 Some(s) if !input::is_stdin(&args.input) => s.to_string_lossy().into_owned(),
                 _ => "stdin".to_string(),

@@ -139,6 +139,11 @@ pub fn axle_truth(shares: [f64; 2]) -> AxleTruth {
     }
 }
 
+/// The axles' truth `[front, rear]` of a condition of [`CONDITIONS`]: its degraded axles worn, the others intact.
+pub fn condition_truths(c: Condition) -> [AxleTruth; 2] {
+    degraded_axles(c).map(|w| if w { AxleTruth::Worn } else { AxleTruth::Intact })
+}
+
 /// The axles' truth `[front, rear]` of damper shares `[FL, FR, RL, RR]`.
 pub fn axle_truths(shares: [f64; 4]) -> [AxleTruth; 2] {
     [axle_truth([shares[0], shares[1]]), axle_truth([shares[2], shares[3]])]
@@ -604,8 +609,7 @@ impl Confusion {
 
     /// Counts one log whose truth is a condition of [`CONDITIONS`].
     pub fn add_condition(&mut self, truth: Condition, verdict: Option<Condition>) {
-        let worn = degraded_axles(truth).map(|w| if w { AxleTruth::Worn } else { AxleTruth::Intact });
-        self.add(worn, verdict);
+        self.add(condition_truths(truth), verdict);
     }
 
     /// Every log counted.

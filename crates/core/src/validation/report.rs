@@ -32,8 +32,8 @@ pub struct LabelRow {
 impl LabelRow {
     /// The row `row` of log `file` whose truth is condition `truth` (its `file` in column 1).
     pub fn of_condition(file: &str, truth: Condition, row: usize) -> Self {
-        let worn = super::degraded_axles(truth).map(|w| if w { AxleTruth::Worn } else { AxleTruth::Intact });
-        Self { file: file.to_string(), condition: truth.name().to_string(), truth: worn, row, file_column: 1 }
+        let truth_of_axles = super::condition_truths(truth);
+        Self { file: file.to_string(), condition: truth.name().to_string(), truth: truth_of_axles, row, file_column: 1 }
     }
 }
 
