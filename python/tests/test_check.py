@@ -84,6 +84,14 @@ def test_the_built_in_service_calibration_equals_the_cli(cli: Path) -> None:
     low, estimate, high = front.damping_left
     assert low <= estimate <= high < rear.damping_left[0]
     assert [r.verdict for r in vdamp.check(logs)] == ["intact", "intact"]
+    # The corners: the worn one named, its partner flagged, the other axle's corners passing.
+    states = [{k: c["state"] for k, c in (r.corners or {}).items()} for r in ours]
+    assert states == [
+        {"fl": "fail", "fr": "partner", "rl": "pass", "rr": "pass"},
+        {"fl": "pass", "fr": "pass", "rl": "partner", "rr": "fail"},
+    ]
+    assert front.left_worn_probability is not None and front.left_worn_probability > 0.5
+    assert ours[0].corners is not None and ours[0].corners["fl"]["threshold"] == 0.0
     for result, theirs in zip(ours, report["results"]):
         assert_same(result.to_dict(), theirs, theirs["file"])
     with pytest.raises(vdamp.ParameterError, match="unknown built-in limits"):

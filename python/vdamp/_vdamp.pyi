@@ -2,7 +2,7 @@
 
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any, Final, Optional, Union, final, overload
+from typing import Any, Final, Literal, Optional, TypedDict, Union, final, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -156,9 +156,19 @@ class AxleResult:
     @property
     def roll_peak_rad_s(self) -> float: ...
     @property
+    def roll_coupling(self) -> float: ...
+    @property
+    def roll_heave_coupling(self) -> float: ...
+    @property
+    def roll_climb_rad(self) -> float: ...
+    @property
+    def roll_climb_peak_rad_s(self) -> float: ...
+    @property
     def score(self) -> Optional[float]: ...
     @property
     def damping_left(self) -> Optional[list[float]]: ...
+    @property
+    def left_worn_probability(self) -> Optional[float]: ...
     def to_dict(self) -> dict[str, Any]: ...
 
 @final
@@ -178,6 +188,12 @@ class Instants:
     @property
     def ranges(self) -> list[tuple[float, float]]: ...
     def to_dict(self) -> dict[str, Any]: ...
+
+class _Corner(TypedDict):
+    state: Literal["pass", "fail", "partner"]
+    score: float
+    threshold: float
+    worn_probability: Optional[float]
 
 @final
 class CheckResult:
@@ -203,6 +219,8 @@ class CheckResult:
     def front(self) -> Optional[AxleResult]: ...
     @property
     def rear(self) -> Optional[AxleResult]: ...
+    @property
+    def corners(self) -> Optional[dict[str, _Corner]]: ...
     @property
     def instants(self) -> Optional[Instants]: ...
     @property

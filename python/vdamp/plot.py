@@ -47,7 +47,11 @@ def crossing(result_or_log: Union[CheckResult, Log], *, title: Optional[str] = N
         top.axvspan(start, end, color=colour, alpha=0.15, label=name)
     top.plot(t, pitch, color="black", linewidth=1.0)
     label = title if title is not None else (result.file or "crossing")
-    top.set_title(f"{label}: {result.verdict} at {result.speed_kmh or 0.0:.1f} km/h")
+    corners = result.corners or {}
+    partner = {"fl": "fr", "fr": "fl", "rl": "rr", "rr": "rl"}
+    named = [k.upper() for k, c in corners.items() if c["state"] == "fail" and corners[partner[k]]["state"] == "partner"]
+    worn = f"; worn: {', '.join(named)}" if named else ""
+    top.set_title(f"{label}: {result.verdict} at {result.speed_kmh or 0.0:.1f} km/h{worn}")
     top.set_xlabel("time (s)")
     top.set_ylabel("pitch rate (rad/s)")
     top.legend(loc="upper right", fontsize="small")

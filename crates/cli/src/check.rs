@@ -1,22 +1,25 @@
 //! `vdamp check`: judge the dampers of one or more logged crossings.
 //!
-//! JSON schema (`--format json`, `"schema": "vdamp-check-1"`): an object with `schema`, `method`,
+//! JSON schema (`--format json`, `"schema": "vdamp-check-2"`): an object with `schema`, `method`,
 //! `limits_source` and `results`, one entry per log in argument order:
 //! `file`, `verdict` (`intact` | `front_degraded` | `rear_degraded` | `both_degraded` | `refused`),
 //! `reason` (refused only), and for judged logs `speed_kmh`, `front` and `rear` (`k`, `limit`, `pass`,
 //! `excitation_esd_max`, `excitation_peak_hz`, `oscillation_esd_max`, `oscillation_peak_hz`, the decays,
-//! end evidence and roll evidence (`roll_ratio`, `roll_peak_rad_s`, reported, not judged) of
-//! `vdamp_core::criterion::AxleResult`, the combined method's `score`, `null` under the paper's, and its damping
-//! estimate `damping_left`, `[5 %, 50 %, 95 %]` of the damping share left, `null` under the paper's), `instants` (`front_axle_s`, `rear_axle_s` and the four ranges with `start_s`, `end_s`),
-//! `gyro_bias_rad_s`, `noise_rad_s`, `floor_band_energies` (9 windows × 6 bands of
-//! `vdamp_core::criterion::Evaluation::floor_band_energies`, `null`s without `az`) and `warnings` (a list
-//! of strings).
+//! end evidence and roll evidence (`roll_ratio`, `roll_peak_rad_s`, `roll_coupling`, `roll_heave_coupling`,
+//! `roll_climb_rad`, `roll_climb_peak_rad_s`) of `vdamp_core::criterion::AxleResult`, the combined method's
+//! `score`, `null` under the paper's, its damping estimate `damping_left`, `[5 %, 50 %, 95 %]` of the
+//! damping share left, and its side evidence `left_worn_probability`, each `null` under the paper's or
+//! without the limits file's tables), `instants` (`front_axle_s`, `rear_axle_s` and the four ranges with
+//! `start_s`, `end_s`), `gyro_bias_rad_s`, `noise_rad_s`, `floor_band_energies` (9 windows × 6 bands of
+//! `vdamp_core::criterion::Evaluation::floor_band_energies`, `null`s without `az`), `corners` (`fl`, `fr`,
+//! `rl`, `rr`, each with `state` `pass` | `fail` | `partner`, `score`, `threshold` and `worn_probability`;
+//! `vdamp_core::criterion::Corners`) and `warnings` (a list of strings).
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use vdamp_core::criterion::{CriterionConfig, Evaluation};
+use vdamp_core::criterion::{CornerResult, CornerState, Corners, CriterionConfig, Evaluation};
 use vdamp_core::evaluator::{Evaluator, Method, MethodName};
 use vdamp_core::log::{read, ReadOptions};
 use vdamp_core::report;
@@ -34,7 +37,7 @@ use vdamp_core::judge::{check_size, check_wheelbase_override, Judge, Rejection, 
 pub enum Format {
     /// A short table per log.
     Text,
-    /// One JSON document (schema `vdamp-check-1`).
+    /// One JSON document (schema `vdamp-check-2`).
     Json,
 }
 
@@ -296,7 +299,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     match args.format {
         Format::Json => {
             let report = Report {
-                schema: "vdamp-check-1",
+                schema: "vdamp-check-2",
                 method: checker.method().name(),
                 limits_source: &limits_source,
                 results: &results,
@@ -360,6 +363,29 @@ pub fn make_report_dir(dir: &Path) -> CliResult<()> {
         .map_err(|e| CliError::output(format!("{}: cannot make the report directory: {e}", dir.display())))
 }
 
+/// Writes the four corners as the car is seen from above, front at the top: each corner's state, and a
+/// failing axle's side evidence as the probability that the corner is the worn one.
+fn write_corners(out: &mut dyn std::io::Write, corners: &Corners) -> std::io::Result<()> {
+    let cell = |name: &str, c: &CornerResult| {
+        let state = match c.state {
+            CornerState::Pass => "pass".to_string(),
+            CornerState::Fail => "FAIL".to_string(),
+            CornerState::Partner => "partner".to_string(),
+        };
+        match (c.state, c.worn_probability) {
+            (CornerState::Pass, _) | (_, None) => format!("{name} {state}"),
+            (_, Some(p)) => format!("{name} {state} ({:.0} %)", 100.0 * p),
+        }
+    };
+    writeln!(out, "  corners, seen from above (front at the top; % = the side evidence that it is the worn one):")?;
+    writeln!(out, "    {:<18} {}", cell("FL", &corners.fl), cell("FR", &corners.fr))?;
+    writeln!(out, "    {:<18} {}", cell("RL", &corners.rl), cell("RR", &corners.rr))?;
+    if corners.as_array().iter().any(|c| c.state == CornerState::Partner) {
+        writeln!(out, "  partner: its axle fails and the roll names the other corner; it may be worn too (absorbers are replaced in pairs)")?;
+    }
+    Ok(())
+}
+
 /// Writes the text report of one log, headed `LABEL: VERDICT`.
 pub fn write_text(out: &mut dyn std::io::Write, label: &str, r: &FileResult) -> std::io::Result<()> {
     writeln!(out, "{label}: {}", r.verdict)?;
@@ -402,6 +428,7 @@ pub fn write_text(out: &mut dyn std::io::Write, label: &str, r: &FileResult) -> 
                 pct(r)
             )?;
         }
+        write_corners(out, &e.corners)?;
     }
     for w in &r.warnings {
         writeln!(out, "  warning: {w}")?;

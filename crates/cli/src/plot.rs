@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use vdamp_core::criterion::{Evaluation, Range};
+use vdamp_core::criterion::{CornerState, Corners, Evaluation, Range};
 use vdamp_core::evaluator::Evaluator;
 use vdamp_core::Sample;
 
@@ -53,7 +53,7 @@ pub fn crossing(out: &Path, title: &str, samples: &[Sample], e: &Evaluation, ev:
 }
 
 /// Each axle's result and the value that decided it: the combined score against its threshold 0, or the
-/// paper's K against its limit.
+/// paper's K against its limit; and the corner the side evidence names on a failing axle.
 fn decision(e: &Evaluation) -> String {
     let axle = |name: &str, a: &vdamp_core::criterion::AxleResult| {
         let result = if a.pass { "pass" } else { "FAIL" };
@@ -62,7 +62,20 @@ fn decision(e: &Evaluation) -> String {
             None => format!("{name} {result} (K {:.1} {} {:.1})", a.k, if a.pass { "≤" } else { ">" }, a.limit),
         }
     };
-    format!("{}, {}", axle("front", &e.front), axle("rear", &e.rear))
+    let corners = e.corners().as_array();
+    let named = |pair: [usize; 2]| {
+        let [left, right] = pair.map(|i| corners[i].state);
+        match (left, right) {
+            (CornerState::Fail, CornerState::Partner) => Some(Corners::NAMES[pair[0]]),
+            (CornerState::Partner, CornerState::Fail) => Some(Corners::NAMES[pair[1]]),
+            _ => None,
+        }
+    };
+    let with_corner = |text: String, pair| match named(pair) {
+        Some(corner) => format!("{text}, {} worn", corner.to_uppercase()),
+        None => text,
+    };
+    format!("{}, {}", with_corner(axle("front", &e.front), [0, 1]), with_corner(axle("rear", &e.rear), [2, 3]))
 }
 
 fn draw<DB: DrawingBackend>(

@@ -128,7 +128,9 @@ pub fn run(args: &ValidateArgs, quiet: bool, stdout: &mut dyn std::io::Write) ->
     for (k, (r, path)) in rows.iter().zip(&paths).enumerate() {
         let checked = checker.check(path);
         let outcome = match &checked.judged {
-            Some((e, _)) => Ok((e.condition, [e.front.k, e.rear.k], e.speed_mps * 3.6)),
+            Some((e, _)) => {
+                Ok((e.condition, [e.front.k, e.rear.k], e.speed_mps * 3.6, e.corners().as_array().map(|c| c.state)))
+            }
             None => Err((checked.refusal_kind.unwrap_or("other_refusal"), checked.result.reason)),
         };
         tally.add(r, outcome);

@@ -120,7 +120,7 @@ fn check_json_golden_and_schema() {
     assert_eq!(run.status.code(), Some(2), "a refused log makes the run exit 2");
     let text = String::from_utf8(run.stdout).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(json["schema"], "vdamp-check-1");
+    assert_eq!(json["schema"], "vdamp-check-2");
     let verdicts: Vec<&str> =
         json["results"].as_array().unwrap().iter().map(|r| r["verdict"].as_str().unwrap()).collect();
     assert_eq!(verdicts, ["intact", "front_degraded", "rear_degraded", "refused"]);
@@ -309,7 +309,7 @@ fn a_column_mapping_that_makes_two_columns_collide_is_refused() {
 fn validate_help_names_its_own_schema() {
     let run = vdamp(&["validate", "--help"]);
     let help = String::from_utf8_lossy(&run.stdout);
-    assert!(help.contains("vdamp-validate-1") && !help.contains("vdamp-check-1"), "{help}");
+    assert!(help.contains("vdamp-validate-1") && !help.contains("vdamp-check-2"), "{help}");
 }
 
 /// Every file of a directory, sorted by name, with its bytes.
@@ -845,19 +845,23 @@ fn a_box_on_the_right_judges_the_mirrored_car_like_the_car() {
         doc["results"][0]["file"] = serde_json::Value::Null;
         doc["results"][0].clone()
     };
-    // The roll's sign is the side's: the mirror's roll peaks are the original's negated, all else the same.
+    // The roll's sign is the side's: the mirror's signed roll values are the original's negated, all else the
+    // same.
+    let signed = ["roll_peak_rad_s", "roll_coupling", "roll_heave_coupling", "roll_climb_rad", "roll_climb_peak_rad_s"];
     let without_roll_sign = |mut doc: serde_json::Value| {
-        let peaks: Vec<f64> =
-            ["front", "rear"].iter().map(|a| doc[a]["roll_peak_rad_s"].as_f64().expect("a roll peak")).collect();
+        let mut values = Vec::new();
         for a in ["front", "rear"] {
-            doc[a]["roll_peak_rad_s"] = serde_json::Value::Null;
+            for name in signed {
+                values.push(doc[a][name].as_f64().expect("a roll value"));
+                doc[a][name] = serde_json::Value::Null;
+            }
         }
-        (doc, peaks)
+        (doc, values)
     };
-    let (left, left_peaks) = without_roll_sign(judge(&original, "left"));
-    let (mirrored_right, mirrored_peaks) = without_roll_sign(judge(&mirror, "right"));
+    let (left, left_values) = without_roll_sign(judge(&original, "left"));
+    let (mirrored_right, mirrored_values) = without_roll_sign(judge(&mirror, "right"));
     assert_eq!(mirrored_right, left);
-    assert_eq!(mirrored_peaks, left_peaks.iter().map(|p| -p).collect::<Vec<_>>());
+    assert_eq!(mirrored_values, left_values.iter().map(|p| -p).collect::<Vec<_>>());
     // The side matters: judged as if on the left, the mirrored car's end evidence is another one.
     let (wrong, _) = without_roll_sign(judge(&mirror, "left"));
     assert_ne!(wrong["rear"]["end_late_ratio"], left["rear"]["end_late_ratio"]);

@@ -84,7 +84,14 @@ fn combined_model() -> vdamp_core::combined::CombinedModel {
                 .expect("the layout's lengths")
         })
         .collect();
-    CombinedModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], networks, thresholds: [0.0; 2], damping: None }
+    CombinedModel {
+        mean: [0.0; FEATURES],
+        scale: [1.0; FEATURES],
+        networks,
+        thresholds: [0.0; 2],
+        damping: None,
+        sides: None,
+    }
 }
 
 /// `evaluate_crossing` judged by the combined method (the default), its ten networks included.

@@ -25,8 +25,14 @@ fn main() {
                 .expect("the layout's lengths")
         })
         .collect();
-    let model =
-        CombinedModel { mean: [0.0; FEATURES], scale: [1.0; FEATURES], networks, thresholds: [0.0; 2], damping: None };
+    let model = CombinedModel {
+        mean: [0.0; FEATURES],
+        scale: [1.0; FEATURES],
+        networks,
+        thresholds: [0.0; 2],
+        damping: None,
+        sides: None,
+    };
     println!(
         "CombinedModel (ten networks, held by either evaluator judging by the combined method): {} B inline + {} B heap",
         std::mem::size_of::<CombinedModel>(),

@@ -6,7 +6,8 @@ use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 
 use crate::criterion::{
-    AxleResult, CriterionConfig, Evaluation, FloorEnergies, Instants, Limits, Refusal, MAX_WHEELBASE_M, MIN_WHEELBASE_M,
+    AxleResult, Corners, CriterionConfig, Evaluation, FloorEnergies, Instants, Limits, Refusal, MAX_WHEELBASE_M,
+    MIN_WHEELBASE_M,
 };
 use crate::evaluator::{Evaluator, Method};
 use crate::log::{Log, LogError, LogErrorKind, ReadOptions};
@@ -177,7 +178,7 @@ pub fn owned(warnings: &[&'static str]) -> Vec<String> {
 }
 
 /// What a report says of one log (the per-file object of `vdamp check --format json`, schema
-/// `vdamp-check-1`, and of Python's `CheckResult.to_dict()`).
+/// `vdamp-check-2`, and of Python's `CheckResult.to_dict()`).
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Record {
@@ -214,6 +215,8 @@ pub struct RecordEvaluation {
     pub noise_rad_s: f64,
     /// ln of the floor's band energies, per window and band.
     pub floor_band_energies: FloorEnergies,
+    /// The four corners' verdicts.
+    pub corners: Corners,
 }
 
 impl Record {
@@ -232,6 +235,7 @@ impl Record {
                 gyro_bias_rad_s: e.gyro_bias_rad_s,
                 noise_rad_s: e.noise_rad_s,
                 floor_band_energies: e.floor_band_energies,
+                corners: e.corners(),
             }),
             warnings: owned(warnings),
         }

@@ -11,7 +11,7 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt::Write as _;
 
-use crate::criterion::{AxleResult, CriterionConfig, Range};
+use crate::criterion::{AxleResult, CornerResult, CornerState, CriterionConfig, Range};
 use crate::evaluator::MethodName;
 use crate::judge::Record;
 use crate::sample::Sample;
@@ -75,8 +75,14 @@ pub fn html(record: &Record, series: Option<&Series<'_>>, ctx: &Context<'_>) -> 
             record.verdict
         );
         page.push_str("<section class=\"axles\">\n");
-        for (name, axle, fleet) in [("Front axle", &e.front, ctx.fleet[0]), ("Rear axle", &e.rear, ctx.fleet[1])] {
+        let corners = e.corners.as_array();
+        for (name, axle, fleet, sides) in [
+            ("Front axle", &e.front, ctx.fleet[0], [corners[0], corners[1]]),
+            ("Rear axle", &e.rear, ctx.fleet[1], [corners[2], corners[3]]),
+        ] {
             axle_card(&mut page, name, axle, fleet, ctx.method);
+            corner_line(&mut page, &sides);
+            page.push_str("</div>\n");
         }
         page.push_str("</section>\n");
         let speed = record.speed_kmh.unwrap_or(f64::NAN);
@@ -127,7 +133,7 @@ h1{font-size:16pt;margin:0 0 2mm}h2{font-size:11pt;margin:3mm 0 1mm}.file{font-f
 padding:2mm 3mm}.axle h2{margin:0;font-size:13pt}.axle .state{font-size:18pt;font-weight:bold}\
 .axle .state.pass{background:none;color:#1a7f37}.axle .state.fail{background:none;color:#c62828}.axle p{margin:1mm 0}\
 .small{font-size:8pt;color:#444}svg{display:block;width:100%;height:auto}.warnings{margin:1mm 0;padding-left:5mm}\
-.warnings li{color:#8a4b00}\
+.warnings li{color:#8a4b00}.pass-text{color:#1a7f37}.fail-text{color:#c62828}.partner-text{color:#8a4b00}\
 figure{margin:2mm 0}figcaption{font-size:8.5pt;color:#333}footer{font-size:7.5pt;color:#444;border-top:1px solid #bbb;\
 margin-top:2mm;padding-top:1mm}footer p{margin:.5mm 0}";
 
@@ -154,7 +160,41 @@ fn axle_card(page: &mut String, name: &str, a: &AxleResult, fleet: Option<GroupP
             );
         page.push_str(&scale(a.k / a.limit, fleet.map(|f| relative(f, a.limit)), Scale::Log, a.pass));
     }
-    page.push_str("</div>\n");
+    if let Some(d) = a.damping_left {
+        let _ = write!(
+            page,
+            "<p>Damping left (estimate): <b>{:.0} %</b> of an intact absorber's, 90 % range {:.0}–{:.0} %.</p>",
+            100.0 * d[1],
+            100.0 * d[0],
+            100.0 * d[2]
+        );
+    }
+}
+
+/// The axle's two corners (left, right) under its card: each one's state, and on a failing axle the side
+/// evidence that it is the worn one.
+fn corner_line(page: &mut String, sides: &[CornerResult; 2]) {
+    page.push_str("<p class=\"corners\">");
+    for (i, (side, c)) in ["Left", "Right"].iter().zip(sides).enumerate() {
+        let (text, class) = match c.state {
+            CornerState::Pass => ("pass", "pass"),
+            CornerState::Fail => ("FAIL", "fail"),
+            CornerState::Partner => ("partner", "partner"),
+        };
+        let evidence = match (c.state, c.worn_probability) {
+            (CornerState::Pass, _) | (_, None) => String::new(),
+            (_, Some(p)) => format!(" ({:.0} % that it is the worn one)", 100.0 * p),
+        };
+        let sep = if i == 0 { "" } else { " · " };
+        let _ = write!(page, "{sep}{side}: <b class=\"{class}-text\">{text}</b>{evidence}");
+    }
+    page.push_str("</p>");
+    if sides.iter().any(|c| c.state == CornerState::Partner) {
+        page.push_str(
+            "<p class=\"small\">Partner: the axle fails and the body's roll names the other corner; this one may be \
+             worn too. Absorbers are replaced in pairs.</p>",
+        );
+    }
 }
 
 /// The fleet's percentiles of K divided by the limit, so that the threshold sits at 1.

@@ -5,7 +5,7 @@
 //! criterion) gives, as in the CLI, a result with verdict `refused` and the reason, and the exception that
 //! describes it in `error`; with `raise_on_refusal=True` that exception is raised instead. Invalid arguments
 //! (limits, wheelbase, column mapping, units) always raise `ParameterError`.
-//! `CheckResult.to_dict()` is the CLI's per-file JSON object (`vdamp-check-1`).
+//! `CheckResult.to_dict()` is the CLI's per-file JSON object (`vdamp-check-2`).
 
 use std::path::PathBuf;
 
@@ -181,8 +181,13 @@ axle_result_methods!(
     end_rebound_s: f64,
     roll_ratio: f64,
     roll_peak_rad_s: f64,
+    roll_coupling: f64,
+    roll_heave_coupling: f64,
+    roll_climb_rad: f64,
+    roll_climb_peak_rad_s: f64,
     score: Option<f64>,
     damping_left: Option<[f64; 3]>,
+    left_worn_probability: Option<f64>,
 );
 
 /// The detected instants (s) and the four ranges as `(start_s, end_s)`.
@@ -479,6 +484,13 @@ impl PyCheckResult {
         self.evaluation.map(|e| e.rear.into())
     }
 
+    /// The four corners' verdicts as the CLI's JSON `corners` object: `{"fl": {"state", "score",
+    /// "threshold", "worn_probability"}, "fr": …, "rl": …, "rr": …}` (None for a refused log).
+    #[getter]
+    fn corners<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.evaluation.map(|e| crate::convert::to_python(py, &e.corners())).transpose()
+    }
+
     /// Detected instants and ranges.
     #[getter]
     fn instants(&self) -> Option<PyInstants> {
@@ -535,7 +547,7 @@ impl PyCheckResult {
         self.frequencies.as_ref().map(|a| a.clone_ref(py))
     }
 
-    /// The CLI's per-file JSON object (`vdamp check --format json`, schema `vdamp-check-1`).
+    /// The CLI's per-file JSON object (`vdamp check --format json`, schema `vdamp-check-2`).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::convert::to_python(py, &self.record())
     }

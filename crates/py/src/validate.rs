@@ -63,7 +63,7 @@ fn validate<'py>(
             let outcome = match outcome {
                 Ok(j) => {
                     let e = &j.evaluation;
-                    Ok((e.condition, [e.front.k, e.rear.k], e.speed_mps * 3.6))
+                    Ok((e.condition, [e.front.k, e.rear.k], e.speed_mps * 3.6, e.corners().as_array().map(|c| c.state)))
                 }
                 Err(failure) => {
                     let kind = match &failure {

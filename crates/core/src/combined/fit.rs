@@ -140,6 +140,7 @@ pub fn fit(
         networks: Vec::new(),
         thresholds: [0.0; 2],
         damping: None,
+        sides: None,
     };
     standardise(data, &mut model);
     let folds = fold_of(data);

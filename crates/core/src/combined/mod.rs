@@ -7,11 +7,13 @@
 pub mod features;
 pub mod fit;
 pub mod network;
+pub mod side;
 
 use alloc::vec::Vec;
 
 pub use features::{features, AXLE_FEATURES, FEATURES, FEATURE_NAMES};
 pub use network::Network;
+pub use side::{side_features, SideModel, SIDE_FEATURES, SIDE_FEATURE_NAMES};
 
 /// The worn cases the combined method tells from an intact car, in order: front axle, rear axle, both.
 pub const WORN_CASES: [&str; 3] = ["front_oil_empty", "rear_oil_empty", "both_oil_empty"];
@@ -38,6 +40,10 @@ pub struct CombinedModel {
     /// damping estimate ([`CombinedModel::damping_left`]); absent from older files.
     #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
     pub damping: Option<[ShareTable; 2]>,
+    /// Per axle `[front, rear]`: the side model that names the worn corner of a worn axle
+    /// ([`SideModel`]); absent from files whose sweep had no crossings with one worn corner.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub sides: Option<[SideModel; 2]>,
 }
 
 /// The share of an intact absorber's damping that the sweep's axles kept, by their held-out score: the

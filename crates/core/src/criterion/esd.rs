@@ -62,7 +62,12 @@ fn axle_criterion(exc: (f64, f64), osc: (f64, f64), wheelbase_m: f64) -> AxleRes
         end_rebound_s: f64::NAN,
         roll_ratio: f64::NAN,
         roll_peak_rad_s: f64::NAN,
+        roll_coupling: f64::NAN,
+        roll_heave_coupling: f64::NAN,
+        roll_climb_rad: f64::NAN,
+        roll_climb_peak_rad_s: f64::NAN,
         score: None,
         damping_left: None,
+        left_worn_probability: None,
     }
 }

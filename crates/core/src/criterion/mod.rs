@@ -50,7 +50,9 @@ pub use floor::{
 };
 pub use ranges::{sample_index, SHORTENED_FRACTION};
 pub use refusal::{Refusal, AT_REST_TOLERANCE, SPIKE_M_S2, SPIKE_RAD_S};
-pub use verdict::{AxleResult, Condition, Evaluation, Instants, Limits, Range, Warnings};
+pub use verdict::{
+    AxleResult, Condition, CornerResult, CornerState, Corners, Evaluation, Instants, Limits, Range, Warnings,
+};
 
 use crate::sample::{Sample, SAMPLE_RATE_HZ};
 use crate::signal::{BandPass, EsdPlan, HighPass, NARROW_DECIMATION};

@@ -92,13 +92,29 @@ pub struct AxleResult {
     pub end_rebound_s: f64,
     /// The roll rate's RMS (its approach mean removed) over the axle's oscillation range, over the pitch
     /// rate's RMS there: near 0.15 for an intact axle at a square-on crossing in the model, about 4 times that
-    /// with one of its absorbers oil-empty (see `criterion::roll`). Reported, not judged. NaN without `wx`.
+    /// with one of its absorbers oil-empty (see `criterion::roll`). Read by the side model. NaN without `wx`.
     #[cfg_attr(feature = "serde", serde(default = "nan"))]
     pub roll_ratio: f64,
     /// The roll rate's largest excursion from its approach mean in that range, rad/s, signed as `wx` (positive
-    /// lifts the left side). Reported, not judged. NaN without `wx`.
+    /// lifts the left side). Read by the side model. NaN without `wx`.
     #[cfg_attr(feature = "serde", serde(default = "nan"))]
     pub roll_peak_rad_s: f64,
+    /// The roll rate's regression on the bias-free pitch rate over the oscillation range (`Σ wx·wy / Σ wy²`):
+    /// how much the body rolls with the pitch it rings at. One worn absorber couples the two, with a sign
+    /// that names its side; an oblique crossing adds its own share (see `criterion::roll`). NaN without `wx`.
+    #[cfg_attr(feature = "serde", serde(default = "nan"))]
+    pub roll_coupling: f64,
+    /// The same regression on the floor's vertical acceleration (`az`, its approach mean removed), rad/s per
+    /// m/s². NaN without `wx` or `az`.
+    #[cfg_attr(feature = "serde", serde(default = "nan"))]
+    pub roll_heave_coupling: f64,
+    /// The roll angle the body gained over the axle's excitation range, rad (positive lifts the left side):
+    /// at an oblique crossing, the side that climbed first. NaN without `wx`.
+    #[cfg_attr(feature = "serde", serde(default = "nan"))]
+    pub roll_climb_rad: f64,
+    /// The roll rate's largest excursion over the excitation range, rad/s, signed as `wx`. NaN without `wx`.
+    #[cfg_attr(feature = "serde", serde(default = "nan"))]
+    pub roll_climb_peak_rad_s: f64,
     /// The combined method's score (the axle fails above 0); `None` under the paper's method.
     pub score: Option<f64>,
     /// The damping estimate: the share of an intact absorber's damping left on this axle (its two corners'
@@ -106,6 +122,11 @@ pub struct AxleResult {
     /// the others its 90 % interval); `None` under the paper's method or without the limits file's tables.
     #[cfg_attr(feature = "serde", serde(default))]
     pub damping_left: Option<[f64; 3]>,
+    /// The side evidence: the probability that this axle's left corner is the worn one, given that one of
+    /// its two is (the limits file's side model on the roll values above; see
+    /// [`crate::combined::SideModel`]). `None` under the paper's method, without `wx` or without the model.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub left_worn_probability: Option<f64>,
 }
 
 /// The value of an evidence field that an older record does not have.
@@ -212,4 +233,147 @@ pub struct Evaluation {
     pub floor_band_energies: FloorEnergies,
     /// Warnings.
     pub warnings: Warnings,
+}
+
+impl Evaluation {
+    /// The four corners' verdicts ([`Corners::of`] the two axles).
+    pub fn corners(&self) -> Corners {
+        Corners::of(&self.front, &self.rear)
+    }
+}
+
+/// What vdamp says of one corner's absorber.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "snake_case"))]
+pub enum CornerState {
+    /// Its axle passes.
+    Pass,
+    /// Its axle fails, and this corner is the worn one (the likelier of the two by the side evidence, or
+    /// either when there is none).
+    Fail,
+    /// Its axle fails and the side evidence names the other corner. Whether this one is worn too the roll
+    /// cannot tell (two worn absorbers roll the body as little as two intact ones): absorbers are replaced
+    /// in pairs.
+    Partner,
+}
+
+impl CornerState {
+    /// The snake_case name used in JSON and text.
+    pub fn name(self) -> &'static str {
+        match self {
+            CornerState::Pass => "pass",
+            CornerState::Fail => "fail",
+            CornerState::Partner => "partner",
+        }
+    }
+}
+
+/// The verdict on one corner: its state and the evidence it rests on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CornerResult {
+    /// The corner's state.
+    pub state: CornerState,
+    /// Its axle's decision value: the combined method's score, or the paper's K.
+    pub score: f64,
+    /// The value the score fails above: 0 for the score, the limit for K.
+    pub threshold: f64,
+    /// The probability that this corner is its axle's worn one, given that one of the two is (the side
+    /// evidence, [`AxleResult::left_worn_probability`]); `None` without it.
+    pub worn_probability: Option<f64>,
+}
+
+/// The four corners' verdicts, as the car is seen from above.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Corners {
+    /// Front left.
+    pub fl: CornerResult,
+    /// Front right.
+    pub fr: CornerResult,
+    /// Rear left.
+    pub rl: CornerResult,
+    /// Rear right.
+    pub rr: CornerResult,
+}
+
+impl Corners {
+    /// The corner names in [`Corners::as_array`] order.
+    pub const NAMES: [&'static str; 4] = ["fl", "fr", "rl", "rr"];
+
+    /// The corners of a judged crossing's two axles. A passing axle's corners pass. A failing axle's
+    /// corner with the higher [`AxleResult::left_worn_probability`] fails and its partner is
+    /// [`CornerState::Partner`]; without side evidence (or at exactly one half) both fail.
+    pub fn of(front: &AxleResult, rear: &AxleResult) -> Self {
+        let [fl, fr] = axle_corners(front);
+        let [rl, rr] = axle_corners(rear);
+        Self { fl, fr, rl, rr }
+    }
+
+    /// `[fl, fr, rl, rr]`.
+    pub fn as_array(&self) -> [CornerResult; 4] {
+        [self.fl, self.fr, self.rl, self.rr]
+    }
+
+    /// Whether any corner fails (or is a failing axle's partner).
+    pub fn any_fails(&self) -> bool {
+        self.as_array().iter().any(|c| c.state != CornerState::Pass)
+    }
+}
+
+/// `[left, right]` corner verdicts of one axle.
+fn axle_corners(axle: &AxleResult) -> [CornerResult; 2] {
+    let (score, threshold) = match axle.score {
+        Some(score) => (score, 0.0),
+        None => (axle.k, axle.limit),
+    };
+    let left = axle.left_worn_probability;
+    let probabilities = [left, left.map(|p| 1.0 - p)];
+    let states = if axle.pass {
+        [CornerState::Pass; 2]
+    } else {
+        match left {
+            Some(p) if p > 0.5 => [CornerState::Fail, CornerState::Partner],
+            Some(p) if p < 0.5 => [CornerState::Partner, CornerState::Fail],
+            _ => [CornerState::Fail; 2],
+        }
+    };
+    [0, 1].map(|i| CornerResult { state: states[i], score, threshold, worn_probability: probabilities[i] })
+}
+
+#[cfg(test)]
+mod corner_tests {
+    use super::*;
+
+    fn axle(pass: bool, left: Option<f64>) -> AxleResult {
+        AxleResult {
+            pass,
+            score: Some(if pass { -1.0 } else { 2.0 }),
+            left_worn_probability: left,
+            ..AxleResult::default()
+        }
+    }
+
+    #[test]
+    fn a_failing_axle_names_its_likelier_corner_and_a_passing_one_none() {
+        let c = Corners::of(&axle(false, Some(0.8)), &axle(true, Some(0.1)));
+        let states = c.as_array().map(|c| c.state);
+        assert_eq!(states, [CornerState::Fail, CornerState::Partner, CornerState::Pass, CornerState::Pass]);
+        assert_eq!(c.fr.worn_probability.map(|p| (p * 10.0).round()), Some(2.0));
+        assert_eq!((c.fl.score, c.fl.threshold), (2.0, 0.0));
+        let c = Corners::of(&axle(true, None), &axle(false, Some(0.3)));
+        assert_eq!(c.as_array().map(|c| c.state)[2..], [CornerState::Partner, CornerState::Fail]);
+        assert!(c.any_fails());
+        // No side evidence: both corners of a failing axle fail.
+        let c = Corners::of(&axle(false, None), &axle(true, None));
+        assert_eq!(c.as_array().map(|c| c.state)[..2], [CornerState::Fail; 2]);
+        assert!(!Corners::of(&axle(true, None), &axle(true, None)).any_fails());
+    }
+
+    #[test]
+    fn under_the_papers_method_a_corner_shows_its_axles_k_and_limit() {
+        let paper = AxleResult { k: 700.0, limit: 594.0, pass: false, ..AxleResult::default() };
+        let c = Corners::of(&paper, &paper);
+        assert_eq!((c.rl.score, c.rl.threshold, c.rl.state), (700.0, 594.0, CornerState::Fail));
+    }
 }

@@ -197,6 +197,10 @@ impl Evaluator {
                 front.damping_left = Some(df);
                 rear.damping_left = Some(dr);
             }
+            if let Some([side_front, side_rear]) = &model.sides {
+                front.left_worn_probability = side_front.left_worn_probability(&front, &rear);
+                rear.left_worn_probability = side_rear.left_worn_probability(&rear, &front);
+            }
             front.pass = !(sf > 0.0);
             rear.pass = !(sr > 0.0);
         }

@@ -38,16 +38,42 @@ rear_end_drop_ratio,rear_end_rebound_ratio,rear_end_rebound_s,ln_floor_front_exc
 ,ln_floor_rear_end_front_free_0.3_1_hz,ln_floor_rear_end_front_free_1_2_hz,ln_floor_rear_end_front_free_2_4_hz\
 ,ln_floor_rear_end_front_free_4_8_hz,ln_floor_rear_end_front_free_8_16_hz,ln_floor_rear_end_front_free_16_30_hz\
 ,ln_floor_front_end_rear_free_0.3_1_hz,ln_floor_front_end_rear_free_1_2_hz,ln_floor_front_end_rear_free_2_4_hz\
-,ln_floor_front_end_rear_free_4_8_hz,ln_floor_front_end_rear_free_8_16_hz,ln_floor_front_end_rear_free_16_30_hz";
+,ln_floor_front_end_rear_free_4_8_hz,ln_floor_front_end_rear_free_8_16_hz,ln_floor_front_end_rear_free_16_30_hz\
+,front_roll_ratio,front_roll_peak_rad_s,front_roll_coupling,front_roll_heave_coupling,front_roll_climb_rad\
+,front_roll_climb_peak_rad_s,rear_roll_ratio,rear_roll_peak_rad_s,rear_roll_coupling,rear_roll_heave_coupling\
+,rear_roll_climb_rad,rear_roll_climb_peak_rad_s";
 
 /// Number of measured columns (empty unless the crossing was judged).
-pub const MEASURED: usize = AXLE_MEASURED + FLOOR_FEATURES;
+pub const MEASURED: usize = AXLE_MEASURED + FLOOR_FEATURES + ROLL_MEASURED;
+
+/// Number of measured columns of the roll evidence (six per axle), after the floor's band energies.
+const ROLL_MEASURED: usize = 12;
 
 /// Number of measured columns before the floor's band energies.
 const AXLE_MEASURED: usize = 37;
 
 /// The measured columns, in order: the last [`MEASURED`] of [`HEADER`].
-pub const MEASURED_COLUMNS: [&str; MEASURED] = concat_names(AXLE_COLUMNS, FLOOR_FEATURE_NAMES);
+pub const MEASURED_COLUMNS: [&str; MEASURED] = concat_names::<
+    { AXLE_MEASURED + FLOOR_FEATURES },
+    ROLL_MEASURED,
+    MEASURED,
+>(concat_names(AXLE_COLUMNS, FLOOR_FEATURE_NAMES), ROLL_COLUMNS);
+
+/// The roll evidence's columns of both axles.
+const ROLL_COLUMNS: [&str; ROLL_MEASURED] = [
+    "front_roll_ratio",
+    "front_roll_peak_rad_s",
+    "front_roll_coupling",
+    "front_roll_heave_coupling",
+    "front_roll_climb_rad",
+    "front_roll_climb_peak_rad_s",
+    "rear_roll_ratio",
+    "rear_roll_peak_rad_s",
+    "rear_roll_coupling",
+    "rear_roll_heave_coupling",
+    "rear_roll_climb_rad",
+    "rear_roll_climb_peak_rad_s",
+];
 
 /// The measured columns before the floor's band energies.
 const AXLE_COLUMNS: [&str; AXLE_MEASURED] = [
@@ -206,8 +232,22 @@ impl<'a> Record<'a> {
                         r.end_rebound_s,
                     ];
                     let floor = e.floor_band_energies.as_flattened();
-                    let values =
-                        core::array::from_fn(|i| if i < named.len() { named[i] } else { floor[i - named.len()] });
+                    let roll = [f, r].map(|a| {
+                        [
+                            a.roll_ratio,
+                            a.roll_peak_rad_s,
+                            a.roll_coupling,
+                            a.roll_heave_coupling,
+                            a.roll_climb_rad,
+                            a.roll_climb_peak_rad_s,
+                        ]
+                    });
+                    let roll = roll.as_flattened();
+                    let values = core::array::from_fn(|i| match i {
+                        _ if i < named.len() => named[i],
+                        _ if i < named.len() + floor.len() => floor[i - named.len()],
+                        _ => roll[i - named.len() - floor.len()],
+                    });
                     (Status::Judged, String::new(), Some(values))
                 }
                 Outcome::Refused(r) => (Status::Refused, r.to_string(), None),
@@ -287,33 +327,39 @@ fn field(out: &mut String, text: &str) {
 }
 
 /// The `[front, rear]` axle results as far as the measured columns hold them (K, ESD maxima and their
-/// frequencies, decays, end evidence; the rest default): enough for [`super::LimitDerivation::add_judged`], which sees
+/// frequencies, decays, end and roll evidence; the rest default): enough for [`super::LimitDerivation::add_judged`], which sees
 /// exactly the values of the judged crossing.
 pub fn axle_results(measured: &[f64; MEASURED]) -> [AxleResult; 2] {
     let m = measured;
-    let axle = |k: f64, esd: &[f64], decay: &[f64], end: &[f64], swing: &[f64], climb: &[f64]| AxleResult {
-        k,
-        excitation_esd_max: esd[0],
-        excitation_peak_hz: esd[1],
-        oscillation_esd_max: esd[2],
-        oscillation_peak_hz: esd[3],
-        pitch_decay: decay[0],
-        heave_decay: decay[1],
-        end_free_ratio: end[0],
-        end_late_ratio: end[1],
-        end_damping: end[2],
-        end_frequency_hz: end[3],
-        end_swing_ratios: [swing[0], swing[1], swing[2]],
-        end_drop_ratio: climb[0],
-        end_rebound_ratio: climb[1],
-        end_rebound_s: climb[2],
-        roll_ratio: f64::NAN,
-        roll_peak_rad_s: f64::NAN,
-        ..AxleResult::default()
-    };
+    let axle =
+        |k: f64, esd: &[f64], decay: &[f64], end: &[f64], swing: &[f64], climb: &[f64], roll: &[f64]| AxleResult {
+            k,
+            excitation_esd_max: esd[0],
+            excitation_peak_hz: esd[1],
+            oscillation_esd_max: esd[2],
+            oscillation_peak_hz: esd[3],
+            pitch_decay: decay[0],
+            heave_decay: decay[1],
+            end_free_ratio: end[0],
+            end_late_ratio: end[1],
+            end_damping: end[2],
+            end_frequency_hz: end[3],
+            end_swing_ratios: [swing[0], swing[1], swing[2]],
+            end_drop_ratio: climb[0],
+            end_rebound_ratio: climb[1],
+            end_rebound_s: climb[2],
+            roll_ratio: roll[0],
+            roll_peak_rad_s: roll[1],
+            roll_coupling: roll[2],
+            roll_heave_coupling: roll[3],
+            roll_climb_rad: roll[4],
+            roll_climb_peak_rad_s: roll[5],
+            ..AxleResult::default()
+        };
+    let roll = &m[AXLE_MEASURED + FLOOR_FEATURES..];
     [
-        axle(m[3], &m[5..9], &m[13..15], &m[17..21], &m[25..28], &m[31..34]),
-        axle(m[4], &m[9..13], &m[15..17], &m[21..25], &m[28..31], &m[34..37]),
+        axle(m[3], &m[5..9], &m[13..15], &m[17..21], &m[25..28], &m[31..34], &roll[..6]),
+        axle(m[4], &m[9..13], &m[15..17], &m[21..25], &m[28..31], &m[34..37], &roll[6..]),
     ]
 }
 

@@ -6,7 +6,7 @@ use alloc::vec::Vec;
 use super::{AxleTruth, Outcome, Row, SweepSpec};
 use crate::combined::fit::{self, FitRunner, InTurn, LabelledCrossing, TRAINING};
 use crate::combined::network::Training;
-use crate::combined::{features, CombinedModel};
+use crate::combined::{features, side_features, CombinedModel, SideModel, SIDE_FEATURES};
 use crate::criterion::{AxleResult, FloorEnergies};
 use crate::error::{Error, Result};
 use crate::threshold::{choose_limit, AxleLimit};
@@ -55,6 +55,11 @@ pub struct LimitDerivation {
     crossings: Vec<LabelledCrossing>,
     crossings_seen: usize,
     crossing_reservoir: crate::rng::Rng,
+    /// Per axle, the side features of crossings with one worn corner and whether it is the left one (all of
+    /// them, or a reservoir sample), and how many were seen.
+    sides: [Vec<([f64; SIDE_FEATURES], bool)>; 2],
+    sides_seen: [usize; 2],
+    side_reservoir: crate::rng::Rng,
     refused: usize,
     judged: usize,
 }
@@ -68,6 +73,9 @@ impl Default for LimitDerivation {
             crossings: Vec::new(),
             crossings_seen: 0,
             crossing_reservoir: crate::rng::Rng::new(0x00C0_55ED),
+            sides: [Vec::new(), Vec::new()],
+            sides_seen: [0, 0],
+            side_reservoir: crate::rng::Rng::new(0x005E_1DE5),
             refused: 0,
             judged: 0,
         }
@@ -124,6 +132,13 @@ impl LimitDerivation {
                 ],
             };
             reservoir_push(&mut self.crossings, &mut self.crossings_seen, item, &mut self.crossing_reservoir);
+        }
+        for (axle, (left, [own, other])) in case.worn_side().into_iter().zip([[front, rear], [rear, front]]).enumerate()
+        {
+            if let Some(left) = left {
+                let item = (side_features(own, other), left);
+                reservoir_push(&mut self.sides[axle], &mut self.sides_seen[axle], item, &mut self.side_reservoir);
+            }
         }
     }
 
@@ -199,8 +214,9 @@ impl LimitDerivation {
     /// placed on each crossing's held-out log-odds (the mean of the networks that did not see its set) like
     /// [`LimitDerivation::derive`]'s limits: where the fewest labelled axles are misjudged, a false fail
     /// counting `false_fail_weight` times ([`SweepSpec::false_fail_weight`](super::SweepSpec::false_fail_weight)), at the midpoint of the gap. A sweep of one parameter set is
-    /// dealt into folds crossing by crossing instead. Returns the model and the held-out scores' figures
-    /// (scores in place of criterion values).
+    /// dealt into folds crossing by crossing instead. With crossings of one worn corner on both axles, the
+    /// model also gets its [`SideModel`]s. Returns the model and the held-out scores' figures (scores in
+    /// place of criterion values).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless intact crossings and a worn case of each axle were judged (or an
@@ -220,7 +236,9 @@ impl LimitDerivation {
         training: &Training,
         false_fail_weight: usize,
     ) -> Result<(CombinedModel, [AxleLimit; 2])> {
-        fit::fit(&self.crossings, runner, training, false_fail_weight)
+        let (mut model, limits) = fit::fit(&self.crossings, runner, training, false_fail_weight)?;
+        model.sides = SideModel::fit(&self.sides[0]).zip(SideModel::fit(&self.sides[1])).map(|(f, r)| [f, r]);
+        Ok((model, limits))
     }
 }
 

@@ -39,6 +39,7 @@ pub fn round_model(m: &CombinedModel) -> CombinedModel {
                 shares: t.shares.iter().map(|s| s.map(r)).collect(),
             })
         }),
+        sides: m.sides.as_ref().map(|sides| sides.clone().map(|s| s.map(r))),
     }
 }
 

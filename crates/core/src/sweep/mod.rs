@@ -216,6 +216,23 @@ impl DamperCase {
         })
     }
 
+    /// Per axle `[front, rear]`, which corner alone is worn: `Some(true)` for the left one (at most
+    /// [`crate::validation::WORN_SHARE`] of its damping, its partner at least
+    /// [`crate::validation::INTACT_SHARE`]), `Some(false)` for the right one, `None` otherwise.
+    pub fn worn_side(&self) -> [Option<bool>; 2] {
+        use crate::validation::{INTACT_SHARE, WORN_SHARE};
+        let side = |left: f64, right: f64| {
+            if left <= WORN_SHARE && right >= INTACT_SHARE {
+                Some(true)
+            } else if right <= WORN_SHARE && left >= INTACT_SHARE {
+                Some(false)
+            } else {
+                None
+            }
+        };
+        [side(self.states[0], self.states[1]), side(self.states[2], self.states[3])]
+    }
+
     /// The truth of the front and the rear axle.
     pub fn truth(&self) -> [AxleTruth; 2] {
         let axle = |a: f64, b: f64| {

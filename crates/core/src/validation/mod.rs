@@ -567,6 +567,113 @@ pub struct AxleRates {
     pub sensitivity: Rate,
 }
 
+/// What vdamp said of each corner, by the corner's truth: `counts[corner][truth][outcome]`, corners
+/// `[fl, fr, rl, rr]`, truths [`CornerTruth`], outcomes [`CornerOutcome`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct CornerConfusion {
+    /// `counts[corner][truth][outcome]`.
+    pub counts: [[[usize; CornerOutcome::ALL.len()]; CornerTruth::ALL.len()]; 4],
+}
+
+/// A corner's truth beside its axle partner's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CornerTruth {
+    /// Worn (at most [`WORN_SHARE`]) and its partner intact (at least [`INTACT_SHARE`]): one worn absorber.
+    AloneWorn,
+    /// Worn, and its partner too.
+    PairWorn,
+    /// Intact, and its partner too.
+    PairIntact,
+    /// Intact beside a partner worn alone.
+    BesideWorn,
+    /// Anything else (a marginal corner on the axle).
+    Other,
+}
+
+impl CornerTruth {
+    /// All, in the index order of [`CornerConfusion::counts`].
+    pub const ALL: [CornerTruth; 5] =
+        [Self::AloneWorn, Self::PairWorn, Self::PairIntact, Self::BesideWorn, Self::Other];
+
+    /// The truth of a corner at `share` of its damping beside a partner at `partner`.
+    pub fn of(share: f64, partner: f64) -> Self {
+        let (worn, intact) = (|x: f64| x <= WORN_SHARE, |x: f64| x >= INTACT_SHARE);
+        match () {
+            () if worn(share) && intact(partner) => Self::AloneWorn,
+            () if worn(share) && worn(partner) => Self::PairWorn,
+            () if intact(share) && intact(partner) => Self::PairIntact,
+            () if intact(share) && worn(partner) => Self::BesideWorn,
+            () => Self::Other,
+        }
+    }
+}
+
+/// What vdamp said of a corner, with its partner's state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CornerOutcome {
+    /// The corner passes (its axle passes).
+    Pass,
+    /// It fails and its partner is the [`CornerState::Partner`](crate::criterion::CornerState::Partner):
+    /// this corner is named.
+    Named,
+    /// It and its partner fail: the axle fails, no side named.
+    BothFail,
+    /// It is the partner: the other corner is named.
+    OtherNamed,
+    /// The log was refused.
+    Refused,
+}
+
+impl CornerOutcome {
+    /// All, in the index order of [`CornerConfusion::counts`].
+    pub const ALL: [CornerOutcome; 5] = [Self::Pass, Self::Named, Self::BothFail, Self::OtherNamed, Self::Refused];
+
+    /// The outcome of a corner in `state` beside a partner in `partner`.
+    pub fn of(state: crate::criterion::CornerState, partner: crate::criterion::CornerState) -> Self {
+        use crate::criterion::CornerState::{Fail, Partner, Pass};
+        match (state, partner) {
+            (Pass, _) => Self::Pass,
+            (Fail, Partner) => Self::Named,
+            (Fail, _) => Self::BothFail,
+            (Partner, _) => Self::OtherNamed,
+        }
+    }
+}
+
+impl CornerConfusion {
+    /// Counts one log: its corners' damper shares `[fl, fr, rl, rr]` and the corners' states (`None` =
+    /// refused).
+    pub fn add(&mut self, shares: [f64; 4], states: Option<[crate::criterion::CornerState; 4]>) {
+        for corner in 0..4 {
+            let partner = corner ^ 1;
+            let truth = CornerTruth::of(shares[corner], shares[partner]);
+            let outcome = states.map_or(CornerOutcome::Refused, |s| CornerOutcome::of(s[corner], s[partner]));
+            let t = CornerTruth::ALL.iter().position(|x| *x == truth).unwrap_or(0);
+            let o = CornerOutcome::ALL.iter().position(|x| *x == outcome).unwrap_or(0);
+            self.counts[corner][t][o] += 1;
+        }
+    }
+
+    /// Counts of corner `corner` with truth `truth`, by outcome.
+    pub fn row(&self, corner: usize, truth: CornerTruth) -> [usize; CornerOutcome::ALL.len()] {
+        self.counts[corner][CornerTruth::ALL.iter().position(|x| *x == truth).unwrap_or(0)]
+    }
+
+    /// Of the judged logs where corner `corner` alone is worn: its axle fails, the corner is named, and the
+    /// corner is named of those whose axle fails.
+    pub fn alone_worn(&self, corner: usize) -> [Rate; 3] {
+        let [pass, named, both, other, _] = self.row(corner, CornerTruth::AloneWorn);
+        let (judged, failed) = (pass + named + both + other, named + both + other);
+        [Rate { hits: failed, total: judged }, Rate { hits: named, total: judged }, Rate { hits: named, total: failed }]
+    }
+
+    /// Whether any judged log has a corner worn alone.
+    pub fn has_alone_worn(&self) -> bool {
+        (0..4).any(|c| self.alone_worn(c)[0].total > 0)
+    }
+}
+
 /// Truth × verdict counts of a set's logs.
 ///
 /// `counts` holds the logs whose axles are each intact or worn ([`AxleTruth`]): rows are the axles' true

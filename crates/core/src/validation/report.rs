@@ -9,8 +9,10 @@ use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 use core::fmt::Write as _;
 
-use super::{axle_truths, condition_from_name, AxleTruth, Confusion, Rate, CONDITIONS, CORNER_CONDITIONS};
-use crate::criterion::{Condition, Refusal};
+use super::{
+    axle_truths, condition_from_name, AxleTruth, Confusion, CornerConfusion, Rate, CONDITIONS, CORNER_CONDITIONS,
+};
+use crate::criterion::{Condition, CornerState, Refusal};
 
 /// One row of a labels file.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,6 +25,9 @@ pub struct LabelRow {
     /// The axles' truth `[front, rear]`: from the `damper_fl` … `damper_rr` columns where the file has them
     /// ([`axle_truths`]), else from the condition's name.
     pub truth: [AxleTruth; 2],
+    /// Each corner's share of an intact absorber's damping `[fl, fr, rl, rr]`: the damper columns, or what
+    /// the condition's name says (0 oil-empty, 1 intact).
+    pub shares: [f64; 4],
     /// Line number in the labels file (1-based).
     pub row: usize,
     /// Column of `file` (1-based), for messages.
@@ -33,7 +38,15 @@ impl LabelRow {
     /// The row `row` of log `file` whose truth is condition `truth` (its `file` in column 1).
     pub fn of_condition(file: &str, truth: Condition, row: usize) -> Self {
         let truth_of_axles = super::condition_truths(truth);
-        Self { file: file.to_string(), condition: truth.name().to_string(), truth: truth_of_axles, row, file_column: 1 }
+        let shares = shares_of_name(truth.name()).unwrap_or([1.0; 4]);
+        Self {
+            file: file.to_string(),
+            condition: truth.name().to_string(),
+            truth: truth_of_axles,
+            shares,
+            row,
+            file_column: 1,
+        }
     }
 }
 
@@ -146,6 +159,7 @@ pub fn parse_labels(text: &str) -> Result<Vec<LabelRow>, LabelsError> {
             file: file.to_string(),
             condition: name.to_string(),
             truth,
+            shares,
             row,
             file_column: file_col + 1,
         });
@@ -389,8 +403,9 @@ pub struct LogOutcome {
     pub reason: Option<String>,
 }
 
-/// A judged log: its verdict, `[front, rear]` criterion values and detected speed, km/h.
-pub type JudgedLog = (Condition, [f64; 2], f64);
+/// A judged log: its verdict, `[front, rear]` criterion values, detected speed, km/h, and the corners' states
+/// `[fl, fr, rl, rr]`.
+pub type JudgedLog = (Condition, [f64; 2], f64, [CornerState; 4]);
 
 /// A refused log: the refusal's kind and message.
 pub type RefusedLog = (&'static str, Option<String>);
@@ -402,16 +417,19 @@ pub struct Tally {
     pub confusion: Confusion,
     /// Every log, in labels order.
     pub logs: Vec<LogOutcome>,
+    /// Corner truth × what vdamp said of the corner.
+    pub corners: CornerConfusion,
 }
 
 impl Tally {
-    /// Counts one log of the set: judged (`(verdict, [front K, rear K], speed km/h)`) or refused (`(kind,
-    /// reason)`).
+    /// Counts one log of the set: judged (`(verdict, [front K, rear K], speed km/h, corner states)`) or
+    /// refused (`(kind, reason)`).
     pub fn add(&mut self, label: &LabelRow, outcome: Result<JudgedLog, RefusedLog>) {
         let verdict = outcome.as_ref().ok().map(|o| o.0);
         self.confusion.add(label.truth, verdict);
+        self.corners.add(label.shares, outcome.as_ref().ok().map(|o| o.3));
         let (k, speed_kmh, kind, reason) = match outcome {
-            Ok((_, k, speed)) => (Some(k), Some(speed), None, None),
+            Ok((_, k, speed, _)) => (Some(k), Some(speed), None, None),
             Err((kind, reason)) => (None, None, Some(kind), reason),
         };
         self.logs.push(LogOutcome {
@@ -591,6 +609,19 @@ pub struct Refusals<'a> {
     pub logs: Vec<&'a LogOutcome>,
 }
 
+/// One corner's rates where it alone is worn (a corner at most [`super::WORN_SHARE`] of its damping, its
+/// partner at least [`super::INTACT_SHARE`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct CornerReport {
+    /// Its axle fails, of the judged logs.
+    pub axle_fails: RateReport,
+    /// The corner is named (it fails, its partner is the partner), of the judged logs.
+    pub named: RateReport,
+    /// The corner is named, of the judged logs whose axle fails.
+    pub named_of_failed: RateReport,
+}
+
 /// The report of `vdamp validate --format json`.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -617,6 +648,9 @@ pub struct Report<'a> {
     pub accuracy: RateReport,
     /// Logs with a marginal axle ([`AxleTruth::Marginal`]), and per axle its marginal axles that failed.
     pub marginal: MarginalReport,
+    /// Per corner (`fl`, `fr`, `rl`, `rr`), the logs where it alone is worn: its axle fails, it is named,
+    /// it is named of those whose axle fails ([`CornerConfusion::alone_worn`]).
+    pub corners: BTreeMap<&'static str, CornerReport>,
     /// The refusals.
     pub refusals: Refusals<'a>,
     /// Every log in labels order.
@@ -664,6 +698,21 @@ impl<'a> Report<'a> {
                 logs: c.marginal,
                 failed: [("front", c.marginal_failed(0).into()), ("rear", c.marginal_failed(1).into())].into(),
             },
+            corners: crate::criterion::Corners::NAMES
+                .iter()
+                .enumerate()
+                .map(|(i, name)| {
+                    let [fails, named, named_of_failed] = tally.corners.alone_worn(i);
+                    (
+                        *name,
+                        CornerReport {
+                            axle_fails: fails.into(),
+                            named: named.into(),
+                            named_of_failed: named_of_failed.into(),
+                        },
+                    )
+                })
+                .collect(),
             refusals: Refusals {
                 by_reason: tally.by_reason(),
                 by_condition: tally.refusals_by_condition(),
@@ -738,6 +787,27 @@ pub fn report_text(tally: &Tally) -> String {
             share(c.marginal_failed(1)).unwrap_or_else(|| "n/a".into()),
         );
     }
+    if tally.corners.has_alone_worn() {
+        let _ = writeln!(
+            s,
+            "one worn absorber (a corner at most {:.0} %, its partner at least {:.0} %), of judged logs:",
+            100.0 * super::WORN_SHARE,
+            100.0 * super::INTACT_SHARE
+        );
+        for (i, name) in crate::criterion::Corners::NAMES.iter().enumerate() {
+            let [fails, named, of_failed] = tally.corners.alone_worn(i);
+            if fails.total > 0 {
+                let _ = writeln!(
+                    s,
+                    "  {}  its axle fails {}; named {}; named of failed {}",
+                    name.to_uppercase(),
+                    percent(fails),
+                    percent(named),
+                    share(of_failed).unwrap_or_else(|| "n/a".into())
+                );
+            }
+        }
+    }
     let _ = writeln!(s, "(95 %: the true share's exact Clopper–Pearson interval, in %)");
     let _ = writeln!(s, "judged {} of {} logs, refused {}", c.judged(), c.total(), c.refused());
     for (kind, n) in tally.by_reason() {
@@ -795,9 +865,16 @@ mod tests {
         assert_eq!(rows[3].condition, "my_own_name");
         // The worn and the intact axles count in the rates, the marginal ones apart.
         let mut tally = Tally::default();
+        let corners = [CornerState::Fail, CornerState::Partner, CornerState::Pass, CornerState::Pass];
         for r in &rows {
-            tally.add(r, Ok((Condition::FrontDegraded, [1.0, 1.0], 8.0)));
+            tally.add(r, Ok((Condition::FrontDegraded, [1.0, 1.0], 8.0, corners)));
         }
+        // Only a.csv has a corner worn alone (FL), and it is named; RL of c.csv has a marginal partner.
+        let one = Rate { hits: 1, total: 1 };
+        assert_eq!(tally.corners.alone_worn(0), [one; 3]);
+        assert!((1..4).all(|c| tally.corners.alone_worn(c)[0].total == 0));
+        let fr = tally.corners.row(1, crate::validation::CornerTruth::BesideWorn);
+        assert_eq!(fr, [0, 0, 0, 1, 0], "the intact partner of a named corner");
         let c = &tally.confusion;
         assert_eq!(c.axle(0).sensitivity, Rate { hits: 1, total: 1 });
         assert_eq!(c.axle(0).specificity, Rate { hits: 0, total: 2 });
@@ -812,6 +889,7 @@ mod tests {
         assert_eq!(c.accuracy(), Rate { hits: 1, total: 2 });
         let text = report_text(&tally);
         assert!(text.contains("marginal (a corner at 50–85 % and none worn; in no rate): 2 logs"), "{text}");
+        assert!(text.contains("  FL  its axle fails 100.0 % (1/1), 95 %: 2.50–100.00; named 100.0 % (1/1)"), "{text}");
         let rows = tally.refusals_by_condition();
         assert_eq!(rows.last().map(|r| (r.truth.as_str(), r.logs)), Some(("my_own_name", 1)));
         // Without damper columns a name must say the truth.
@@ -831,11 +909,11 @@ mod tests {
         let rows = parse_labels(text).unwrap();
         let mut tally = Tally::default();
         let verdicts = [
-            Ok((Condition::Intact, [1.0, 1.0], 9.5)),
-            Ok((Condition::FrontDegraded, [1.0, 1.0], 6.0)),
-            Ok((Condition::Intact, [1.0, 1.0], 7.3)),
+            Ok((Condition::Intact, [1.0, 1.0], 9.5, [CornerState::Pass; 4])),
+            Ok((Condition::FrontDegraded, [1.0, 1.0], 6.0, [CornerState::Pass; 4])),
+            Ok((Condition::Intact, [1.0, 1.0], 7.3, [CornerState::Pass; 4])),
             Err(("truncated", None)),
-            Ok((Condition::Intact, [1.0, 1.0], 8.0)),
+            Ok((Condition::Intact, [1.0, 1.0], 8.0, [CornerState::Pass; 4])),
         ];
         for (r, v) in rows.iter().zip(verdicts) {
             tally.add(r, v);
@@ -880,8 +958,14 @@ mod tests {
     fn text_report_of_hand_made_counts() {
         let mut tally = Tally::default();
         let label = LabelRow::of_condition;
-        tally.add(&label("a.csv", Condition::Intact, 2), Ok((Condition::Intact, [1.0, 2.0], 8.7)));
-        tally.add(&label("b.csv", Condition::FrontDegraded, 3), Ok((Condition::Intact, [1.0, 2.0], 8.7)));
+        tally.add(
+            &label("a.csv", Condition::Intact, 2),
+            Ok((Condition::Intact, [1.0, 2.0], 8.7, [CornerState::Pass; 4])),
+        );
+        tally.add(
+            &label("b.csv", Condition::FrontDegraded, 3),
+            Ok((Condition::Intact, [1.0, 2.0], 8.7, [CornerState::Pass; 4])),
+        );
         tally.add(&label("x.csv", Condition::RearDegraded, 4), Err(("truncated", Some("too short".into()))));
         let text = report_text(&tally);
         assert!(text.contains("front  100.0 % (1/1), 95 %: 2.50–100.00"), "{text}");
@@ -901,7 +985,7 @@ mod tests {
     fn refusals_by_condition_compare_each_with_the_intact_cars() {
         let mut tally = Tally::default();
         let label = |truth, row: usize| LabelRow::of_condition(&format!("{row}.csv"), truth, row);
-        let judged = Ok((Condition::Intact, [1.0, 1.0], 8.0));
+        let judged = Ok((Condition::Intact, [1.0, 1.0], 8.0, [CornerState::Pass; 4]));
         for row in 0..4 {
             let intact = if row == 0 { Err(("only_one_axle", None)) } else { judged.clone() };
             tally.add(&label(Condition::Intact, row), intact);

@@ -73,6 +73,7 @@ fn some_model() -> CombinedModel {
         .expect("the layout's lengths")],
         thresholds: [0.0; 2],
         damping: None,
+        sides: None,
     }
 }
 
@@ -272,6 +273,15 @@ fn evaluation_allocates_nothing_after_set_up() {
         assert!(e.front.score.is_some() && e.rear.score.is_some());
     });
     assert_eq!(combined, 0, "combined evaluation allocated");
+    // The service calibration's, with its damping tables and side models, neither.
+    let (text, source) = vdamp_core::judge::builtin_limits("builtin:service").expect("a built-in").expect("known");
+    let limits = vdamp_core::sweep::limits::parse_limits(text, source).expect("the compiled-in limits parse");
+    ev.set_method(limits.method(None).expect("the compiled-in method"));
+    let service = allocations_during(|| {
+        let e = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged");
+        assert!(e.front.left_worn_probability.is_some() && e.rear.damping_left.is_some());
+    });
+    assert_eq!(service, 0, "the service calibration's evaluation allocated");
     let streaming = allocations_during(|| {
         for s in &samples {
             verdicts += usize::from(stream.push(*s).is_some());
@@ -651,8 +661,10 @@ fn a_second_crossing_is_warned_of_and_the_first_judged() {
 
 /// The roll evidence on the model (`criterion::roll`): at a square-on crossing one oil-empty absorber makes
 /// its axle's body roll several times as much against its pitch as an intact axle's, the other axle's roll
-/// stays near the intact one's, and the roll's largest excursion is negative for a left corner and positive
-/// for a right one; at low and at high suspension friction, through a real box's noise.
+/// stays near the intact one's, the roll's largest excursion is negative for a left corner and positive for a
+/// right one, and the roll's coupling to the pitch moves by at least 0.15 away from the intact axle's, its
+/// sign naming the side (opposite at the two axles: the pitch lifts the front and lowers the rear) while the
+/// other axle's moves by less; at low and at high suspension friction, through a real box's noise.
 #[test]
 fn one_worn_corner_rolls_the_body_after_its_axle() {
     for friction_n in [40.0, 250.0] {
@@ -664,7 +676,7 @@ fn one_worn_corner_rolls_the_body_after_its_axle() {
             let scenario = Scenario { damper_state: dampers, angle_deg: 90.0, ..Scenario::default() };
             let (samples, _) = crossing(&vehicle, &scenario, &SensorModel::envelope(seed));
             let e = ev.evaluate(&samples, vehicle.wheelbase_m).unwrap();
-            [(e.front.roll_ratio, e.front.roll_peak_rad_s), (e.rear.roll_ratio, e.rear.roll_peak_rad_s)]
+            [&e.front, &e.rear].map(|a| (a.roll_ratio, a.roll_peak_rad_s, a.roll_coupling))
         };
         let intact = roll([1.0; 4], 41);
         for (corner, dampers) in [
@@ -678,13 +690,68 @@ fn one_worn_corner_rolls_the_body_after_its_axle() {
             let left = corner.ends_with('L');
             let context = format!(
                 "friction {friction_n} N, {corner}: roll ratio {:.3} (intact {:.3}), other axle {:.3} (intact {:.3}), \
-                 peak {:+.3} rad/s",
-                worn[axle].0, intact[axle].0, worn[other].0, intact[other].0, worn[axle].1
+                 peak {:+.3} rad/s, coupling {:+.3} (intact {:+.3}), other axle's {:+.3} (intact {:+.3})",
+                worn[axle].0,
+                intact[axle].0,
+                worn[other].0,
+                intact[other].0,
+                worn[axle].1,
+                worn[axle].2,
+                intact[axle].2,
+                worn[other].2,
+                intact[other].2
             );
             // Measured: 2.2-3.8 times the intact axle's; the other axle 0.85-1.2 times its intact value.
             assert!(worn[axle].0 > 2.0 * intact[axle].0, "{context}");
             assert!((0.7..1.4).contains(&(worn[other].0 / intact[other].0)), "{context}");
             assert_eq!(worn[axle].1 < 0.0, left, "{context}");
+            // Measured: the worn axle's coupling moves by 0.16-0.42, the other axle's by 0.02-0.08.
+            let shift = worn[axle].2 - intact[axle].2;
+            let towards_left = if axle == 0 { shift < 0.0 } else { shift > 0.0 };
+            assert!(shift.abs() > 0.15 && towards_left == left, "{context}");
+            assert!((worn[other].2 - intact[other].2).abs() < 0.12, "{context}");
         }
     }
+}
+
+/// The service calibration's side model names each single oil-empty corner of the example car that it fails,
+/// square on and oblique, at low and high friction: the worn corner `fail`, its partner `partner`, the other
+/// axle passing. (Measured: 14 of the 16 axles fail; at 250 N and 90° neither front corner does.)
+#[test]
+fn the_service_calibration_names_a_single_worn_corner() {
+    use vdamp_core::criterion::CornerState;
+    let (text, source) = vdamp_core::judge::builtin_limits("builtin:service").expect("a built-in").expect("known");
+    let limits = vdamp_core::sweep::limits::parse_limits(text, source).expect("the compiled-in limits parse");
+    let method = limits.method(None).expect("the compiled-in method");
+    assert!(matches!(&method, Method::Combined(m) if m.sides.is_some()), "the service limits have a side model");
+    let mut ev = Evaluator::new(CriterionConfig::default(), limits.limits(), 3000);
+    ev.set_method(method);
+    let (mut failures, mut failed) = (Vec::new(), 0);
+    for friction_n in [40.0, 250.0] {
+        let mut vehicle = vdamp_core::estimate::passat_b8();
+        vehicle.front.friction_n = friction_n;
+        vehicle.rear.friction_n = friction_n;
+        for angle_deg in [90.0, 84.0] {
+            for corner in 0..4 {
+                let mut dampers = [1.0; 4];
+                dampers[corner] = 0.0;
+                let scenario = Scenario { damper_state: dampers, angle_deg, ..Scenario::default() };
+                let (samples, _) = crossing(&vehicle, &scenario, &SensorModel::envelope(50 + corner as u64));
+                let e = ev.evaluate(&samples, vehicle.wheelbase_m).unwrap();
+                let states = e.corners().as_array().map(|c| c.state);
+                if states[corner] == CornerState::Pass {
+                    continue;
+                }
+                failed += 1;
+                let mut expected = [CornerState::Pass; 4];
+                expected[corner] = CornerState::Fail;
+                expected[corner ^ 1] = CornerState::Partner;
+                if states != expected {
+                    failures.push(format!("{friction_n} N, {angle_deg}°, corner {corner}: {states:?}"));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+    assert!(failed >= 12, "{failed} of 16 worn axles fail");
 }
