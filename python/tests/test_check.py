@@ -168,9 +168,12 @@ def test_a_box_on_the_right_judges_the_mirrored_car_like_the_car(tmp_path: Path)
     mirrored = vdamp.check(path, box_side="right").to_dict()
     for record in (original, mirrored):
         record.pop("file")
-    # The roll's sign is the side's: the mirror's roll peaks are the original's negated, all else the same.
+    # The roll's sign is the side's: the mirror's signed roll values are the original's negated, all else the
+    # same.
+    signed = ("roll_peak_rad_s", "roll_coupling", "roll_heave_coupling", "roll_climb_rad", "roll_climb_peak_rad_s")
     for axle in ("front", "rear"):
-        assert mirrored[axle].pop("roll_peak_rad_s") == -original[axle].pop("roll_peak_rad_s")
+        for name in signed:
+            assert mirrored[axle].pop(name) == -original[axle].pop(name), name
     assert mirrored == original
     assert vdamp.check(path).to_dict()["rear"]["end_late_ratio"] != original["rear"]["end_late_ratio"]
     with pytest.raises(vdamp.ParameterError, match="box_side"):

@@ -25,10 +25,12 @@ from conftest import ROOT
 SCREENSHOTS = ROOT / "target" / "report-screenshots"
 
 CASES = [
-    ("fixtures/logs/intact.csv", "PASS", "pass"),
-    ("fixtures/logs/front_degraded.csv", "FAIL", "fail"),
-    ("fixtures/bad/too_fast.csv", "NO VERDICT", "refused"),
-    ("fixtures/faults/rear_degraded.twice.csv", "FAIL", "fail"),
+    ("fixtures/logs/intact.csv", "PASS", "pass", ()),
+    ("fixtures/logs/front_degraded.csv", "FAIL", "fail", ()),
+    ("fixtures/bad/too_fast.csv", "NO VERDICT", "refused", ()),
+    ("fixtures/faults/rear_degraded.twice.csv", "FAIL", "fail", ()),
+    # The longest page: a warning, the damping estimate and a named corner with its partner.
+    ("fixtures/faults/rear_degraded.twice.csv", "FAIL", "fail", ("--limits", "builtin:service")),
 ]
 
 
@@ -129,12 +131,13 @@ def browser() -> Iterator[Browser]:
         shutil.rmtree(profile, ignore_errors=True)
 
 
-@pytest.mark.parametrize(("log", "headline", "state"), CASES)
+@pytest.mark.parametrize(("log", "headline", "state", "options"), CASES)
 def test_the_report_shows_its_verdict_in_a_browser(
-    cli: Path, browser: Browser, tmp_path: Path, log: str, headline: str, state: str
+    cli: Path, browser: Browser, tmp_path: Path, log: str, headline: str, state: str, options: tuple[str, ...]
 ) -> None:
     page = tmp_path / "report.html"
-    run = subprocess.run([str(cli), "check", "--quiet", log, "--report", str(page)], capture_output=True, text=True)
+    command = [str(cli), "check", "--quiet", log, *options, "--report", str(page)]
+    run = subprocess.run(command, capture_output=True, text=True)
     assert run.returncode in (0, 1, 2), run.stderr
     html = page.read_text()
     assert "<script" not in html and "http://" not in html.replace('xmlns="http://www.w3.org/2000/svg"', "")
@@ -154,9 +157,10 @@ def test_the_report_shows_its_verdict_in_a_browser(
     assert state in shown["classes"].split()
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
     shot = browser.call("Page.captureScreenshot", format="png", captureBeyondViewport=True)
-    (SCREENSHOTS / f"{Path(log).stem}.png").write_bytes(base64.b64decode(shot["data"]))
+    name = Path(log).stem + ("-service" if options else "")
+    (SCREENSHOTS / f"{name}.png").write_bytes(base64.b64decode(shot["data"]))
     pdf = base64.b64decode(browser.call("Page.printToPDF", preferCSSPageSize=True, printBackground=True)["data"])
-    (SCREENSHOTS / f"{Path(log).stem}.pdf").write_bytes(pdf)
+    (SCREENSHOTS / f"{name}.pdf").write_bytes(pdf)
     pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf))
     assert pages == 1, f"{log}: the printed report has {pages} pages"
 
@@ -164,10 +168,11 @@ def test_the_report_shows_its_verdict_in_a_browser(
 def test_to_html_is_the_cli_report(cli: Path, tmp_path: Path) -> None:
     import vdamp
 
-    for log, _, _ in CASES:
+    for log, _, _, options in CASES:
         page = tmp_path / "cli.html"
-        subprocess.run([str(cli), "check", "--quiet", log, "--report", str(page)], check=False)
-        assert vdamp.check(log).to_html() == page.read_text(), log
+        subprocess.run([str(cli), "check", "--quiet", log, *options, "--report", str(page)], check=False)
+        limits = options[1] if options else None
+        assert vdamp.check(log, limits=limits).to_html() == page.read_text(), log
 
 
 def test_a_streamed_result_has_its_report() -> None:

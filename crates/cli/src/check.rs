@@ -13,7 +13,10 @@
 //! `start_s`, `end_s`), `gyro_bias_rad_s`, `noise_rad_s`, `floor_band_energies` (9 windows × 6 bands of
 //! `vdamp_core::criterion::Evaluation::floor_band_energies`, `null`s without `az`), `corners` (`fl`, `fr`,
 //! `rl`, `rr`, each with `state` `pass` | `fail` | `partner`, `score`, `threshold` and `worn_probability`;
-//! `vdamp_core::criterion::Corners`) and `warnings` (a list of strings).
+//! `vdamp_core::criterion::Corners`) and `warnings` (a list of strings). With `--same-car`, `same_car`:
+//! `crossings`, `verdict`, `front` and `rear` (`score`, the mean of the logs' scores, `pass`, `damping_left`
+//! from the sweep's same-car pairs, `left_worn_probability`, the mean of the logs') and `corners`
+//! (`vdamp_core::judge::SameCar`).
 
 use std::path::{Path, PathBuf};
 
@@ -30,7 +33,7 @@ use crate::input::{self, ReaderArgs};
 
 /// The limit values compiled in: `fixtures/limits/default.json`.
 pub use vdamp_core::judge::DEFAULT_LIMITS_JSON as DEFAULT_LIMITS;
-use vdamp_core::judge::{check_size, check_wheelbase_override, Judge, Rejection, DEFAULT_LIMITS_SOURCE};
+use vdamp_core::judge::{check_size, check_wheelbase_override, Judge, Rejection, SameCar, DEFAULT_LIMITS_SOURCE};
 
 /// Output format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -79,6 +82,12 @@ pub struct CheckArgs {
     /// that exists).
     #[arg(long, value_name = "OUT.html|DIR")]
     pub report: Option<PathBuf>,
+    /// The logs are crossings of one car: after each log's result, judge the car by the mean of their
+    /// combined-method scores, with the damping estimate of the sweep's pairs of crossings of one car (its
+    /// range narrower than one crossing's). Needs two or more logs, all judged, and the combined method.
+    /// The exit code is then the car's verdict's.
+    #[arg(long)]
+    pub same_car: bool,
 }
 
 /// The side of the car the box sits on.
@@ -155,6 +164,8 @@ struct Report<'a> {
     method: &'static str,
     limits_source: &'a str,
     results: &'a [FileResult],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    same_car: Option<SameCar>,
 }
 
 /// The outcome of the check path on one log.
@@ -258,7 +269,9 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
     let cfg = args.box_side.config();
     let mut checker = Checker::new(&limits_file, &method, args.wheelbase, opts, cfg);
     let reports = report_paths(args)?;
+    check_same_car(args, &method)?;
     let mut results = Vec::new();
+    let mut evaluations = Vec::new();
     let mut plotted = false;
     for (i, path) in args.logs.iter().enumerate() {
         let checked = checker.check(path);
@@ -281,6 +294,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         }
         match &checked.judged {
             Some((e, samples)) => {
+                evaluations.push(*e);
                 if let (Some(out), false) = (&args.plot, plotted) {
                     crate::plot::crossing(out, &input::name(path), samples, e, checker.evaluator())?;
                     plotted = true;
@@ -295,6 +309,8 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
         }
         results.push(checked.result);
     }
+    let refused = results.iter().any(FileResult::is_refused);
+    let same_car = if args.same_car { same_car_verdict(checker.method(), &evaluations, refused, quiet) } else { None };
     let write_err = |e: std::io::Error| CliError::output(format!("stdout: {e}"));
     match args.format {
         Format::Json => {
@@ -303,6 +319,7 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
                 method: checker.method().name(),
                 limits_source: &limits_source,
                 results: &results,
+                same_car,
             };
             let json = serde_json::to_string_pretty(&report).map_err(|e| CliError::output(e.to_string()))?;
             writeln!(stdout, "{json}").map_err(write_err)?;
@@ -311,17 +328,49 @@ pub fn run(args: &CheckArgs, quiet: bool, stdout: &mut dyn std::io::Write) -> Cl
             for r in &results {
                 write_text(stdout, r.file.as_deref().unwrap_or_default(), r).map_err(write_err)?;
             }
+            if let Some(car) = &same_car {
+                write_same_car(stdout, car).map_err(write_err)?;
+            }
         }
     }
-    let refused = results.iter().any(FileResult::is_refused);
-    let failed = results.iter().any(|r| !r.is_refused() && r.verdict != "intact");
-    Ok(if refused {
+    let failed = match (&same_car, args.same_car) {
+        (Some(car), _) => car.verdict != "intact",
+        (None, true) => false,
+        (None, false) => results.iter().any(|r| !r.is_refused() && r.verdict != "intact"),
+    };
+    let same_car_missing = args.same_car && same_car.is_none();
+    Ok(if refused || same_car_missing {
         EXIT_INPUT
     } else if failed {
         EXIT_FAIL
     } else {
         EXIT_OK
     })
+}
+
+/// Refuses `--same-car` with fewer than two logs or without the combined method.
+fn check_same_car(args: &CheckArgs, method: &Method) -> CliResult<()> {
+    if args.same_car && args.logs.len() < 2 {
+        return Err(CliError::input("--same-car needs two or more logs of the car".to_string()));
+    }
+    if args.same_car && !matches!(method, Method::Combined(_)) {
+        return Err(CliError::input("--same-car needs the combined method (its scores are averaged)".to_string()));
+    }
+    Ok(())
+}
+
+/// The same-car verdict on the judged logs, or `None` (said on stderr) when a log was refused or has no
+/// combined-method score.
+fn same_car_verdict(method: &Method, evaluations: &[Evaluation], refused: bool, quiet: bool) -> Option<SameCar> {
+    let car = match (method, refused) {
+        (Method::Combined(model), false) => vdamp_core::judge::same_car(evaluations, model),
+        _ => None,
+    };
+    if car.is_none() && !quiet {
+        let why = if refused { "a log was refused" } else { "a log has no combined-method score (no az)" };
+        eprintln!("error: --same-car: {why}: no same-car verdict");
+    }
+    car
 }
 
 /// Where each log's report goes (empty without `--report`): the file itself for one log named `*.html` that
@@ -384,6 +433,24 @@ fn write_corners(out: &mut dyn std::io::Write, corners: &Corners) -> std::io::Re
         writeln!(out, "  partner: its axle fails and the roll names the other corner; it may be worn too (absorbers are replaced in pairs)")?;
     }
     Ok(())
+}
+
+/// Writes the same-car verdict after the logs' reports.
+fn write_same_car(out: &mut dyn std::io::Write, car: &SameCar) -> std::io::Result<()> {
+    writeln!(out, "the same car, {} crossings: {}", car.crossings, car.verdict)?;
+    writeln!(
+        out,
+        "  axle  mean score  threshold  result  damping left (estimate, 90 % range of the sweep's same-car pairs)"
+    )?;
+    for (name, a) in [("front", &car.front), ("rear", &car.rear)] {
+        let result = if a.pass { "pass" } else { "FAIL" };
+        let damping = a.damping_left.map_or_else(
+            || "–".to_string(),
+            |d| format!("{:.0} % ({:.0}–{:.0} %)", 100.0 * d[1], 100.0 * d[0], 100.0 * d[2]),
+        );
+        writeln!(out, "  {name:<5} {:>10.2} {:>10.2}  {result:<6}  {damping}", a.score, 0.0)?;
+    }
+    write_corners(out, &car.corners)
 }
 
 /// Writes the text report of one log, headed `LABEL: VERDICT`.

@@ -1513,3 +1513,48 @@ fn the_readmes_other_logger_examples_run_as_written() {
         assert_eq!(without_file_line(&run.stdout), without_file_line(&direct.stdout), "{command}");
     }
 }
+
+#[test]
+fn same_car_judges_the_car_by_its_crossings_mean_scores() {
+    // Two crossings of the example car with its front left absorber oil-empty, at two speeds and boxes.
+    let (a, b) = (tmp("same-car-a.csv"), tmp("same-car-b.csv"));
+    for (path, speed, seed) in [(&a, "8.7", "1"), (&b, "7.4", "2")] {
+        let run = vdamp(&[
+            "simulate",
+            "--damper",
+            "0,1,1,1",
+            "--speed-kmh",
+            speed,
+            "--noise",
+            "--seed",
+            seed,
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    }
+    let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let run = vdamp(&["check", a, b, "--same-car", "--limits", "builtin:service", "--format", "json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let car = &doc["same_car"];
+    assert_eq!(car["crossings"], 2);
+    let scores: Vec<f64> =
+        doc["results"].as_array().unwrap().iter().map(|r| r["front"]["score"].as_f64().unwrap()).collect();
+    let mean = car["front"]["score"].as_f64().unwrap();
+    assert!((mean - f64::midpoint(scores[0], scores[1])).abs() < 1e-12, "{mean} of {scores:?}");
+    assert_eq!(car["verdict"], if mean > 0.0 { "front_degraded" } else { "intact" });
+    assert_eq!(run.status.code(), Some(i32::from(mean > 0.0)));
+    let range = car["front"]["damping_left"].as_array().expect("the same-car tables");
+    assert!(range[0].as_f64() <= range[1].as_f64() && range[1].as_f64() <= range[2].as_f64());
+    assert!(car["corners"]["fl"]["state"].is_string());
+    // The text: the car after its logs.
+    let text = vdamp(&["check", a, b, "--same-car", "--limits", "builtin:service"]);
+    assert!(String::from_utf8_lossy(&text.stdout).contains("the same car, 2 crossings:"));
+    // One log, or the paper's method, cannot be combined.
+    let one = vdamp(&["check", a, "--same-car"]);
+    assert_eq!(one.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&one.stderr).contains("--same-car needs two or more logs"));
+    let paper = vdamp(&["check", a, b, "--same-car", "--method", "paper_esd"]);
+    assert_eq!(paper.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&paper.stderr).contains("needs the combined method"));
+}

@@ -91,6 +91,7 @@ fn combined_model() -> vdamp_core::combined::CombinedModel {
         thresholds: [0.0; 2],
         damping: None,
         sides: None,
+        same_car_damping: None,
     }
 }
 

@@ -32,6 +32,7 @@ fn main() {
         thresholds: [0.0; 2],
         damping: None,
         sides: None,
+        same_car_damping: None,
     };
     println!(
         "CombinedModel (ten networks, held by either evaluator judging by the combined method): {} B inline + {} B heap",

@@ -5,9 +5,10 @@
 use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 
+use crate::combined::CombinedModel;
 use crate::criterion::{
-    AxleResult, Corners, CriterionConfig, Evaluation, FloorEnergies, Instants, Limits, Refusal, MAX_WHEELBASE_M,
-    MIN_WHEELBASE_M,
+    AxleResult, Condition, Corners, CriterionConfig, Evaluation, FloorEnergies, Instants, Limits, Refusal,
+    MAX_WHEELBASE_M, MIN_WHEELBASE_M,
 };
 use crate::evaluator::{Evaluator, Method};
 use crate::log::{Log, LogError, LogErrorKind, ReadOptions};
@@ -295,4 +296,80 @@ mod tests {
         assert!(check_wheelbase_override(2.7).is_ok());
         assert_eq!(check_wheelbase_override(5.0).unwrap_err(), "5: must be between 1.5 and 4.5 m");
     }
+}
+
+/// The verdict on one car from two or more of its crossings (`vdamp check --same-car`): per axle the mean of
+/// the crossings' combined-method scores against the threshold 0, the damping estimate from the sweep's
+/// pairs of crossings of one car at that mean ([`CombinedModel::same_car_damping_left`]), and the corners
+/// by the mean side evidence.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SameCar {
+    /// Crossings combined.
+    pub crossings: usize,
+    /// `intact`, `front_degraded`, `rear_degraded` or `both_degraded`.
+    pub verdict: &'static str,
+    /// Front axle.
+    pub front: SameCarAxle,
+    /// Rear axle.
+    pub rear: SameCarAxle,
+    /// The corners, as for one crossing ([`Corners::of`]).
+    pub corners: Corners,
+}
+
+/// One axle of a [`SameCar`] verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SameCarAxle {
+    /// The mean of the crossings' scores (the axle fails above 0).
+    pub score: f64,
+    /// `score <= 0`.
+    pub pass: bool,
+    /// `[5 %, 50 %, 95 %]` of the damping left, from the sweep's same-car pairs; `None` without the tables.
+    pub damping_left: Option<[f64; 3]>,
+    /// The mean probability that the left corner is the worn one; `None` without side evidence.
+    pub left_worn_probability: Option<f64>,
+}
+
+/// The same-car verdict on `evaluations` (two or more crossings of one car, judged by `model`'s combined
+/// method). `None` with fewer than two, or when one has no combined score (the paper's method, no `az`).
+pub fn same_car(evaluations: &[Evaluation], model: &CombinedModel) -> Option<SameCar> {
+    if evaluations.len() < 2 || evaluations.iter().any(|e| e.front.score.is_none() || e.rear.score.is_none()) {
+        return None;
+    }
+    let n = evaluations.len() as f64;
+    let mean = |f: &dyn Fn(&Evaluation) -> f64| evaluations.iter().map(f).sum::<f64>() / n;
+    let scores = [mean(&|e| e.front.score.unwrap_or(f64::NAN)), mean(&|e| e.rear.score.unwrap_or(f64::NAN))];
+    let damping = model.same_car_damping_left(scores);
+    let side = |of: &dyn Fn(&Evaluation) -> Option<f64>| {
+        let values: Vec<f64> = evaluations.iter().filter_map(of).collect();
+        (values.len() == evaluations.len()).then(|| values.iter().sum::<f64>() / n)
+    };
+    let sides = [side(&|e| e.front.left_worn_probability), side(&|e| e.rear.left_worn_probability)];
+    let axle = |i: usize| SameCarAxle {
+        score: scores[i],
+        pass: !(scores[i] > 0.0),
+        damping_left: damping.map(|d| d[i]),
+        left_worn_probability: sides[i],
+    };
+    let (front, rear) = (axle(0), axle(1));
+    let as_result = |a: &SameCarAxle| AxleResult {
+        pass: a.pass,
+        score: Some(a.score),
+        left_worn_probability: a.left_worn_probability,
+        ..AxleResult::default()
+    };
+    let verdict = match (front.pass, rear.pass) {
+        (true, true) => Condition::Intact,
+        (false, true) => Condition::FrontDegraded,
+        (true, false) => Condition::RearDegraded,
+        (false, false) => Condition::BothDegraded,
+    };
+    Some(SameCar {
+        crossings: evaluations.len(),
+        verdict: verdict.name(),
+        front,
+        rear,
+        corners: Corners::of(&as_result(&front), &as_result(&rear)),
+    })
 }

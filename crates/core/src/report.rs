@@ -81,7 +81,7 @@ pub fn html(record: &Record, series: Option<&Series<'_>>, ctx: &Context<'_>) -> 
             ("Rear axle", &e.rear, ctx.fleet[1], [corners[2], corners[3]]),
         ] {
             axle_card(&mut page, name, axle, fleet, ctx.method);
-            corner_line(&mut page, &sides);
+            estimate_and_corners(&mut page, axle, &sides);
             page.push_str("</div>\n");
         }
         page.push_str("</section>\n");
@@ -149,7 +149,7 @@ fn axle_card(page: &mut String, name: &str, a: &AxleResult, fleet: Option<GroupP
         page.push_str(&scale(score, fleet, Scale::Linear, a.pass));
         let _ = write!(
             page,
-            "<p class=\"small\">The paper's criterion K = {:.1} (its limit {:.1}) is one of the score's inputs.</p>",
+            "<p class=\"small\">The paper's criterion K = {:.1} (its limit {:.1}), an input of the score.</p>",
             a.k, a.limit
         );
     } else {
@@ -160,22 +160,23 @@ fn axle_card(page: &mut String, name: &str, a: &AxleResult, fleet: Option<GroupP
             );
         page.push_str(&scale(a.k / a.limit, fleet.map(|f| relative(f, a.limit)), Scale::Log, a.pass));
     }
+}
+
+/// One small line under the axle's card: the damping estimate, and its two corners (left, right), each one's
+/// state and, on a failing axle, the side evidence that it is the worn one.
+fn estimate_and_corners(page: &mut String, a: &AxleResult, sides: &[CornerResult; 2]) {
+    page.push_str("<p class=\"small\">");
     if let Some(d) = a.damping_left {
         let _ = write!(
             page,
-            "<p>Damping left (estimate): <b>{:.0} %</b> of an intact absorber's, 90 % range {:.0}–{:.0} %.</p>",
+            "Damping left (estimate): <b>{:.0} %</b> of an intact absorber's, 90 % range {:.0}–{:.0} %. ",
             100.0 * d[1],
             100.0 * d[0],
             100.0 * d[2]
         );
     }
-}
-
-/// The axle's two corners (left, right) under its card: each one's state, and on a failing axle the side
-/// evidence that it is the worn one.
-fn corner_line(page: &mut String, sides: &[CornerResult; 2]) {
-    page.push_str("<p class=\"corners\">");
-    for (i, (side, c)) in ["Left", "Right"].iter().zip(sides).enumerate() {
+    page.push_str("Corners: ");
+    for (i, (side, c)) in ["left", "right"].iter().zip(sides).enumerate() {
         let (text, class) = match c.state {
             CornerState::Pass => ("pass", "pass"),
             CornerState::Fail => ("FAIL", "fail"),
@@ -183,18 +184,15 @@ fn corner_line(page: &mut String, sides: &[CornerResult; 2]) {
         };
         let evidence = match (c.state, c.worn_probability) {
             (CornerState::Pass, _) | (_, None) => String::new(),
-            (_, Some(p)) => format!(" ({:.0} % that it is the worn one)", 100.0 * p),
+            (_, Some(p)) => format!(" ({:.0} %)", 100.0 * p),
         };
-        let sep = if i == 0 { "" } else { " · " };
-        let _ = write!(page, "{sep}{side}: <b class=\"{class}-text\">{text}</b>{evidence}");
+        let sep = if i == 0 { "" } else { ", " };
+        let _ = write!(page, "{sep}{side} <b class=\"{class}-text\">{text}</b>{evidence}");
     }
-    page.push_str("</p>");
     if sides.iter().any(|c| c.state == CornerState::Partner) {
-        page.push_str(
-            "<p class=\"small\">Partner: the axle fails and the body's roll names the other corner; this one may be \
-             worn too. Absorbers are replaced in pairs.</p>",
-        );
+        page.push_str(" (%: the roll's evidence; the partner may be worn too)");
     }
+    page.push_str(".</p>");
 }
 
 /// The fleet's percentiles of K divided by the limit, so that the threshold sits at 1.
@@ -376,7 +374,7 @@ fn chart(
     window: (f64, f64),
     y_label: &str,
 ) -> String {
-    let (w, h, left, right, top, bottom) = (640.0, 116.0, 52.0, 630.0, 6.0, 88.0);
+    let (w, h, left, right, top, bottom) = (640.0, 104.0, 52.0, 630.0, 6.0, 76.0);
     let inside: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= window.0 && t[i] <= window.1).collect();
     let peak = lines
         .iter()
@@ -499,10 +497,10 @@ fn method_section(page: &mut String, ctx: &Context<'_>) {
     };
     let _ = writeln!(
         page,
-        "<footer><p><b>Method</b>: {method}. Limits: {}.</p><p>{}</p><p>vdamp {} judges each axle's pair of \
-         dampers (both absorbers of an axle oil-empty against intact ones); a single worn absorber or partial oil \
-         loss was not validated. Limits and accuracy come from simulated crossings of the German fleet's parameter \
-         space.</p></footer>",
+        "<footer><p><b>Method</b>: {method}. Limits: {}.</p><p>{}</p><p>vdamp {}: limits and accuracy come from \
+         simulated crossings of the German fleet's parameter space. The default limits find a worn pair of an \
+         axle's absorbers, not one worn absorber; the service calibration finds most single ones too and names \
+         the corner.</p></footer>",
         escape(ctx.limits_source),
         escape(derivation_summary(ctx.derivation)),
         env!("CARGO_PKG_VERSION")

@@ -302,7 +302,7 @@ fn derive_limits(py: Python<'_>, options: Options, columns: Bound<'_, PyDict>) -
                 derivation.add_judged(
                     &spec.cases[job.case],
                     state,
-                    job.set,
+                    [job.set, spec.car_of(&job)],
                     &front,
                     &rear,
                     &floor_band_energies(&values),

@@ -19,6 +19,9 @@ pub struct LabelledCrossing {
     pub case: u8,
     /// The crossing's parameter set ([`crate::sweep::Job::set`]): the fit holds sets out, not crossings.
     pub set: usize,
+    /// The car it crossed with ([`crate::sweep::SweepSpec::car_of`]): crossings of one car pair up for the
+    /// same-car damping estimate.
+    pub car: usize,
     /// Per axle `[front, rear]` the mean share of an intact absorber's damping its two corners kept, for
     /// the damping estimate ([`super::ShareTable`]).
     pub shares: [f64; 2],
@@ -141,6 +144,7 @@ pub fn fit(
         thresholds: [0.0; 2],
         damping: None,
         sides: None,
+        same_car_damping: None,
     };
     standardise(data, &mut model);
     let folds = fold_of(data);
@@ -192,6 +196,26 @@ pub fn fit(
         super::ShareTable::new(pairs.collect())
     };
     model.damping = table(0).zip(table(1)).map(|(f, r)| [f, r]);
+    // The same-car estimate: every pair of two crossings of one car, by the mean of their held-out scores,
+    // against each of the two crossings' shares (the sweep draws an intact absorber's scatter per crossing,
+    // so the car's share is either one's, and the table keeps one crossing's spread of shares).
+    let mut order: Vec<usize> = (0..data.len()).collect();
+    order.sort_by_key(|&i| (data[i].car, i));
+    let mut pairs: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
+    for group in order.chunk_by(|&a, &b| data[a].car == data[b].car) {
+        for (k, &i) in group.iter().enumerate() {
+            for &j in &group[k + 1..] {
+                for (axle, axle_pairs) in pairs.iter_mut().enumerate() {
+                    let score = f64::midpoint(held_out[i][axle], held_out[j][axle]) - model.thresholds[axle];
+                    axle_pairs.push((score, data[i].shares[axle]));
+                    axle_pairs.push((score, data[j].shares[axle]));
+                }
+            }
+        }
+    }
+    let [front_pairs, rear_pairs] = pairs;
+    model.same_car_damping =
+        super::ShareTable::new(front_pairs).zip(super::ShareTable::new(rear_pairs)).map(|(f, r)| [f, r]);
     Ok((model, [lf, lr]))
 }
 
@@ -208,7 +232,7 @@ mod tests {
                 let features: [f64; FEATURES] = core::array::from_fn(|_| rng.uniform());
                 let case = u8::from(features[2] > 0.6) + 2 * u8::from(features[9] > 0.6);
                 let shares = [f64::from(case & 1 == 0), f64::from(case & 2 == 0)];
-                LabelledCrossing { features, case, set: i % 20, shares }
+                LabelledCrossing { features, case, set: i % 20, car: i / 4, shares }
             })
             .collect()
     }
@@ -247,6 +271,13 @@ mod tests {
         assert!(misjudged(&model, &fresh) <= 100, "{}", misjudged(&model, &fresh));
         // The held-out figures count every labelled crossing.
         assert_eq!(figures[0].intact + figures[0].degraded, 2000);
+        // The same-car tables pair the crossings of each car (four a car here): an intact axle's mean score
+        // lies low, a worn one's high.
+        let same = model.same_car_damping.as_ref().expect("cars of several crossings");
+        for table in same {
+            assert_eq!(table.shares.len(), super::super::ShareTable::BINS);
+            assert_eq!((table.at(-1e9), table.at(1e9)), ([1.0; 3], [0.0; 3]));
+        }
         let (again, _) = fit(&crossings, &Backwards, &training, FALSE_FAIL_WEIGHT).expect("all four cases");
         assert_eq!(again, model);
         // Without the both case the fit still tells the axles apart.

@@ -44,6 +44,11 @@ pub struct CombinedModel {
     /// ([`SideModel`]); absent from files whose sweep had no crossings with one worn corner.
     #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
     pub sides: Option<[SideModel; 2]>,
+    /// Per axle `[front, rear]`: the damping left on the sweep's cars by the mean held-out score of two of
+    /// their crossings, for the same-car estimate ([`CombinedModel::same_car_damping_left`]); absent from
+    /// older files.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    pub same_car_damping: Option<[ShareTable; 2]>,
 }
 
 /// The share of an intact absorber's damping that the sweep's axles kept, by their held-out score: the
@@ -143,11 +148,20 @@ impl CombinedModel {
         Some([tables[0].at(scores[0]), tables[1].at(scores[1])])
     }
 
+    /// The damping left on each axle `[front, rear]` of a car at the mean scores `[front, rear]` of two or
+    /// more of its crossings, as the sweep's cars of such mean scores over two crossings kept it (`None`
+    /// without the tables). With more than two crossings the range is that of two: on the safe side.
+    pub fn same_car_damping_left(&self, mean_scores: [f64; 2]) -> Option<[[f64; 3]; 2]> {
+        let tables = self.same_car_damping.as_ref()?;
+        Some([tables[0].at(mean_scores[0]), tables[1].at(mean_scores[1])])
+    }
+
     /// Heap bytes the model holds.
     pub fn heap_bytes(&self) -> usize {
         self.networks.capacity() * core::mem::size_of::<network::Network>()
             + self.networks.iter().map(network::Network::heap_bytes).sum::<usize>()
             + self.damping.as_ref().map_or(0, |t| t.iter().map(ShareTable::heap_bytes).sum())
+            + self.same_car_damping.as_ref().map_or(0, |t| t.iter().map(ShareTable::heap_bytes).sum())
     }
 }
 

@@ -89,14 +89,16 @@ impl LimitDerivation {
             Outcome::Judged(e) => {
                 let case = &spec.cases[row.job.case];
                 let state = spec.scenario(&row.job).damper_state;
-                self.add_judged(case, state, row.job.set, &e.front, &e.rear, &e.floor_band_energies);
+                let (set, car) = (row.job.set, spec.car_of(&row.job));
+                self.add_judged(case, state, [set, car], &e.front, &e.rear, &e.floor_band_energies);
             }
             Outcome::Refused(_) => self.add_refused(),
         }
     }
 
     /// Adds a judged crossing from its damper case and the damper states it was simulated with (the case's,
-    /// with the intact absorbers' scatter: [`SweepSpec::scenario`]), its parameter set ([`Job::set`](crate::sweep::Job::set)),
+    /// with the intact absorbers' scatter: [`SweepSpec::scenario`]), its parameter set and car
+    /// ([`Job::set`](crate::sweep::Job::set), [`SweepSpec::car_of`]),
     /// its axles' results and its floor's band energies (of the results only what
     /// [`super::csv::axle_results`] recovers from a row of `crossings.csv` is used). The paper's K is labelled
     /// by the case's [`truth`](super::DamperCase::truth) where both axles have one (both absorbers of each
@@ -107,7 +109,7 @@ impl LimitDerivation {
         &mut self,
         case: &super::DamperCase,
         damper_state: [f64; 4],
-        set: usize,
+        [set, car]: [usize; 2],
         front: &AxleResult,
         rear: &AxleResult,
         floor_band_energies: &FloorEnergies,
@@ -126,6 +128,7 @@ impl LimitDerivation {
                 features: features(front, rear, floor_band_energies),
                 case: u8::from(f) + 2 * u8::from(r),
                 set,
+                car,
                 shares: [
                     f64::midpoint(damper_state[0], damper_state[1]),
                     f64::midpoint(damper_state[2], damper_state[3]),
@@ -269,16 +272,16 @@ mod tests {
         let axle = AxleResult { k: 100.0, ..AxleResult::default() };
         let floor = FloorEnergies::default();
         let single = super::super::DamperCase::single(0);
-        d.add_judged(&single, single.states, 0, &axle, &axle, &floor);
+        d.add_judged(&single, single.states, [0, 0], &axle, &axle, &floor);
         let partial = super::super::DamperCase::partial(true, 0.4);
-        d.add_judged(&partial, partial.states, 0, &axle, &axle, &floor);
+        d.add_judged(&partial, partial.states, [0, 1], &axle, &axle, &floor);
         assert_eq!(d.kept(), [0, 0], "no K labels from a case with a partly worn axle");
         assert_eq!(d.crossings.iter().map(|c| c.case).collect::<Vec<_>>(), [1, 1], "both taught as a worn front");
         let marginal = super::super::DamperCase::partial(false, 0.7);
-        d.add_judged(&marginal, marginal.states, 0, &axle, &axle, &floor);
+        d.add_judged(&marginal, marginal.states, [0, 2], &axle, &axle, &floor);
         assert_eq!(d.crossings.len(), 2, "a rear at 70 % is neither worn nor intact");
         let rear = super::super::DamperCase::new("rear_oil_empty", [1.0, 1.0, 0.0, 0.0]);
-        d.add_judged(&rear, rear.states, 0, &axle, &axle, &floor);
+        d.add_judged(&rear, rear.states, [0, 3], &axle, &axle, &floor);
         assert_eq!(d.kept(), [1, 1]);
         assert_eq!(d.crossings.last().map(|c| c.case), Some(2));
     }

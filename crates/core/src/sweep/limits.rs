@@ -40,6 +40,12 @@ pub fn round_model(m: &CombinedModel) -> CombinedModel {
             })
         }),
         sides: m.sides.as_ref().map(|sides| sides.clone().map(|s| s.map(r))),
+        same_car_damping: m.same_car_damping.as_ref().map(|tables| {
+            tables.clone().map(|t| crate::combined::ShareTable {
+                edges: t.edges.iter().map(|&x| r(x)).collect(),
+                shares: t.shares.iter().map(|s| s.map(r)).collect(),
+            })
+        }),
     }
 }
 

@@ -410,6 +410,13 @@ impl SweepSpec {
         Job { index, set, angle, level, draw, case, speed, friction }
     }
 
+    /// The car a job crosses with: its set, angle, level, draw, case and friction, all but its speed (an
+    /// index; the jobs of one car differ in [`Job::speed`] alone). Crossings of one car pair up for the
+    /// same-car damping estimate ([`crate::combined::CombinedModel::same_car_damping`]).
+    pub fn car_of(&self, job: &Job) -> usize {
+        job.index / self.speeds_kmh.len().max(1)
+    }
+
     /// The scenario of a job, on [`SweepSpec::bump`] (under [`SweepSpec::envelope_seed`] the bump of
     /// [`SweepSpec::vehicle_and_bump`] replaces it), with the intact absorbers' scatter of the envelope.
     pub fn scenario(&self, job: &Job) -> Scenario {

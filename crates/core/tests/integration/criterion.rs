@@ -74,6 +74,7 @@ fn some_model() -> CombinedModel {
         thresholds: [0.0; 2],
         damping: None,
         sides: None,
+        same_car_damping: None,
     }
 }
 
