@@ -98,6 +98,18 @@ def test_the_built_in_service_calibration_equals_the_cli(cli: Path) -> None:
         vdamp.check(logs[0], limits="builtin:nope")
 
 
+def test_same_car_equals_the_cli(cli: Path) -> None:
+    logs = ["fixtures/corners/fl_degraded.csv", "fixtures/logs/front_degraded.csv"]
+    report = run_cli(cli, "check", "--format", "json", "--limits", "builtin:service", "--same-car", *logs)
+    ours = vdamp.check(logs, limits="builtin:service")
+    car = vdamp.same_car(ours, limits="builtin:service")
+    assert_same(car, report["same_car"], "same_car")
+    fronts = [r.front.score for r in ours if r.front is not None and r.front.score is not None]
+    assert car["crossings"] == 2 and car["front"]["score"] == pytest.approx(sum(fronts) / 2)
+    with pytest.raises(vdamp.ParameterError, match="two or more"):
+        vdamp.same_car(ours[:1], limits="builtin:service")
+
+
 def test_a_log_object_and_its_file_give_the_same_result() -> None:
     log = vdamp.read_log("fixtures/logs/front_degraded.csv")
     assert vdamp.check(log).to_dict() == vdamp.check("fixtures/logs/front_degraded.csv").to_dict()

@@ -27,6 +27,7 @@ from vdamp._vdamp import (
     esd,
     example_vehicle,
     read_log,
+    same_car,
     simulate,
 )
 from vdamp._reports import (
@@ -59,6 +60,7 @@ __all__ = [
     "example_vehicle",
     "fleet",
     "read_log",
+    "same_car",
     "simulate",
     "Records",
     "SensitivityRecords",

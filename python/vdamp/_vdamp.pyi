@@ -23,6 +23,7 @@ __all__ = [
     "Instants",
     "CheckResult",
     "check",
+    "same_car",
     "DEFAULT_LIMITS",
     "Evaluator",
     "esd",
@@ -239,6 +240,8 @@ class CheckResult:
     def frequencies(self) -> Optional[NDArray[np.float64]]: ...
     def to_dict(self) -> dict[str, Any]: ...
     def to_html(self) -> str: ...
+
+def same_car(results: Sequence[CheckResult], *, limits: _Limits = None) -> dict[str, Any]: ...
 
 @overload
 def check(  # type: ignore[overload-overlap]  # a str is an Iterable too: the first overload wins

@@ -685,13 +685,39 @@ fn check(
     Ok(PyList::new(py, results)?.into_any().unbind())
 }
 
-/// Adds the result classes, `check` and `DEFAULT_LIMITS`.
+/// The verdict on one car from two or more of its crossings' results (`vdamp check --same-car`): per axle the
+/// mean of their combined-method scores against 0, the damping estimate of the sweep's same-car pairs, and
+/// the corners; `limits` must be those the results were judged with.
+#[pyfunction]
+#[pyo3(signature = (results, *, limits = None))]
+#[allow(clippy::needless_pass_by_value)] // pyo3 passes extracted arguments by value
+fn same_car<'py>(
+    py: Python<'py>,
+    results: Vec<PyRef<'py, PyCheckResult>>,
+    limits: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let limits = self::limits(limits)?;
+    let Method::Combined(model) = judging_method(py, &limits, Some("combined"))? else {
+        return Err(parameter("same_car needs the combined method's model"));
+    };
+    let mut evaluations = Vec::with_capacity(results.len());
+    for (i, r) in results.iter().enumerate() {
+        let e = r.evaluation.ok_or_else(|| parameter(format!("results[{i}] was refused: no same-car verdict")))?;
+        evaluations.push(e);
+    }
+    let car = vdamp_core::judge::same_car(&evaluations, &model)
+        .ok_or_else(|| parameter("same_car needs two or more results, each judged by the combined method (with az)"))?;
+    crate::convert::to_python(py, &car)
+}
+
+/// Adds the result classes, `check`, `same_car` and `DEFAULT_LIMITS`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<PyAxleResult>()?;
     m.add_class::<PyInstants>()?;
     m.add_class::<PyCheckResult>()?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(same_car, m)?)?;
     m.add("DEFAULT_LIMITS", crate::convert::from_json(py, DEFAULT_LIMITS)?)?;
     Ok(())
 }

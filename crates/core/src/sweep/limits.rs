@@ -8,7 +8,7 @@ use alloc::vec::Vec;
 use core::fmt::Write as _;
 
 use super::{AxleLimit, Boxes, LimitDerivation, SweepSpec};
-use crate::combined::{CombinedModel, FEATURE_NAMES};
+use crate::combined::{CombinedModel, ShareTable, FEATURE_NAMES};
 use crate::evaluator::{Method, MethodName};
 
 /// Four significant digits, as a number (the limit file's precision: robust to last-bit differences of the
@@ -28,24 +28,22 @@ fn round_to(x: f64, decimals: usize) -> f64 {
 /// The combined model with six significant digits (the file's precision).
 pub fn round_model(m: &CombinedModel) -> CombinedModel {
     let r = |x: f64| round_to(x, 5);
+    let tables = |tables: &Option<[ShareTable; 2]>| {
+        tables.as_ref().map(|tables| {
+            tables.clone().map(|t| ShareTable {
+                edges: t.edges.iter().map(|&x| r(x)).collect(),
+                shares: t.shares.iter().map(|s| s.map(r)).collect(),
+            })
+        })
+    };
     CombinedModel {
         mean: m.mean.map(r),
         scale: m.scale.map(r),
         networks: m.networks.iter().map(|n| n.map(r)).collect(),
         thresholds: m.thresholds.map(r),
-        damping: m.damping.as_ref().map(|tables| {
-            tables.clone().map(|t| crate::combined::ShareTable {
-                edges: t.edges.iter().map(|&x| r(x)).collect(),
-                shares: t.shares.iter().map(|s| s.map(r)).collect(),
-            })
-        }),
+        damping: tables(&m.damping),
         sides: m.sides.as_ref().map(|sides| sides.clone().map(|s| s.map(r))),
-        same_car_damping: m.same_car_damping.as_ref().map(|tables| {
-            tables.clone().map(|t| crate::combined::ShareTable {
-                edges: t.edges.iter().map(|&x| r(x)).collect(),
-                shares: t.shares.iter().map(|s| s.map(r)).collect(),
-            })
-        }),
+        same_car_damping: tables(&m.same_car_damping),
     }
 }
 
