@@ -6,10 +6,11 @@
 //! sound side. An oblique crossing rolls the body too; the roll over the climb (`roll_climb_rad`,
 //! `roll_climb_peak_rad_s`) says by how much and which side climbed first, so the model can take that
 //! share out; the other axle's climb, on the same bump at the same angle, says it again without this axle's
-//! worn corner in it. A logistic regression per axle on the six values of each axle, fitted on the sweep's
-//! crossings with one worn corner, gives the probability that the left corner is the worn one. It cannot tell one worn
-//! absorber from two (both worn roll the body as little as both intact), so it names a side only as the
-//! likelier of the two.
+//! worn corner in it. A logistic regression per axle on the six values of each axle and their pairwise
+//! products (the climb's share and the coupling's sign act together), fitted on the sweep's crossings with one
+//! worn corner, gives the probability that the left corner is the worn one. It cannot tell one worn absorber
+//! from two (both worn roll the body as little as both intact), so it names a side only as the likelier of
+//! the two.
 
 use alloc::vec::Vec;
 
