@@ -359,12 +359,7 @@ pub fn same_car(evaluations: &[Evaluation], model: &CombinedModel) -> Option<Sam
         left_worn_probability: a.left_worn_probability,
         ..AxleResult::default()
     };
-    let verdict = match (front.pass, rear.pass) {
-        (true, true) => Condition::Intact,
-        (false, true) => Condition::FrontDegraded,
-        (true, false) => Condition::RearDegraded,
-        (false, false) => Condition::BothDegraded,
-    };
+    let verdict = Condition::of_axles(front.pass, rear.pass);
     Some(SameCar {
         crossings: evaluations.len(),
         verdict: verdict.name(),

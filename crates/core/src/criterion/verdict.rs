@@ -27,6 +27,16 @@ pub enum Condition {
 }
 
 impl Condition {
+    /// The verdict of an axle pair that passes (`true`) or fails as given.
+    pub fn of_axles(front_passes: bool, rear_passes: bool) -> Self {
+        match (front_passes, rear_passes) {
+            (true, true) => Condition::Intact,
+            (false, true) => Condition::FrontDegraded,
+            (true, false) => Condition::RearDegraded,
+            (false, false) => Condition::BothDegraded,
+        }
+    }
+
     /// The snake_case name used in JSON and labels.
     pub fn name(self) -> &'static str {
         match self {

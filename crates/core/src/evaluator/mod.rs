@@ -204,12 +204,7 @@ impl Evaluator {
             front.pass = !(sf > 0.0);
             rear.pass = !(sr > 0.0);
         }
-        let condition = match (front.pass, rear.pass) {
-            (true, true) => Condition::Intact,
-            (false, true) => Condition::FrontDegraded,
-            (true, false) => Condition::RearDegraded,
-            (false, false) => Condition::BothDegraded,
-        };
+        let condition = Condition::of_axles(front.pass, rear.pass);
         let kmh = m.speed_mps * 3.6;
         Evaluation {
             condition,
