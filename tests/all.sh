@@ -3,6 +3,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# A run builds from scratch: incremental compilation would only cost time, in the build and in the tests (its
+# code is slower, and the CLI's tests run two whole sweeps).
+export CARGO_INCREMENTAL=0
+
 step() { printf '\n==> %s (at %d s)\n' "$*" "$SECONDS" >&2; }
 
 step "cargo fmt --check"
@@ -15,6 +19,9 @@ step "vdamp-core without default features (no_std + alloc)"
 cargo build -p vdamp-core --no-default-features --locked
 step "cargo test"
 cargo test --workspace --locked
+# The Python tests compare with the CLI that `cargo test` built and tested (python/tests/conftest.py).
+VDAMP_CLI="$(pwd)/target/debug/vdamp"
+export VDAMP_CLI
 
 # Python: a venv of its own (target/venv, rebuilt on every run) with the package installed as the README
 # documents it, `pip install '.[plot,pandas,dask]'` (maturin, release build), plus the test tools; then the

@@ -23,12 +23,14 @@ def _at_repository_root(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
 
 @pytest.fixture(scope="session")
 def cli() -> Path:
-    """The `vdamp` binary: ``$VDAMP_CLI``, else ``cargo build -p vdamp-cli`` (a no-op after ``cargo test``)."""
+    """The `vdamp` binary: ``$VDAMP_CLI``, else the one ``cargo test --workspace`` builds for the CLI's tests
+    (asked of cargo with ``--no-run``: a no-op after ``cargo test``, where ``cargo build -p vdamp-cli`` would
+    build the crates again with other features and without the test profile's optimisation)."""
     given = os.environ.get("VDAMP_CLI")
     if given:
         return Path(given)
     out = subprocess.run(
-        ["cargo", "build", "--locked", "-p", "vdamp-cli", "--message-format=json-render-diagnostics"],
+        ["cargo", "test", "--workspace", "--locked", "--no-run", "--message-format=json-render-diagnostics"],
         cwd=ROOT,
         check=True,
         capture_output=True,
@@ -36,8 +38,9 @@ def cli() -> Path:
     ).stdout
     for line in out.splitlines():
         message = json.loads(line)
-        if message.get("reason") == "compiler-artifact" and message.get("executable"):
-            if Path(message["executable"]).name == "vdamp":
+        target = message.get("target", {})
+        if message.get("reason") == "compiler-artifact" and target.get("kind") == ["bin"]:
+            if target.get("name") == "vdamp" and not message["profile"]["test"]:
                 return Path(message["executable"])
     raise RuntimeError("cargo built no `vdamp` binary")
 
