@@ -17,11 +17,8 @@ step "cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 step "vdamp-core without default features (no_std + alloc)"
 cargo build -p vdamp-core --no-default-features --locked
-step "cargo test (for this processor: the compiled-in limits were made by a baseline build)"
-# Built for this machine's vector instructions: the two sweeps that must regenerate the compiled-in limits byte
-# for byte run faster, and pass only if the wider instructions change no result; the Python tests below compare
-# the baseline-built wheel with this CLI.
-RUSTFLAGS="-C target-cpu=native" cargo test --workspace --locked
+step "cargo test"
+cargo test --workspace --locked
 # The Python tests compare with the CLI that `cargo test` built and tested (python/tests/conftest.py).
 VDAMP_CLI="$(pwd)/target/debug/vdamp"
 export VDAMP_CLI
