@@ -937,7 +937,7 @@ fn check_writes_an_inspection_report_per_log() {
     assert!(intact.contains("class=\"verdict pass\"") && intact.contains(">PASS<"));
     let refused = std::fs::read_to_string(dir.join("too_fast.html")).unwrap();
     assert!(refused.contains(">NO VERDICT<") && refused.contains("Too fast: 16.0 km/h"), "{refused}");
-    assert!(refused.contains("What to do: drive over the bump again, steadily at 7–9 km/h."));
+    assert!(refused.contains("What to do: drive over the bump again, square on and steadily at 7–9 km/h."));
     // The paper's method puts K against its limit on the scale.
     let paper = tmp("paper-report.html");
     let run = vdamp_at_root(&[

@@ -516,7 +516,7 @@ fn derivation_summary(derivation: &str) -> &str {
 fn next_step(reason: &str) -> &'static str {
     let r = reason.to_ascii_lowercase();
     if r.contains("too slow") || r.contains("too fast") || r.contains("drive again") {
-        "drive over the bump again, steadily at 7–9 km/h."
+        "drive over the bump again, square on and steadily at 7–9 km/h."
     } else if r.contains("accel-unit") || r.contains("gyro-unit") || r.contains("--columns") {
         "run the check again with the option the message names."
     } else if r.contains("mount") || r.contains("upside") || r.contains("axis") || r.contains("clipped") {
@@ -574,6 +574,8 @@ mod tests {
     #[test]
     fn refusals_say_what_to_do() {
         assert!(next_step("too fast: 16.0 km/h, where the method judges 5–15 km/h").contains("7–9 km/h"));
+        let one_axle = crate::criterion::Refusal::OnlyOneAxle.to_string();
+        assert!(next_step(&one_axle).contains("square on"), "{one_axle}");
         assert!(next_step("the rear axle's oscillation range needs the log to run to 6.59 s, it ends at 6.54 s")
             .contains("3 s"));
     }

@@ -49,12 +49,13 @@ pub enum Refusal {
     /// The first excursion is nose-down: axes inverted, or the car reversed over the bump.
     #[error("the first pitch excursion is nose-down: is the box's pitch axis inverted, or did the car reverse?")]
     WrongDirection,
-    /// The front axle was found but not the rear axle.
-    #[error("only one axle found: no rear-axle crossing within the wheelbase's time window")]
+    /// The front axle was found but not the rear axle. A drive again square on finds it (the re-drive study in
+    /// `docs/validation.md`).
+    #[error("only one axle found: no rear-axle crossing within the wheelbase's time window; drive again square on at 7–9 km/h")]
     OnlyOneAxle,
     /// The crossing speed is outside the method's range: too slow or too fast.
     #[error(
-        "{}: {speed_kmh:.1} km/h, where the method judges {min_kmh}–{max_kmh} km/h; drive again at 7–9 km/h",
+        "{}: {speed_kmh:.1} km/h, where the method judges {min_kmh}–{max_kmh} km/h; drive again square on at 7–9 km/h",
         if speed_kmh < min_kmh { "too slow" } else { "too fast" }
     )]
     SpeedOutOfRange {
