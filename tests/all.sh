@@ -19,9 +19,6 @@ step "vdamp-core without default features (no_std + alloc)"
 cargo build -p vdamp-core --no-default-features --locked
 step "cargo test"
 cargo test --workspace --locked
-# The Python tests compare with the CLI that `cargo test` built and tested (python/tests/conftest.py).
-VDAMP_CLI="$(pwd)/target/debug/vdamp"
-export VDAMP_CLI
 
 # Python: a venv of its own (target/venv, rebuilt on every run) with the package installed as the README
 # documents it, `pip install '.[plot,pandas,dask]'` (maturin, release build), plus the test tools; then the

@@ -6,10 +6,34 @@
 //! `-- axle_pairs 7002 2000` for `vdamp simulate --random 2000 --seed 7002 --mix axle_pairs`.
 use std::collections::BTreeMap;
 
-use vdamp_core::criterion::CriterionConfig;
+use vdamp_core::criterion::{CriterionConfig, Evaluation, Refusal};
 use vdamp_core::evaluator::Evaluator;
-use vdamp_core::validation::{random_case_in, Mix};
+use vdamp_core::validation::{random_case_in, Case, Mix};
 use vdamp_core::{SensorModel, Simulation};
+
+/// The three re-drives of the refused cars of one condition, at one angle.
+#[derive(Default)]
+struct Redrives {
+    judged: usize,
+    cars_never_judged: usize,
+    judged_right: usize,
+}
+
+/// One condition's cases.
+#[derive(Default)]
+struct Tally {
+    cases: usize,
+    refused: usize,
+    /// At the drawn angle, and square on.
+    redrives: [Redrives; 2],
+}
+
+fn judge(evaluator: &mut Evaluator, case: &Case) -> Result<Evaluation, Refusal> {
+    let samples = Simulation::new(&case.vehicle, &case.scenario, &case.sensor)
+        .and_then(|sim| sim.run_to_vec())
+        .expect("a validation case simulates");
+    evaluator.evaluate(&samples, case.vehicle.wheelbase_m)
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -23,24 +47,16 @@ fn main() {
         .expect("the compiled-in limits");
     let mut evaluator = Evaluator::new(CriterionConfig::default(), file.limits(), 6000);
     evaluator.set_method(file.method(None).expect("the file's method"));
-    // Per condition: cases, refused as drawn; then for the drawn angle and for square on, of those refused:
-    // re-drives judged (of 3 each), cars with no re-drive judged, re-drives judged right.
-    let mut tally: BTreeMap<&str, [usize; 8]> = BTreeMap::new();
+    let mut tally: BTreeMap<&str, Tally> = BTreeMap::new();
     for index in 0..n {
         let case = random_case_in(mix, seed, index);
         let row = tally.entry(case.name).or_default();
-        row[0] += 1;
-        let judge = |evaluator: &mut Evaluator, case: &vdamp_core::validation::Case| {
-            let samples = Simulation::new(&case.vehicle, &case.scenario, &case.sensor)
-                .and_then(|sim| sim.run_to_vec())
-                .expect("a validation case simulates");
-            evaluator.evaluate(&samples, case.vehicle.wheelbase_m)
-        };
+        row.cases += 1;
         if judge(&mut evaluator, &case).is_ok() {
             continue;
         }
-        row[1] += 1;
-        for (group, angle_deg) in [case.scenario.angle_deg, 90.0].into_iter().enumerate() {
+        row.refused += 1;
+        for (redrives, angle_deg) in row.redrives.iter_mut().zip([case.scenario.angle_deg, 90.0]) {
             let mut judged = 0;
             for (k, speed_kmh) in [7.0, 8.0, 9.0].into_iter().enumerate() {
                 let mut again = case.clone();
@@ -50,19 +66,26 @@ fn main() {
                 again.sensor = SensorModel::envelope(seed ^ (index << 8) ^ k as u64);
                 if let Ok(e) = judge(&mut evaluator, &again) {
                     judged += 1;
-                    row[4 + 3 * group] += usize::from(e.condition == case.condition);
+                    redrives.judged_right += usize::from(e.condition == case.condition);
                 }
             }
-            row[2 + 3 * group] += judged;
-            row[3 + 3 * group] += usize::from(judged == 0);
+            redrives.judged += judged;
+            redrives.cars_never_judged += usize::from(judged == 0);
         }
     }
     println!("set {seed} ({}), {n} cases, judged by the built-in default limits", mix.name());
     println!("re-driven at 7, 8 and 9 km/h: judged (of 3 per car) / cars with none judged / judged right, at the drawn angle | square on");
     println!("{:<16} {:>6} {:>8} {:>26} | {:<26}", "condition", "cases", "refused", "drawn angle", "square on");
     for (name, t) in &tally {
-        let group =
-            |g: usize| format!("{}/{} {} {}/{}", t[2 + 3 * g], 3 * t[1], t[3 + 3 * g], t[4 + 3 * g], t[2 + 3 * g]);
-        println!("{name:<16} {:>6} {:>8} {:>26} | {:<26}", t[0], t[1], group(0), group(1));
+        let group = |r: &Redrives| {
+            format!("{}/{} {} {}/{}", r.judged, 3 * t.refused, r.cars_never_judged, r.judged_right, r.judged)
+        };
+        println!(
+            "{name:<16} {:>6} {:>8} {:>26} | {:<26}",
+            t.cases,
+            t.refused,
+            group(&t.redrives[0]),
+            group(&t.redrives[1])
+        );
     }
 }

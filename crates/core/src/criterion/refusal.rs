@@ -2,6 +2,10 @@
 
 use crate::math::G;
 
+/// What a refusal of the rear arrival asks for: a drive that pairs the axles, which every refused car of the
+/// re-drive study got (`docs/validation.md`, Refusals).
+const REDRIVE: &str = "drive again square on at 7–9 km/h";
+
 /// Why a log cannot be judged. Refusing is always better than guessing.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -51,11 +55,11 @@ pub enum Refusal {
     WrongDirection,
     /// The front axle was found but not the rear axle. A drive again square on finds it (the re-drive study in
     /// `docs/validation.md`).
-    #[error("only one axle found: no rear-axle crossing within the wheelbase's time window; drive again square on at 7–9 km/h")]
+    #[error("only one axle found: no rear-axle crossing within the wheelbase's time window; {REDRIVE}")]
     OnlyOneAxle,
     /// The crossing speed is outside the method's range: too slow or too fast.
     #[error(
-        "{}: {speed_kmh:.1} km/h, where the method judges {min_kmh}–{max_kmh} km/h; drive again square on at 7–9 km/h",
+        "{}: {speed_kmh:.1} km/h, where the method judges {min_kmh}–{max_kmh} km/h; {REDRIVE}",
         if speed_kmh < min_kmh { "too slow" } else { "too fast" }
     )]
     SpeedOutOfRange {
