@@ -95,15 +95,37 @@ fn combined_model() -> vdamp_core::combined::CombinedModel {
     }
 }
 
-/// `evaluate_crossing` judged by the combined method (the default), its ten networks included.
-#[divan::bench]
-fn evaluate_crossing_combined(bencher: Bencher) {
+/// The hot loops' instructions: `"baseline"` (SSE2) or `"wide"` (AVX2 where the processor has it), with the
+/// same bits either way ([`vdamp_core::vector`]).
+const PATHS: [&str; 2] = ["baseline", "wide"];
+
+/// `evaluate_crossing` judged by the combined method (the default), its ten networks included, on each path.
+#[divan::bench(args = PATHS)]
+fn evaluate_crossing_combined(bencher: Bencher, path: &str) {
     use vdamp_core::criterion::{CriterionConfig, Limits};
     use vdamp_core::evaluator::{Evaluator, Method};
     let (samples, l) = standard_crossing();
     let mut ev = Evaluator::new(CriterionConfig::default(), Limits { front: 263.0, rear: 594.0 }, 2000);
     ev.set_method(Method::Combined(combined_model()));
+    vdamp_core::vector::set_baseline_only(path == "baseline");
     bencher.bench_local(|| ev.evaluate(black_box(&samples), l).expect("judged"));
+    vdamp_core::vector::set_baseline_only(false);
+}
+
+/// Training one of the combined method's networks as the sweep does (its batch, step and decay), for 3
+/// epochs over 2000 random crossings, on each path.
+#[divan::bench(args = PATHS, sample_count = 10)]
+fn train_network_2000_crossings_3_epochs(bencher: Bencher, path: &str) {
+    use vdamp_core::combined::fit::TRAINING;
+    use vdamp_core::combined::network::{train, Training, CASES};
+    use vdamp_core::combined::FEATURES;
+    let mut rng = vdamp_core::rng::Rng::new(7);
+    let data: Vec<([f64; FEATURES], usize)> =
+        (0..2000).map(|i| (core::array::from_fn(|_| rng.range(-2.0, 2.0)), i % CASES)).collect();
+    let training = Training { epochs: 3, ..TRAINING };
+    vdamp_core::vector::set_baseline_only(path == "baseline");
+    bencher.bench_local(|| train(data.len(), |i| data[i], black_box(&training)));
+    vdamp_core::vector::set_baseline_only(false);
 }
 
 /// Streaming: pushing a whole 8 s crossing one sample at a time (divide by 801 for the mean per push).

@@ -36,6 +36,7 @@ pub mod sim;
 pub mod sweep;
 pub mod threshold;
 pub mod validation;
+pub mod vector;
 pub mod vehicle;
 
 pub use error::{Error, Result};

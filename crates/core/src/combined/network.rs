@@ -85,6 +85,7 @@ fn weight_at(u: usize, i: usize) -> usize {
 }
 
 /// `W₁` row by row (`rows[u·FEATURES + i]`) into `blocks`, laid out as a [`Network`] holds it ([`weight_at`]).
+#[inline(always)]
 fn store_rows(rows: &[f64], blocks: &mut [f64]) {
     for (u, row) in rows.chunks_exact(FEATURES).enumerate() {
         for (i, &w) in row.iter().enumerate() {
@@ -138,6 +139,12 @@ impl Network {
 
     /// The four cases' logits of standardised features `x`.
     pub fn logits(&self, x: &[f64; FEATURES]) -> [f64; CASES] {
+        logits(self, x)
+    }
+
+    /// [`Network::logits`], inlined into each compilation of [`logits`].
+    #[inline(always)]
+    fn logits_inline(&self, x: &[f64; FEATURES]) -> [f64; CASES] {
         let mut a = [0.0; HIDDEN];
         self.hidden_sums(x, &mut a);
         let mut z = self.output_biases;
@@ -154,6 +161,7 @@ impl Network {
     /// The hidden units' inputs `W₁·x + b₁`, into `a`. Each sum runs over the features in order from −0.0
     /// (as `Iterator::sum` would, so it has that sum's bits); the [`INFERENCE_BLOCK`] sums of a block of units
     /// advance side by side, in vector instructions.
+    #[inline(always)]
     fn hidden_sums(&self, x: &[f64; FEATURES], a: &mut [f64; HIDDEN]) {
         for (block, weights) in self.hidden_weights.chunks_exact(FEATURES * INFERENCE_BLOCK).enumerate() {
             let mut sums = [-0.0_f64; INFERENCE_BLOCK];
@@ -232,9 +240,17 @@ fn ln_sum(a: f64, b: f64) -> f64 {
     m + libm::log(power(a - m) + power(b - m))
 }
 
+crate::vector::dispatch! {
+    /// [`Network::logits`] for the processor's vector width.
+    fn logits(net: &Network, x: &[f64; FEATURES]) -> [f64; CASES] {
+        net.logits_inline(x)
+    }
+}
+
 /// The dot products of the four consecutive rows of `rows` (each as long as `x`) with `x`. Each is summed in
 /// order from −0.0, as `Iterator::sum` does, so each has the bits of its own sum; the four advance side by
 /// side, which keeps the processor busy where one sum waits on each addition.
+#[inline(always)]
 fn dot4(rows: &[f64], x: &[f64]) -> [f64; 4] {
     let n = x.len();
     let (r0, rest) = rows.split_at(n);
@@ -263,6 +279,7 @@ const _: () = assert!(HIDDEN % INFERENCE_BLOCK == 0 && INFERENCE_BLOCK % UNIT_BL
 /// runs over the features in order from −0.0, as [`Network::hidden_sums`] does, so each has its bits; the
 /// 16 sums of one block of units advance side by side (a sum's additions wait on each other, 16 at once
 /// keep the processor busy).
+#[inline(always)]
 fn hidden_sums_pair(columns: &[f64], biases: &[f64], x: [&[f64; FEATURES]; 2], a: [&mut [f64; HIDDEN]; 2]) {
     let [a0, a1] = a;
     for block in 0..HIDDEN / UNIT_BLOCK {
@@ -305,115 +322,117 @@ const ADAM_BETA1: f64 = 0.9;
 const ADAM_BETA2: f64 = 0.999;
 const ADAM_EPSILON: f64 = 1e-8;
 
-/// Trains a network on `n` crossings: `example(i)` is crossing `i`'s standardised features and case
-/// (`< CASES`). The weights start uniform within `±√(6 / fan-in)` (He's scale for rectified units), the
-/// biases at 0; each epoch visits the crossings in a fresh shuffled order.
-///
-/// # Panics
-/// If `n` is 0 or a case is not below [`CASES`] (the caller's invariants).
-pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), training: &Training) -> Network {
-    assert!(n > 0, "a network needs crossings to learn from");
-    let mut rng = crate::rng::Rng::new(training.seed);
-    let mut uniform = |limit: f64| limit * (2.0 * rng.uniform() - 1.0);
-    let hidden_limit = libm::sqrt(6.0 / FEATURES as f64);
-    let output_limit = libm::sqrt(6.0 / HIDDEN as f64);
-    let mut net = Network {
-        hidden_weights: into_blocks((0..HIDDEN * FEATURES).map(|_| uniform(hidden_limit)).collect()),
-        hidden_biases: alloc::vec![0.0; HIDDEN],
-        output_weights: (0..CASES * HIDDEN).map(|_| uniform(output_limit)).collect(),
-        output_biases: [0.0; CASES],
-    };
-    let mut gradient = Network::zeros();
-    let mut first_moment = Network::zeros();
-    let mut second_moment = Network::zeros();
-    let mut order: Vec<usize> = (0..n).collect();
-    let decay = training.weight_decay / n as f64;
-    let mut steps = 0_i32;
-    // The hidden weights' gradient row by row, as a crossing's contributions run, stored for the step.
-    let mut hidden_gradient = alloc::vec![0.0; HIDDEN * FEATURES];
-    let mut pair = [[0.0; HIDDEN]; 2];
-    let mut h = [0.0; HIDDEN];
-    for _ in 0..training.epochs {
-        for i in (1..n).rev() {
-            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
-            order.swap(i, j);
-        }
-        for batch in order.chunks(training.batch) {
-            for part in gradient.parts_mut().into_iter().chain([&mut hidden_gradient[..]]) {
-                part.fill(0.0);
+crate::vector::dispatch! {
+    /// Trains a network on `n` crossings: `example(i)` is crossing `i`'s standardised features and case
+    /// (`< CASES`). The weights start uniform within `±√(6 / fan-in)` (He's scale for rectified units), the
+    /// biases at 0; each epoch visits the crossings in a fresh shuffled order.
+    ///
+    /// # Panics
+    /// If `n` is 0 or a case is not below [`CASES`] (the caller's invariants).
+    pub fn train(n: usize, example: impl Fn(usize) -> ([f64; FEATURES], usize), training: &Training) -> Network {
+        assert!(n > 0, "a network needs crossings to learn from");
+        let mut rng = crate::rng::Rng::new(training.seed);
+        let mut uniform = |limit: f64| limit * (2.0 * rng.uniform() - 1.0);
+        let hidden_limit = libm::sqrt(6.0 / FEATURES as f64);
+        let output_limit = libm::sqrt(6.0 / HIDDEN as f64);
+        let mut net = Network {
+            hidden_weights: into_blocks((0..HIDDEN * FEATURES).map(|_| uniform(hidden_limit)).collect()),
+            hidden_biases: alloc::vec![0.0; HIDDEN],
+            output_weights: (0..CASES * HIDDEN).map(|_| uniform(output_limit)).collect(),
+            output_biases: [0.0; CASES],
+        };
+        let mut gradient = Network::zeros();
+        let mut first_moment = Network::zeros();
+        let mut second_moment = Network::zeros();
+        let mut order: Vec<usize> = (0..n).collect();
+        let decay = training.weight_decay / n as f64;
+        let mut steps = 0_i32;
+        // The hidden weights' gradient row by row, as a crossing's contributions run, stored for the step.
+        let mut hidden_gradient = alloc::vec![0.0; HIDDEN * FEATURES];
+        let mut pair = [[0.0; HIDDEN]; 2];
+        let mut h = [0.0; HIDDEN];
+        for _ in 0..training.epochs {
+            for i in (1..n).rev() {
+                let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+                order.swap(i, j);
             }
-            let share = 1.0 / batch.len() as f64;
-            let mut examples = batch.iter().map(|&i| example(i));
-            while let Some(first) = examples.next() {
-                let second = examples.next();
-                let [p0, p1] = &mut pair;
-                hidden_sums_pair(
-                    &net.hidden_weights,
-                    &net.hidden_biases,
-                    [&first.0, second.as_ref().map_or(&first.0, |s| &s.0)],
-                    [p0, p1],
-                );
-                for (slot, (x, case)) in core::iter::once(first).chain(second).enumerate() {
-                    let a = &pair[slot];
-                    for (hu, au) in h.iter_mut().zip(a) {
-                        *hu = au.max(0.0);
-                    }
-                    let mut z = net.output_biases;
-                    for (zc, sum) in z.iter_mut().zip(dot4(&net.output_weights, &h)) {
-                        *zc += sum;
-                    }
-                    let top = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    let e = z.map(|zc| libm::exp(zc - top));
-                    let total: f64 = e.iter().sum();
-                    // The cross-entropy's gradient by the logits, this crossing's share of the batch mean.
-                    let dz: [f64; CASES] =
-                        core::array::from_fn(|c| (e[c] / total - if c == case { 1.0 } else { 0.0 }) * share);
-                    for c in 0..CASES {
-                        gradient.output_biases[c] += dz[c];
-                        let row = &mut gradient.output_weights[c * HIDDEN..(c + 1) * HIDDEN];
-                        for (g, hu) in row.iter_mut().zip(&h) {
-                            *g += dz[c] * hu;
+            for batch in order.chunks(training.batch) {
+                for part in gradient.parts_mut().into_iter().chain([&mut hidden_gradient[..]]) {
+                    part.fill(0.0);
+                }
+                let share = 1.0 / batch.len() as f64;
+                let mut examples = batch.iter().map(|&i| example(i));
+                while let Some(first) = examples.next() {
+                    let second = examples.next();
+                    let [p0, p1] = &mut pair;
+                    hidden_sums_pair(
+                        &net.hidden_weights,
+                        &net.hidden_biases,
+                        [&first.0, second.as_ref().map_or(&first.0, |s| &s.0)],
+                        [p0, p1],
+                    );
+                    for (slot, (x, case)) in core::iter::once(first).chain(second).enumerate() {
+                        let a = &pair[slot];
+                        for (hu, au) in h.iter_mut().zip(a) {
+                            *hu = au.max(0.0);
                         }
-                    }
-                    for u in 0..HIDDEN {
-                        if a[u] <= 0.0 {
-                            continue;
+                        let mut z = net.output_biases;
+                        for (zc, sum) in z.iter_mut().zip(dot4(&net.output_weights, &h)) {
+                            *zc += sum;
                         }
-                        let da: f64 = (0..CASES).map(|c| net.output_weights[c * HIDDEN + u] * dz[c]).sum();
-                        gradient.hidden_biases[u] += da;
-                        let row = &mut hidden_gradient[u * FEATURES..(u + 1) * FEATURES];
-                        for (g, xi) in row.iter_mut().zip(&x) {
-                            *g += da * xi;
+                        let top = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                        let e = z.map(|zc| libm::exp(zc - top));
+                        let total: f64 = e.iter().sum();
+                        // The cross-entropy's gradient by the logits, this crossing's share of the batch mean.
+                        let dz: [f64; CASES] =
+                            core::array::from_fn(|c| (e[c] / total - if c == case { 1.0 } else { 0.0 }) * share);
+                        for c in 0..CASES {
+                            gradient.output_biases[c] += dz[c];
+                            let row = &mut gradient.output_weights[c * HIDDEN..(c + 1) * HIDDEN];
+                            for (g, hu) in row.iter_mut().zip(&h) {
+                                *g += dz[c] * hu;
+                            }
+                        }
+                        for u in 0..HIDDEN {
+                            if a[u] <= 0.0 {
+                                continue;
+                            }
+                            let da: f64 = (0..CASES).map(|c| net.output_weights[c * HIDDEN + u] * dz[c]).sum();
+                            gradient.hidden_biases[u] += da;
+                            let row = &mut hidden_gradient[u * FEATURES..(u + 1) * FEATURES];
+                            for (g, xi) in row.iter_mut().zip(&x) {
+                                *g += da * xi;
+                            }
                         }
                     }
                 }
-            }
-            store_rows(&hidden_gradient, &mut gradient.hidden_weights);
-            for (g, w) in gradient.hidden_weights.iter_mut().zip(&net.hidden_weights) {
-                *g += decay * w;
-            }
-            for (g, w) in gradient.output_weights.iter_mut().zip(&net.output_weights) {
-                *g += decay * w;
-            }
-            steps += 1;
-            let step = training.learning_rate * libm::sqrt(1.0 - libm::pow(ADAM_BETA2, f64::from(steps)))
-                / (1.0 - libm::pow(ADAM_BETA1, f64::from(steps)));
-            for (((w, g), m), v) in net
-                .parts_mut()
-                .into_iter()
-                .zip(gradient.parts())
-                .zip(first_moment.parts_mut())
-                .zip(second_moment.parts_mut())
-            {
-                for (((w, g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
-                    *m = ADAM_BETA1 * *m + (1.0 - ADAM_BETA1) * g;
-                    *v = ADAM_BETA2 * *v + (1.0 - ADAM_BETA2) * g * g;
-                    *w -= step * *m / (libm::sqrt(*v) + ADAM_EPSILON);
+                store_rows(&hidden_gradient, &mut gradient.hidden_weights);
+                for (g, w) in gradient.hidden_weights.iter_mut().zip(&net.hidden_weights) {
+                    *g += decay * w;
+                }
+                for (g, w) in gradient.output_weights.iter_mut().zip(&net.output_weights) {
+                    *g += decay * w;
+                }
+                steps += 1;
+                let step = training.learning_rate * libm::sqrt(1.0 - libm::pow(ADAM_BETA2, f64::from(steps)))
+                    / (1.0 - libm::pow(ADAM_BETA1, f64::from(steps)));
+                for (((w, g), m), v) in net
+                    .parts_mut()
+                    .into_iter()
+                    .zip(gradient.parts())
+                    .zip(first_moment.parts_mut())
+                    .zip(second_moment.parts_mut())
+                {
+                    for (((w, g), m), v) in w.iter_mut().zip(g).zip(m.iter_mut()).zip(v.iter_mut()) {
+                        *m = ADAM_BETA1 * *m + (1.0 - ADAM_BETA1) * g;
+                        *v = ADAM_BETA2 * *v + (1.0 - ADAM_BETA2) * g * g;
+                        *w -= step * *m / (libm::sqrt(*v) + ADAM_EPSILON);
+                    }
                 }
             }
         }
+        net
     }
-    net
 }
 
 #[cfg(test)]
@@ -450,6 +469,27 @@ mod tests {
         assert!(wrong(1) < 100, "rear misjudged {} of 2000", wrong(1));
         // The same seed trains the same network, bit for bit.
         assert_eq!(train(data.len(), |i| data[i], &training), net);
+    }
+
+    #[test]
+    fn both_vector_widths_train_and_infer_with_the_same_bits() {
+        let data = example_data(900);
+        let training = Training { epochs: 3, batch: 64, learning_rate: 3e-3, weight_decay: 1.0, seed: 5 };
+        let run = |baseline_only: bool| {
+            crate::vector::set_baseline_only(baseline_only);
+            let net = train(data.len(), |i| data[i], &training);
+            let logits: Vec<[f64; CASES]> = data.iter().map(|(x, _)| net.logits(x)).collect();
+            crate::vector::set_baseline_only(false);
+            (net, logits)
+        };
+        let (baseline, wide) = (run(true), run(false));
+        // Bit for bit: `==` on f64 would let −0.0 pass for 0.0.
+        let bits = |(net, logits): &(Network, Vec<[f64; CASES]>)| {
+            let weights = net.parts().into_iter().flatten().map(|w| w.to_bits());
+            weights.chain(logits.iter().flatten().map(|z| z.to_bits())).collect::<Vec<u64>>()
+        };
+        // (On a processor without AVX2 both runs take the baseline path.)
+        assert_eq!(bits(&baseline), bits(&wide));
     }
 
     #[test]
