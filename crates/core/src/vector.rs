@@ -36,7 +36,8 @@ fn detected() -> bool {
 }
 
 /// Defines `$name`, which runs `$body` (calls of `#[inline(always)]` functions) compiled for AVX2 when
-/// [`wide`] says so, else compiled for the baseline.
+/// [`wide`] says so, else compiled for the baseline. In `$body`, the constant `WIDE` says which of the two it
+/// is (a block size to fit the registers, for example); each compilation keeps the bits of the other.
 macro_rules! dispatch {
     ($(#[$attr:meta])* $vis:vis fn $name:ident ($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
         $(#[$attr])*
@@ -44,14 +45,22 @@ macro_rules! dispatch {
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             {
                 #[target_feature(enable = "avx2")]
-                fn wide($($arg: $ty),*) $(-> $ret)? $body
+                fn wide($($arg: $ty),*) $(-> $ret)? {
+                    #[allow(dead_code)]
+                    const WIDE: bool = true;
+                    $body
+                }
                 if $crate::vector::wide() {
                     // SAFETY: `wide()` is true only where the processor has AVX2.
                     #[allow(unsafe_code)]
                     return unsafe { wide($($arg),*) };
                 }
             }
-            $body
+            {
+                #[allow(dead_code)]
+                const WIDE: bool = false;
+                $body
+            }
         }
     };
 }

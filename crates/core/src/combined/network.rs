@@ -266,36 +266,49 @@ fn dot4(rows: &[f64], x: &[f64]) -> [f64; 4] {
     sums
 }
 
-/// Hidden units summed side by side in training's forward pass ([`hidden_sums_pair`]).
-const UNIT_BLOCK: usize = 8;
+/// Hidden units summed side by side in training's forward pass ([`hidden_sums_pair`]), per crossing: with two
+/// crossings, 16 sums in eight baseline (SSE2) registers, or 32 sums in eight AVX2 registers (16 units in
+/// SSE2's would spill). A sum's additions wait on each other; eight registers of them keep the processor busy.
+const fn unit_block(wide: bool) -> usize {
+    if wide {
+        16
+    } else {
+        8
+    }
+}
 
 /// Hidden units summed side by side in inference's forward pass ([`Network::hidden_sums`]): eight vector
 /// registers of sums, enough to hide an addition's latency behind the others.
 const INFERENCE_BLOCK: usize = 16;
 
-const _: () = assert!(HIDDEN % INFERENCE_BLOCK == 0 && INFERENCE_BLOCK % UNIT_BLOCK == 0);
+const _: () = assert!(HIDDEN % INFERENCE_BLOCK == 0 && INFERENCE_BLOCK % unit_block(false) == 0);
+const _: () = assert!(INFERENCE_BLOCK % unit_block(true) == 0);
 
 /// The hidden units' inputs `W₁·x + b₁` of two crossings, from the weights as a [`Network`] holds them. Each sum
 /// runs over the features in order from −0.0, as [`Network::hidden_sums`] does, so each has its bits; the
-/// 16 sums of one block of units advance side by side (a sum's additions wait on each other, 16 at once
-/// keep the processor busy).
+/// `UNITS` sums of one block of units advance side by side for each crossing ([`unit_block`]).
 #[inline(always)]
-fn hidden_sums_pair(columns: &[f64], biases: &[f64], x: [&[f64; FEATURES]; 2], a: [&mut [f64; HIDDEN]; 2]) {
+fn hidden_sums_pair<const UNITS: usize>(
+    columns: &[f64],
+    biases: &[f64],
+    x: [&[f64; FEATURES]; 2],
+    a: [&mut [f64; HIDDEN]; 2],
+) {
     let [a0, a1] = a;
-    for block in 0..HIDDEN / UNIT_BLOCK {
-        let (mut s0, mut s1) = ([-0.0_f64; UNIT_BLOCK], [-0.0_f64; UNIT_BLOCK]);
-        let (weights, half) = (block * UNIT_BLOCK / INFERENCE_BLOCK, block * UNIT_BLOCK % INFERENCE_BLOCK);
+    for block in 0..HIDDEN / UNITS {
+        let (mut s0, mut s1) = ([-0.0_f64; UNITS], [-0.0_f64; UNITS]);
+        let (weights, half) = (block * UNITS / INFERENCE_BLOCK, block * UNITS % INFERENCE_BLOCK);
         let weights = &columns[weights * FEATURES * INFERENCE_BLOCK..(weights + 1) * FEATURES * INFERENCE_BLOCK];
         for (i, units) in weights.chunks_exact(INFERENCE_BLOCK).enumerate() {
-            let w: &[f64; UNIT_BLOCK] = units[half..half + UNIT_BLOCK].try_into().expect("a block of units");
+            let w: &[f64; UNITS] = units[half..half + UNITS].try_into().expect("a block of units");
             let (x0, x1) = (x[0][i], x[1][i]);
-            for j in 0..UNIT_BLOCK {
+            for j in 0..UNITS {
                 s0[j] += w[j] * x0;
                 s1[j] += w[j] * x1;
             }
         }
-        for j in 0..UNIT_BLOCK {
-            let u = block * UNIT_BLOCK + j;
+        for j in 0..UNITS {
+            let u = block * UNITS + j;
             a0[u] = biases[u] + s0[j];
             a1[u] = biases[u] + s1[j];
         }
@@ -365,7 +378,7 @@ crate::vector::dispatch! {
                 while let Some(first) = examples.next() {
                     let second = examples.next();
                     let [p0, p1] = &mut pair;
-                    hidden_sums_pair(
+                    hidden_sums_pair::<{ unit_block(WIDE) }>(
                         &net.hidden_weights,
                         &net.hidden_biases,
                         [&first.0, second.as_ref().map_or(&first.0, |s| &s.0)],
@@ -500,12 +513,22 @@ mod tests {
             |i| data[i],
             &Training { epochs: 2, batch: 2, learning_rate: 1e-2, weight_decay: 1.0, seed: 5 },
         );
-        let (mut a0, mut a1) = ([0.0; HIDDEN], [0.0; HIDDEN]);
-        hidden_sums_pair(&net.hidden_weights, &net.hidden_biases, [&data[1].0, &data[2].0], [&mut a0, &mut a1]);
-        for (x, a) in [(&data[1].0, a0), (&data[2].0, a1)] {
-            let mut want = [0.0; HIDDEN];
-            net.hidden_sums(x, &mut want);
-            assert_eq!(a.map(f64::to_bits), want.map(f64::to_bits));
+        let pair = |wide: bool| {
+            let (mut a0, mut a1) = ([0.0; HIDDEN], [0.0; HIDDEN]);
+            let (weights, biases, x) = (&net.hidden_weights, &net.hidden_biases, [&data[1].0, &data[2].0]);
+            if wide {
+                hidden_sums_pair::<{ unit_block(true) }>(weights, biases, x, [&mut a0, &mut a1]);
+            } else {
+                hidden_sums_pair::<{ unit_block(false) }>(weights, biases, x, [&mut a0, &mut a1]);
+            }
+            [a0, a1]
+        };
+        for wide in [false, true] {
+            for (x, a) in [&data[1].0, &data[2].0].into_iter().zip(pair(wide)) {
+                let mut want = [0.0; HIDDEN];
+                net.hidden_sums(x, &mut want);
+                assert_eq!(a.map(f64::to_bits), want.map(f64::to_bits));
+            }
         }
     }
 
