@@ -61,14 +61,20 @@ fn standard_crossing() -> (Vec<Sample>, f64) {
     (sim.run_to_vec().expect("runs"), vehicle.wheelbase_m)
 }
 
-/// `Evaluator::evaluate` of a whole 8 s crossing (detection, four ESDs, verdict).
-#[divan::bench]
-fn evaluate_crossing(bencher: Bencher) {
+/// The hot loops' instructions: `"baseline"` (SSE2) or `"wide"` (AVX2 where the processor has it), with the
+/// same bits either way ([`vdamp_core::vector`]).
+const PATHS: [&str; 2] = ["baseline", "wide"];
+
+/// `Evaluator::evaluate` of a whole 8 s crossing (detection, four ESDs, verdict), on each path ([`PATHS`]).
+#[divan::bench(args = PATHS)]
+fn evaluate_crossing(bencher: Bencher, path: &str) {
     use vdamp_core::criterion::{CriterionConfig, Limits};
     use vdamp_core::evaluator::Evaluator;
     let (samples, l) = standard_crossing();
     let mut ev = Evaluator::new(CriterionConfig::default(), Limits { front: 263.0, rear: 594.0 }, 2000);
+    vdamp_core::vector::set_baseline_only(path == "baseline");
     bencher.bench_local(|| ev.evaluate(black_box(&samples), l).expect("judged"));
+    vdamp_core::vector::set_baseline_only(false);
 }
 
 /// The combined method's model in the shipped file's shape (ten networks), with arbitrary values: the
@@ -94,10 +100,6 @@ fn combined_model() -> vdamp_core::combined::CombinedModel {
         same_car_damping: None,
     }
 }
-
-/// The hot loops' instructions: `"baseline"` (SSE2) or `"wide"` (AVX2 where the processor has it), with the
-/// same bits either way ([`vdamp_core::vector`]).
-const PATHS: [&str; 2] = ["baseline", "wide"];
 
 /// `evaluate_crossing` judged by the combined method (the default), its ten networks included, on each path.
 #[divan::bench(args = PATHS)]
@@ -128,13 +130,15 @@ fn train_network_2000_crossings_3_epochs(bencher: Bencher, path: &str) {
     vdamp_core::vector::set_baseline_only(false);
 }
 
-/// Streaming: pushing a whole 8 s crossing one sample at a time (divide by 801 for the mean per push).
-#[divan::bench]
-fn stream_crossing_801_pushes(bencher: Bencher) {
+/// Streaming: pushing a whole 8 s crossing one sample at a time (divide by 801 for the mean per push), on each
+/// path.
+#[divan::bench(args = PATHS)]
+fn stream_crossing_801_pushes(bencher: Bencher, path: &str) {
     use vdamp_core::criterion::{CriterionConfig, Limits};
     use vdamp_core::evaluator::StreamingEvaluator;
     let (samples, l) = standard_crossing();
     let mut stream = StreamingEvaluator::new(CriterionConfig::default(), Limits { front: 263.0, rear: 594.0 }, l, 1500);
+    vdamp_core::vector::set_baseline_only(path == "baseline");
     bencher.bench_local(|| {
         stream.reset();
         let mut verdict = None;
@@ -145,4 +149,5 @@ fn stream_crossing_801_pushes(bencher: Bencher) {
         }
         verdict
     });
+    vdamp_core::vector::set_baseline_only(false);
 }

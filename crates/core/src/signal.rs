@@ -9,30 +9,39 @@ use alloc::vec::Vec;
 
 use crate::math::{cos, sin};
 
-/// The radix-4 passes compute this many neighbouring butterflies at once, each lane with the operations
-/// of one butterfly in their order: the compiler packs the lanes into vector instructions (two f64 fill
-/// the baseline's SSE2 registers; four ran slower), and every output keeps the bits it has when the
-/// butterflies run one at a time.
+/// The baseline's radix-4 passes compute this many neighbouring butterflies at once, each lane with the
+/// operations of one butterfly in their order: the compiler packs the lanes into vector instructions (two f64
+/// fill SSE2's registers; four ran slower there), and every output keeps the bits it has when the butterflies
+/// run one at a time. On the AVX2 path ([`crate::vector`]) the passes whose quarters hold at least
+/// [`WIDE_LANES`] values run that many at once, from twiddles laid out for them: the same operations, the same
+/// bits.
 const LANES: usize = 2;
 
-/// One value per lane.
-type Lanes = [f64; LANES];
+/// Butterflies at once on the AVX2 path (four f64 fill its registers).
+const WIDE_LANES: usize = 4;
 
-fn add(a: Lanes, b: Lanes) -> Lanes {
+/// One value per lane.
+type Lanes<const L: usize> = [f64; L];
+
+#[inline(always)]
+fn add<const L: usize>(a: Lanes<L>, b: Lanes<L>) -> Lanes<L> {
     core::array::from_fn(|l| a[l] + b[l])
 }
 
-fn sub(a: Lanes, b: Lanes) -> Lanes {
+#[inline(always)]
+fn sub<const L: usize>(a: Lanes<L>, b: Lanes<L>) -> Lanes<L> {
     core::array::from_fn(|l| a[l] - b[l])
 }
 
 /// The complex product `w·x` of split parts, `(re, im)`.
-fn mul(wr: Lanes, wi: Lanes, xr: Lanes, xi: Lanes) -> (Lanes, Lanes) {
+#[inline(always)]
+fn mul<const L: usize>(wr: Lanes<L>, wi: Lanes<L>, xr: Lanes<L>, xi: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
     (core::array::from_fn(|l| wr[l] * xr[l] - wi[l] * xi[l]), core::array::from_fn(|l| wr[l] * xi[l] + wi[l] * xr[l]))
 }
 
-/// The first `LANES` values of `x`.
-fn load(x: &[f64]) -> Lanes {
+/// The first `L` values of `x`.
+#[inline(always)]
+fn load<const L: usize>(x: &[f64]) -> Lanes<L> {
     core::array::from_fn(|l| x[l])
 }
 
@@ -47,6 +56,8 @@ pub struct Fft {
     /// `LANES`: for the butterflies `k..k + LANES` the real parts of their `w`, then the imaginary parts,
     /// then those of `w²` and of `w³` (`w = e^{−2πik/(4h)}`).
     twiddles: Vec<f64>,
+    /// The same twiddles in groups of [`WIDE_LANES`], for the passes of quarters of at least that many.
+    wide_twiddles: Vec<f64>,
     bit_reverse: Vec<u32>,
 }
 
@@ -62,24 +73,30 @@ impl Fft {
             (cos(a), sin(a))
         };
         // Quarters are at most n / 4, so the last pass's twiddles end before 3n.
-        let mut twiddles = alloc::vec![0.0; 3 * n];
-        // The first stage's only twiddle is 1: it runs without them.
-        let mut quarter = Self::first_stage(n);
-        while quarter < n {
-            let stride = n / (4 * quarter);
-            for k in 0..quarter {
-                let group = 6 * quarter + 6 * LANES * (k / LANES) + k % LANES;
-                for power in 0..3 {
-                    let (re, im) = twiddle((power + 1) * k * stride);
-                    twiddles[group + 2 * power * LANES] = re;
-                    twiddles[group + (2 * power + 1) * LANES] = im;
+        let layout = |lanes: usize| {
+            let mut twiddles = alloc::vec![0.0; 3 * n];
+            // The first stage's only twiddle is 1: it runs without them.
+            let mut quarter = Self::first_stage(n);
+            while quarter < n {
+                let stride = n / (4 * quarter);
+                if quarter >= lanes {
+                    for k in 0..quarter {
+                        let group = 6 * quarter + 6 * lanes * (k / lanes) + k % lanes;
+                        for power in 0..3 {
+                            let (re, im) = twiddle((power + 1) * k * stride);
+                            twiddles[group + 2 * power * lanes] = re;
+                            twiddles[group + (2 * power + 1) * lanes] = im;
+                        }
+                    }
                 }
+                quarter *= 4;
             }
-            quarter *= 4;
-        }
+            twiddles
+        };
+        let (twiddles, wide_twiddles) = (layout(LANES), layout(WIDE_LANES));
         let bits = n.trailing_zeros();
         let bit_reverse = (0..n as u32).map(|i| i.reverse_bits() >> (32 - bits)).collect();
-        Self { n, twiddles, bit_reverse }
+        Self { n, twiddles, wide_twiddles, bit_reverse }
     }
 
     /// The block length of the first stage, whose twiddles are all 1: 2 (a radix-2 stage) for odd powers
@@ -99,7 +116,7 @@ impl Fft {
 
     /// Heap bytes held (twiddles and bit-reversal table).
     pub fn heap_bytes(&self) -> usize {
-        self.twiddles.capacity() * core::mem::size_of::<f64>()
+        (self.twiddles.capacity() + self.wide_twiddles.capacity()) * core::mem::size_of::<f64>()
             + self.bit_reverse.capacity() * core::mem::size_of::<u32>()
     }
 
@@ -112,6 +129,13 @@ impl Fft {
     /// [`Fft::len`] values). `input` is called once per index; the callers build their sequences in it
     /// (zero padding, means removed, a band's bins kept), so that the sequence is never stored apart.
     pub fn transform(&self, input: impl Fn(usize) -> (f64, f64), re: &mut [f64], im: &mut [f64]) {
+        transform(self, input, re, im);
+    }
+
+    /// [`Fft::transform`], its passes `wide` or not ([`Fft::passes`]), inlined into both compilations of
+    /// [`transform`].
+    #[inline(always)]
+    fn transform_inline(&self, input: impl Fn(usize) -> (f64, f64), re: &mut [f64], im: &mut [f64], wide: bool) {
         let n = self.n;
         let (re, im) = (&mut re[..n], &mut im[..n]);
         // The input at a block's positions, through the block's entries of the bit-reversal table.
@@ -128,7 +152,7 @@ impl Fft {
                 first_quad([at(reversed, 0), at(reversed, 1), at(reversed, 2), at(reversed, 3)], r, i);
             }
         }
-        self.passes(re, im);
+        self.passes(re, im, wide);
     }
 
     /// [`Fft::transform`] of a sequence that is zero but at the indices `k` with `min(k, n − k)` in `band`
@@ -140,6 +164,19 @@ impl Fft {
         input: impl Fn(usize) -> (f64, f64),
         re: &mut [f64],
         im: &mut [f64],
+    ) {
+        transform_band(self, band, input, re, im);
+    }
+
+    /// [`Fft::transform_band`], its passes `wide` or not, inlined into both compilations of [`transform_band`].
+    #[inline(always)]
+    fn transform_band_inline(
+        &self,
+        band: core::ops::Range<usize>,
+        input: impl Fn(usize) -> (f64, f64),
+        re: &mut [f64],
+        im: &mut [f64],
+        wide: bool,
     ) {
         let n = self.n;
         let (re, im) = (&mut re[..n], &mut im[..n]);
@@ -158,21 +195,50 @@ impl Fft {
                 first_quad([at(reversed[0]), at(reversed[1]), at(reversed[2]), at(reversed[3])], r, i);
             }
         }
-        self.passes(re, im);
+        self.passes(re, im, wide);
     }
 
-    /// The radix-4 passes after the first stage.
+    /// The radix-4 passes after the first stage: [`LANES`] butterflies at once, or [`WIDE_LANES`] where `wide`
+    /// and the quarters hold that many.
     #[inline(always)]
-    fn passes(&self, re: &mut [f64], im: &mut [f64]) {
+    fn passes(&self, re: &mut [f64], im: &mut [f64], wide: bool) {
         let n = self.n;
         let mut quarter = Self::first_stage(n);
         while quarter < n {
-            let twiddles = &self.twiddles[6 * quarter..12 * quarter];
-            for (block_re, block_im) in re.chunks_exact_mut(4 * quarter).zip(im.chunks_exact_mut(4 * quarter)) {
-                radix4(block_re, block_im, twiddles);
+            let blocks = re.chunks_exact_mut(4 * quarter).zip(im.chunks_exact_mut(4 * quarter));
+            if wide && quarter >= WIDE_LANES {
+                let twiddles = &self.wide_twiddles[6 * quarter..12 * quarter];
+                for (block_re, block_im) in blocks {
+                    radix4::<WIDE_LANES>(block_re, block_im, twiddles);
+                }
+            } else {
+                let twiddles = &self.twiddles[6 * quarter..12 * quarter];
+                for (block_re, block_im) in blocks {
+                    radix4::<LANES>(block_re, block_im, twiddles);
+                }
             }
             quarter *= 4;
         }
+    }
+}
+
+crate::vector::dispatch! {
+    /// [`Fft::transform`] for the processor's vector width.
+    fn transform(fft: &Fft, input: impl Fn(usize) -> (f64, f64), re: &mut [f64], im: &mut [f64]) {
+        fft.transform_inline(input, re, im, WIDE);
+    }
+}
+
+crate::vector::dispatch! {
+    /// [`Fft::transform_band`] for the processor's vector width.
+    fn transform_band(
+        fft: &Fft,
+        band: core::ops::Range<usize>,
+        input: impl Fn(usize) -> (f64, f64),
+        re: &mut [f64],
+        im: &mut [f64],
+    ) {
+        fft.transform_band_inline(band, input, re, im, WIDE);
     }
 }
 
@@ -195,34 +261,36 @@ fn first_quad([a0, b1, b2, b3]: [(f64, f64); 4], r: &mut [f64], i: &mut [f64]) {
     (r[3], i[3]) = (d.0 - u.1, d.1 + u.0);
 }
 
-/// A quarter's values, `LANES` butterflies' at a time.
-fn lanes(x: &mut [f64]) -> core::slice::ChunksExactMut<'_, f64> {
-    x.chunks_exact_mut(LANES)
+/// A quarter's values, `L` butterflies' at a time.
+#[inline(always)]
+fn lanes<const L: usize>(x: &mut [f64]) -> core::slice::ChunksExactMut<'_, f64> {
+    x.chunks_exact_mut(L)
 }
 
-/// One radix-4 butterfly block of `4h` values, `h = twiddles.len() / 6`: its quarters hold, in bit-reversed
-/// order, the transforms of the samples ≡ 0, 2, 1, 3 (mod 4), which it joins in place. Inlined into the
-/// pass's loop: a call per block cost more than the short quarters' butterflies.
+/// One radix-4 butterfly block of `4h` values, `h = twiddles.len() / 6`, `L` butterflies at a time (the
+/// twiddles laid out in groups of `L`): its quarters hold, in bit-reversed order, the transforms of the samples
+/// ≡ 0, 2, 1, 3 (mod 4), which it joins in place. Inlined into the pass's loop: a call per block cost more than
+/// the short quarters' butterflies.
 #[inline(always)]
-fn radix4(re: &mut [f64], im: &mut [f64], twiddles: &[f64]) {
+fn radix4<const L: usize>(re: &mut [f64], im: &mut [f64], twiddles: &[f64]) {
     let quarter = twiddles.len() / 6;
     let (r01, r23) = re.split_at_mut(2 * quarter);
     let ((r0, r1), (r2, r3)) = (r01.split_at_mut(quarter), r23.split_at_mut(quarter));
     let (i01, i23) = im.split_at_mut(2 * quarter);
     let ((i0, i1), (i2, i3)) = (i01.split_at_mut(quarter), i23.split_at_mut(quarter));
-    for ((((((((r0, i0), r1), i1), r2), i2), r3), i3), w) in lanes(r0)
-        .zip(lanes(i0))
-        .zip(lanes(r1))
-        .zip(lanes(i1))
-        .zip(lanes(r2))
-        .zip(lanes(i2))
-        .zip(lanes(r3))
-        .zip(lanes(i3))
-        .zip(twiddles.chunks_exact(6 * LANES))
+    for ((((((((r0, i0), r1), i1), r2), i2), r3), i3), w) in lanes::<L>(r0)
+        .zip(lanes::<L>(i0))
+        .zip(lanes::<L>(r1))
+        .zip(lanes::<L>(i1))
+        .zip(lanes::<L>(r2))
+        .zip(lanes::<L>(i2))
+        .zip(lanes::<L>(r3))
+        .zip(lanes::<L>(i3))
+        .zip(twiddles.chunks_exact(6 * L))
     {
-        let w = |part: usize| load(&w[part * LANES..]);
+        let w = |part: usize| load::<L>(&w[part * L..]);
         // All loads before the first store: the lanes' values are then free to move together.
-        let (a0r, a0i) = (load(r0), load(i0));
+        let (a0r, a0i) = (load::<L>(r0), load::<L>(i0));
         // X = (a0 + w²a1) + w(a2 + w²a3) and its three shifts by a quarter.
         let (b1r, b1i) = mul(w(2), w(3), load(r1), load(i1));
         let (b2r, b2i) = mul(w(0), w(1), load(r2), load(i2));
@@ -657,6 +725,28 @@ mod tests {
                 let (want_re, want_im) = (a.re - b.im, a.im + b.re);
                 assert!((re[k] - want_re).abs() < 1e-9 && (im[k] - want_im).abs() < 1e-9, "n={n}, bin {k}");
             }
+        }
+    }
+
+    #[test]
+    fn both_vector_widths_transform_with_the_same_bits() {
+        let mut rng = Rng::new(4);
+        // Odd and even powers of two: the wide path starts at quarters of four, after a radix-2 stage or not.
+        for n in [2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096] {
+            let x: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let y: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let fft = Fft::new(n);
+            let run = |baseline_only: bool| {
+                crate::vector::set_baseline_only(baseline_only);
+                let (mut re, mut im) = (alloc::vec![0.0; n], alloc::vec![0.0; n]);
+                fft.transform(|i| (x[i], y[i]), &mut re, &mut im);
+                let (mut band_re, mut band_im) = (alloc::vec![0.0; n], alloc::vec![0.0; n]);
+                fft.transform_band(1..n / 8 + 1, |i| (x[i], y[i]), &mut band_re, &mut band_im);
+                crate::vector::set_baseline_only(false);
+                [re, im, band_re, band_im].concat().into_iter().map(f64::to_bits).collect::<Vec<u64>>()
+            };
+            // (On a processor without AVX2 both runs take the baseline path.)
+            assert_eq!(run(true), run(false), "n={n}");
         }
     }
 
