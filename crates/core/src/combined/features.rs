@@ -1,23 +1,50 @@
 //! The combined method's features of a crossing: each axle's evidence, four products of the two axles',
-//! and the floor's band energies, bounded and in a fixed order ([`FEATURE_NAMES`]).
+//! the floor's band energies and both axles' roll evidence, bounded and in a fixed order ([`FEATURE_NAMES`]).
 
 use crate::criterion::{AxleResult, FloorEnergies, FLOOR_FEATURES, FLOOR_FEATURE_NAMES};
 
+use super::side::{side_features, SIDE_FEATURES};
+
 /// Number of features of the combined method.
-pub const FEATURES: usize = 2 * AXLE_FEATURES + 4 + FLOOR_FEATURES;
+pub const FEATURES: usize = 2 * AXLE_FEATURES + 4 + FLOOR_FEATURES + SIDE_FEATURES;
 
 /// Number of features of one axle.
 pub const AXLE_FEATURES: usize = 12;
 
 /// Names of the combined method's features of a crossing, in order: twelve of the front axle, the same twelve
-/// of the rear axle, the four products of the front's and the rear's ln K and end free ratio, then the
-/// floor's band energies ([`crate::criterion::Evaluation::floor_band_energies`], window by window). The products let the
+/// of the rear axle, the four products of the front's and the rear's ln K and end free ratio, the
+/// floor's band energies ([`crate::criterion::Evaluation::floor_band_energies`], window by window), then the
+/// roll evidence of the front axle and of the rear axle ([`ROLL_FEATURE_NAMES`]). The products let the
 /// model read one axle's evidence in the light of the other's: behind a worn front axle the body still
-/// swings when the rear wheels climb, which makes the rear's ratios look damped.
-pub const FEATURE_NAMES: [&str; FEATURES] = concat_names(BASE_FEATURE_NAMES, FLOOR_FEATURE_NAMES);
+/// swings when the rear wheels climb, which makes the rear's ratios look damped. The roll evidence shows one worn
+/// absorber, which halves its axle's damping on one side only: the heave and pitch the axle rings with then
+/// roll the body (`docs/method.md`, "The side evidence").
+pub const FEATURE_NAMES: [&str; FEATURES] = concat_names(
+    concat_names::<{ FEATURES - FLOOR_FEATURES - SIDE_FEATURES }, FLOOR_FEATURES, { FEATURES - SIDE_FEATURES }>(
+        BASE_FEATURE_NAMES,
+        FLOOR_FEATURE_NAMES,
+    ),
+    ROLL_FEATURE_NAMES,
+);
+
+/// The roll evidence's names among [`FEATURE_NAMES`]: the [`AxleResult`] fields of the front axle, then of the rear.
+pub const ROLL_FEATURE_NAMES: [&str; SIDE_FEATURES] = [
+    "front_roll_ratio",
+    "front_roll_peak_rad_s",
+    "front_roll_coupling",
+    "front_roll_heave_coupling",
+    "front_roll_climb_rad",
+    "front_roll_climb_peak_rad_s",
+    "rear_roll_ratio",
+    "rear_roll_peak_rad_s",
+    "rear_roll_coupling",
+    "rear_roll_heave_coupling",
+    "rear_roll_climb_rad",
+    "rear_roll_climb_peak_rad_s",
+];
 
 /// The first [`FEATURE_NAMES`]: the axles' evidence and the products.
-const BASE_FEATURE_NAMES: [&str; FEATURES - FLOOR_FEATURES] = [
+const BASE_FEATURE_NAMES: [&str; FEATURES - FLOOR_FEATURES - SIDE_FEATURES] = [
     "front_ln_k",
     "front_heave_decay",
     "front_end_free_ratio",
@@ -70,7 +97,8 @@ pub(crate) const fn concat_names<const A: usize, const B: usize, const N: usize>
 /// The combined method's features of a crossing from its two axles' results and the floor's band energies,
 /// in [`FEATURE_NAMES`] order. Values are bounded (decays to 0–2, log ratios to ±10, damping ratios to
 /// −1…1, frequencies floored at 0.1 Hz, energies at [`crate::criterion::FLOOR_ENERGY_FLOOR`]) so that no single odd crossing dominates the model's scores. Needs the
-/// evidence of `az`: without it the values are NaN and the method is not used (see [`crate::criterion::Warnings`]).
+/// evidence of `az` and `wx`: without them the values are NaN and the method is not used (see
+/// [`crate::criterion::Warnings`]).
 pub fn features(front: &AxleResult, rear: &AxleResult, floor: &FloorEnergies) -> [f64; FEATURES] {
     let of = |a: &AxleResult| {
         [
@@ -90,12 +118,35 @@ pub fn features(front: &AxleResult, rear: &AxleResult, floor: &FloorEnergies) ->
     };
     let (a, b) = (of(front), of(rear));
     let products = [a[0] * b[0], a[0] * b[2], a[2] * b[0], a[2] * b[2]];
+    let roll = oriented_roll(side_features(front, rear));
     core::array::from_fn(|i| match i {
         _ if i < AXLE_FEATURES => a[i],
         _ if i < 2 * AXLE_FEATURES => b[i - AXLE_FEATURES],
         _ if i < 2 * AXLE_FEATURES + 4 => products[i - 2 * AXLE_FEATURES],
-        _ => floor.as_flattened()[i - 2 * AXLE_FEATURES - 4],
+        _ if i < FEATURES - SIDE_FEATURES => floor.as_flattened()[i - 2 * AXLE_FEATURES - 4],
+        _ => roll[i - (FEATURES - SIDE_FEATURES)],
     })
+}
+
+/// The roll evidence of both axles ([`side_features`] of the front axle: the front's six, then the rear's) with
+/// each axle's signed values turned so that its own climb rolls the body positive. A crossing at 80° and its mirror
+/// image at 100° (the other side climbing first, or a car mirrored left for right) then give the same values:
+/// whether an axle is worn does not depend on the side, and the sweep crosses at angles up to 90° only. What stays
+/// is each value's sign relative to its axle's climb, which the oblique crossing and the side of a worn absorber
+/// set. Each axle has its own reference: square on, a worn rear corner rolls the rear's climb while the front's is
+/// noise. A NaN climb (no `wx`) leaves the values NaN.
+fn oriented_roll(mut roll: [f64; SIDE_FEATURES]) -> [f64; SIDE_FEATURES] {
+    const RATIO: usize = 0;
+    const CLIMB: usize = 4;
+    for axle in roll.chunks_exact_mut(SIDE_FEATURES / 2) {
+        let sign = if axle[CLIMB] < 0.0 { -1.0 } else { 1.0 };
+        for (i, value) in axle.iter_mut().enumerate() {
+            if i != RATIO {
+                *value *= sign;
+            }
+        }
+    }
+    roll
 }
 
 /// `x` clamped to `[lo, hi]`, NaN kept (a missing value must not pass for a bound).
@@ -125,6 +176,32 @@ mod tests {
                 assert_eq!(f[i], (10 * w + b) as f64, "{name}");
             }
         }
+    }
+
+    #[test]
+    fn a_mirrored_crossing_has_the_same_roll_features() {
+        let mut front = AxleResult::default();
+        (front.roll_ratio, front.roll_peak_rad_s, front.roll_coupling) = (1.4, 0.05, 0.3);
+        (front.roll_heave_coupling, front.roll_climb_rad, front.roll_climb_peak_rad_s) = (0.02, 0.01, 0.04);
+        let mut rear = front;
+        (rear.roll_coupling, rear.roll_climb_rad) = (-0.2, 0.008);
+        let mirror = |a: &AxleResult| AxleResult {
+            roll_peak_rad_s: -a.roll_peak_rad_s,
+            roll_coupling: -a.roll_coupling,
+            roll_heave_coupling: -a.roll_heave_coupling,
+            roll_climb_rad: -a.roll_climb_rad,
+            roll_climb_peak_rad_s: -a.roll_climb_peak_rad_s,
+            ..*a
+        };
+        let floor = [[0.0; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
+        let (f, m) = (features(&front, &rear, &floor), features(&mirror(&front), &mirror(&rear), &floor));
+        assert_eq!(f.map(f64::to_bits), m.map(f64::to_bits));
+        // Each axle's coupling keeps its sign against its own climb.
+        let at = |name: &str| FEATURE_NAMES.iter().position(|n| *n == name).unwrap_or_else(|| panic!("{name}"));
+        assert_eq!((f[at("front_roll_coupling")], f[at("rear_roll_coupling")]), (0.3, -0.2));
+        let mut rear_first = rear;
+        (rear_first.roll_climb_rad, rear_first.roll_coupling) = (-0.008, 0.2);
+        assert_eq!(features(&front, &rear_first, &floor)[at("rear_roll_coupling")], -0.2);
     }
 
     #[test]

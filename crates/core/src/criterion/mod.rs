@@ -87,6 +87,8 @@ pub struct Measurement {
     pub floor_band_energies: FloorEnergies,
     /// Whether the log has `az`, which the end evidence and the floor's spectrum need.
     pub has_az: bool,
+    /// Whether the log has `wx`, which the roll evidence needs.
+    pub has_wx: bool,
     /// The log's speed column and wheelbase / time between the axles differ by more than 10 %.
     pub speed_column_disagrees: bool,
     /// The log ends inside the rear oscillation range (but after [`SHORTENED_FRACTION`] of it).
@@ -291,6 +293,7 @@ impl Stages {
             noise_rad_s: detection.noise,
             floor_band_energies,
             has_az: detection.has_az,
+            has_wx: samples.iter().all(|s| s.wx.is_finite()),
             speed_column_disagrees: detection.speed_column_disagrees,
             rear_oscillation_shortened,
             second_crossing,

@@ -191,6 +191,9 @@ pub struct Warnings {
     /// The combined method was asked for but the log has no `az`, which its evidence needs: the paper's
     /// criterion (K against the limits) judged instead.
     pub paper_method_without_az: bool,
+    /// The combined method was asked for but the log has `az` and no `wx`, whose roll evidence it needs: the
+    /// paper's criterion judged instead.
+    pub paper_method_without_wx: bool,
 }
 
 impl Warnings {
@@ -206,6 +209,10 @@ impl Warnings {
             (
                 self.paper_method_without_az,
                 "the log has no az, which the combined method needs: judged by the paper's criterion (K) instead",
+            ),
+            (
+                self.paper_method_without_wx,
+                "the log has no wx, whose roll evidence the combined method needs: judged by the paper's criterion (K) instead",
             ),
             (self.second_crossing, "a second crossing follows the first in the log: the first is judged"),
             (

@@ -189,7 +189,7 @@ impl Evaluator {
             axle.limit = limit;
             axle.pass = axle.k <= limit;
         }
-        if let (Method::Combined(model), true) = (&self.method, m.has_az) {
+        if let (Method::Combined(model), true) = (&self.method, m.has_az && m.has_wx) {
             let [sf, sr] = model.scores(&features(&front, &rear, &m.floor_band_energies));
             front.score = Some(sf);
             rear.score = Some(sr);
@@ -222,6 +222,7 @@ impl Evaluator {
                 rear_oscillation_shortened: m.rear_oscillation_shortened,
                 second_crossing: m.second_crossing,
                 paper_method_without_az: !m.has_az && matches!(self.method, Method::Combined(_)),
+                paper_method_without_wx: m.has_az && !m.has_wx && matches!(self.method, Method::Combined(_)),
             },
         }
     }

@@ -573,6 +573,30 @@ fn without_az_the_combined_method_gives_way_to_the_papers_with_a_warning() {
 }
 
 #[test]
+fn without_wx_the_combined_method_gives_way_to_the_papers_with_a_warning() {
+    let vehicle = vdamp_core::estimate::passat_b8();
+    let (mut samples, _) = crossing(
+        &vehicle,
+        &Scenario { damper_state: [0.0, 0.0, 1.0, 1.0], ..Scenario::default() },
+        &SensorModel::ideal(),
+    );
+    let mut ev = evaluator();
+    ev.set_method(Method::Combined(some_model()));
+    let with_wx = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged");
+    assert!(with_wx.front.score.is_some() && !with_wx.warnings.paper_method_without_wx);
+    for s in &mut samples {
+        s.wx = f64::NAN;
+    }
+    let e = ev.evaluate(&samples, vehicle.wheelbase_m).expect("judged without the roll rate");
+    // The roll evidence is among the networks' inputs: without it no score, and K decides.
+    assert!(e.warnings.paper_method_without_wx && !e.warnings.paper_method_without_az);
+    assert!(e.front.score.is_none() && e.rear.score.is_none() && e.front.roll_ratio.is_nan());
+    assert_eq!(e.front.pass, e.front.k <= LIMITS.front);
+    assert_eq!(e.rear.pass, e.rear.k <= LIMITS.rear);
+    assert!(e.warnings.messages().any(|m| m.contains("no wx")));
+}
+
+#[test]
 fn an_oil_empty_end_passes_less_of_its_climb_and_rings_on_in_the_floor_spectrum() {
     // Windows: 0 front excitation, 1 front free, 2 rear excitation, 3 rear free; bands 1–2 Hz (1), 4–8 Hz
     // (3), 8–16 Hz (4). Whatever the friction, an intact damper passes more of its wheel's climb above
