@@ -11,7 +11,7 @@ pub mod side;
 
 use alloc::vec::Vec;
 
-pub use features::{features, AXLE_FEATURES, FEATURES, FEATURE_NAMES};
+pub use features::{features, AXLE_FEATURES, FEATURES, FEATURE_NAMES, ROLL_FEATURE_NAMES};
 pub use network::Network;
 pub use side::{side_features, SideModel, SIDE_FEATURES, SIDE_FEATURE_NAMES};
 

@@ -59,21 +59,8 @@ pub const MEASURED_COLUMNS: [&str; MEASURED] = concat_names::<
     MEASURED,
 >(concat_names(AXLE_COLUMNS, FLOOR_FEATURE_NAMES), ROLL_COLUMNS);
 
-/// The roll evidence's columns of both axles.
-const ROLL_COLUMNS: [&str; ROLL_MEASURED] = [
-    "front_roll_ratio",
-    "front_roll_peak_rad_s",
-    "front_roll_coupling",
-    "front_roll_heave_coupling",
-    "front_roll_climb_rad",
-    "front_roll_climb_peak_rad_s",
-    "rear_roll_ratio",
-    "rear_roll_peak_rad_s",
-    "rear_roll_coupling",
-    "rear_roll_heave_coupling",
-    "rear_roll_climb_rad",
-    "rear_roll_climb_peak_rad_s",
-];
+/// The roll evidence's columns of both axles (the values as measured; the combined method's features turn them).
+const ROLL_COLUMNS: [&str; ROLL_MEASURED] = crate::combined::ROLL_FEATURE_NAMES;
 
 /// The measured columns before the floor's band energies.
 const AXLE_COLUMNS: [&str; AXLE_MEASURED] = [
