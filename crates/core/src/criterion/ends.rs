@@ -79,12 +79,13 @@ impl Stages {
     /// The evidence of the body's two ends: their vertical accelerations (band-passed together over one
     /// stretch of the log, so that a stream and a finished log give the same numbers), their RMS ratios
     /// between ranges and the damping of their free oscillation. Needs `self.az_smooth` and
-    /// `self.pitch_accel` from the detection.
+    /// `self.pitch_accel` from the detection; takes the roll out of `az` where `has_wx` (every `wx` finite).
     pub(super) fn end_evidence(
         &mut self,
         samples: &[Sample],
         r: &Instants,
         wheelbase_m: f64,
+        has_wx: bool,
         front: &mut AxleResult,
         rear: &mut AxleResult,
     ) {
@@ -95,7 +96,6 @@ impl Stages {
         let m = hi - lo;
         // The floor's vertical acceleration on the body's centre line: the box sits off it, so a roll
         // (strong at oblique crossings) moves it too. Roll acceleration from the 5-sample means of wx.
-        let has_wx = samples.iter().all(|s| s.wx.is_finite());
         let offset = self.cfg.box_left_of_centre_m;
         let centre = &mut self.floor_centre[..m];
         // A roll acceleration of 0 where it is not known (no wx, or within three samples of the log's ends).

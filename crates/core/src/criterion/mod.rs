@@ -278,10 +278,11 @@ impl Stages {
             && self.second_crossing(n, &detection, sample_index(instants.rear_oscillation.end_s, samples[0].t, n));
         let (mut front, mut rear) = self.paper_criterion(samples, &instants, wheelbase_m);
         self.decays(samples, &instants, &detection, &mut front, &mut rear);
-        self.roll_evidence(samples, &instants, &mut front, &mut rear);
+        let has_wx = samples.iter().all(|s| s.wx.is_finite());
+        self.roll_evidence(samples, &instants, has_wx, &mut front, &mut rear);
         let mut floor_band_energies = [[f64::NAN; FLOOR_BANDS_HZ.len()]; FLOOR_WINDOWS];
         if detection.has_az {
-            self.end_evidence(samples, &instants, wheelbase_m, &mut front, &mut rear);
+            self.end_evidence(samples, &instants, wheelbase_m, has_wx, &mut front, &mut rear);
             floor_band_energies = self.floor_band_energies(samples, &instants, wheelbase_m);
         }
         Ok(Measurement {
@@ -293,7 +294,7 @@ impl Stages {
             noise_rad_s: detection.noise,
             floor_band_energies,
             has_az: detection.has_az,
-            has_wx: samples.iter().all(|s| s.wx.is_finite()),
+            has_wx,
             speed_column_disagrees: detection.speed_column_disagrees,
             rear_oscillation_shortened,
             second_crossing,

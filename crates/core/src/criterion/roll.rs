@@ -17,17 +17,18 @@ impl Stages {
     /// Fills the roll values of both axles ([`AxleResult::roll_ratio`] to
     /// [`AxleResult::roll_climb_peak_rad_s`]) from the roll rate `wx` and `az` (their means over the quiet
     /// approach removed) and the bias-free pitch rate of the detection (`self.pitch`), over each axle's
-    /// oscillation and excitation ranges. Leaves them NaN without `wx`.
+    /// oscillation and excitation ranges. Leaves them NaN without `wx` (`has_wx` false: a sample of it not finite).
     pub(super) fn roll_evidence(
         &self,
         samples: &[Sample],
         instants: &Instants,
+        has_wx: bool,
         front: &mut AxleResult,
         rear: &mut AxleResult,
     ) {
         let n = samples.len();
         let quiet = self.cfg.quiet_samples().min(n);
-        if quiet == 0 || !samples.iter().all(|s| s.wx.is_finite()) {
+        if quiet == 0 || !has_wx {
             return;
         }
         let rest = samples[..quiet].iter().map(|s| s.wx).sum::<f64>() / quiet as f64;

@@ -47,7 +47,7 @@ rear_end_drop_ratio,rear_end_rebound_ratio,rear_end_rebound_s,ln_floor_front_exc
 pub const MEASURED: usize = AXLE_MEASURED + FLOOR_FEATURES + ROLL_MEASURED;
 
 /// Number of measured columns of the roll evidence (six per axle), after the floor's band energies.
-const ROLL_MEASURED: usize = 12;
+const ROLL_MEASURED: usize = crate::combined::SIDE_FEATURES;
 
 /// Number of measured columns before the floor's band energies.
 const AXLE_MEASURED: usize = 37;
