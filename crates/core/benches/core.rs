@@ -17,6 +17,17 @@ fn crossing_8s(bencher: Bencher, step_s: f64) {
     bencher.bench_local(|| sim.run(black_box(&mut out)).expect("runs"));
 }
 
+/// [`crossing_8s`] at the default step with a real box's effects, on each path ([`PATHS`]).
+#[divan::bench(args = PATHS)]
+fn crossing_8s_real_box(bencher: Bencher, path: &str) {
+    let sim = Simulation::new(&vdamp_core::estimate::passat_b8(), &Scenario::default(), &SensorModel::envelope(1))
+        .expect("valid");
+    let mut out = vec![Sample::default(); sim.len()];
+    vdamp_core::vector::set_baseline_only(path == "baseline");
+    bencher.bench_local(|| sim.run(black_box(&mut out)).expect("runs"));
+    vdamp_core::vector::set_baseline_only(false);
+}
+
 /// Set-up of a crossing: validation, road envelope tabulation, static equilibrium.
 #[divan::bench]
 fn crossing_setup() -> Simulation {

@@ -151,6 +151,78 @@ pub struct Model {
     /// Box position relative to the laden body's centre of gravity.
     pub(crate) sensor: [f64; 3],
     damper_state: [f64; 4],
+    /// The corners' constants laid out corner by corner in lanes, for the derivative.
+    lanes: Lanes,
+}
+
+/// The corners' constants as one array per quantity, so that the derivative computes the four corners side by
+/// side in vector registers; each lane is the scalar computation of its corner, operation for operation.
+#[derive(Clone, Copy, Debug)]
+struct Lanes {
+    x: [f64; 4],
+    y: [f64; 4],
+    inv_m_u: [f64; 4],
+    preload: [f64; 4],
+    k: [f64; 4],
+    prog: [f64; 4],
+    bump_clear: [f64; 4],
+    rebound_clear: [f64; 4],
+    stop_c3: [f64; 4],
+    /// The damper's slope at zero times the damper state, and for rebound times the rebound gain too
+    /// (products in the order the force takes them).
+    compression_c0: [f64; 4],
+    rebound_c0: [f64; 4],
+    comp_knee: [f64; 4],
+    comp_beta: [f64; 4],
+    inv_comp_knee: [f64; 4],
+    reb_knee: [f64; 4],
+    reb_beta: [f64; 4],
+    inv_reb_knee: [f64; 4],
+    friction: [f64; 4],
+    inv_presliding: [f64; 4],
+    friction_gain: [f64; 4],
+    k_arb: [f64; 4],
+    k_t: [f64; 4],
+    c_t: [f64; 4],
+    tire_preload_deflection: [f64; 4],
+}
+
+impl Lanes {
+    fn of(corners: &[Corner; 4], damper_state: [f64; 4]) -> Self {
+        let lane = |f: &dyn Fn(&Corner) -> f64| -> [f64; 4] { core::array::from_fn(|i| f(&corners[i])) };
+        Self {
+            x: lane(&|c| c.x),
+            y: lane(&|c| c.y),
+            inv_m_u: lane(&|c| c.inv_m_u),
+            preload: lane(&|c| c.preload),
+            k: lane(&|c| c.k),
+            prog: lane(&|c| c.prog),
+            bump_clear: lane(&|c| c.bump_clear),
+            rebound_clear: lane(&|c| c.rebound_clear),
+            stop_c3: lane(&|c| c.stop_c3),
+            compression_c0: core::array::from_fn(|i| damper_state[i] * corners[i].c0),
+            rebound_c0: core::array::from_fn(|i| damper_state[i] * corners[i].c0 * corners[i].reb_gain),
+            comp_knee: lane(&|c| c.comp_knee),
+            comp_beta: lane(&|c| c.comp_beta),
+            inv_comp_knee: lane(&|c| c.inv_comp_knee),
+            reb_knee: lane(&|c| c.reb_knee),
+            reb_beta: lane(&|c| c.reb_beta),
+            inv_reb_knee: lane(&|c| c.inv_reb_knee),
+            friction: lane(&|c| c.friction),
+            inv_presliding: lane(&|c| c.inv_presliding),
+            friction_gain: lane(&|c| c.friction_gain),
+            k_arb: lane(&|c| c.k_arb),
+            k_t: lane(&|c| c.k_t),
+            c_t: lane(&|c| c.c_t),
+            tire_preload_deflection: lane(&|c| c.tire_preload_deflection),
+        }
+    }
+}
+
+/// `f` of every lane: the compiler turns these fixed four-lane loops into vector instructions.
+#[inline(always)]
+fn each(f: impl Fn(usize) -> f64) -> [f64; 4] {
+    [f(0), f(1), f(2), f(3)]
 }
 
 impl Model {
@@ -238,6 +310,7 @@ impl Model {
             inv_i_roll: 1.0 / i_roll,
             sensor: [sx - shift_x, sy - shift_y, sz],
             damper_state,
+            lanes: Lanes::of(&corners, damper_state),
         })
     }
 
@@ -271,21 +344,6 @@ impl Model {
         self.damper_state
     }
 
-    /// Spring force (including stops) of corner `i` at deflection `d`.
-    #[inline]
-    fn spring(c: &Corner, d: f64) -> f64 {
-        let mut f = c.preload + c.k * d * (1.0 + c.prog * d * d);
-        let e = d - c.bump_clear;
-        if e > 0.0 {
-            f += c.stop_c3 * e * e * e;
-        }
-        let e = -d - c.rebound_clear;
-        if e > 0.0 {
-            f -= c.stop_c3 * e * e * e;
-        }
-        f
-    }
-
     /// Potential energy of the spring of corner `i` at deflection `d` (zero at design).
     fn spring_energy(c: &Corner, d: f64) -> f64 {
         let mut u = c.preload * d + c.k * (d * d / 2.0 + c.prog * d * d * d * d / 4.0);
@@ -300,21 +358,11 @@ impl Model {
         u
     }
 
-    /// Hydraulic damper force of corner `i` at deflection rate `v` (compression positive).
-    #[inline]
-    fn damper(c: &Corner, state: f64, v: f64) -> f64 {
-        if v >= 0.0 {
-            state * c.c0 * degressive_fast(v, c.comp_knee, c.inv_comp_knee, c.comp_beta)
-        } else {
-            state * c.c0 * c.reb_gain * degressive_fast(v, c.reb_knee, c.inv_reb_knee, c.reb_beta)
-        }
-    }
-
     /// Evaluates the forces and the state derivative.
     ///
     /// `y` is the state, `road` the road input per corner, `branch` the friction branches. Writes `dy` and
     /// returns the corner forces.
-    #[inline]
+    #[inline(always)]
     pub fn derivative(
         &self,
         y: &[f64; STATE],
@@ -328,7 +376,7 @@ impl Model {
     }
 
     /// [`Model::derivative`] without the force record: the integrator's inner loop.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn derivative_only(
         &self,
         y: &[f64; STATE],
@@ -349,41 +397,85 @@ impl Model {
         dy: &mut [f64; STATE],
         out: &mut CornerForces,
     ) {
+        // Corner by corner in lanes, branch-free: each lane takes the operations of the scalar force laws
+        // (`spring`, `damper`, `FrictionBranch::zeta`) in their order, a select standing for each branch, so
+        // the bits are the scalar ones.
+        let c = &self.lanes;
         let (z, th, ph) = (y[0], y[1], y[2]);
         let (vz, vth, vph) = (y[DOF], y[DOF + 1], y[DOF + 2]);
-        let mut defl = [0.0; 4];
-        let mut rate = [0.0; 4];
+        let defl = each(|i| y[3 + i] - (z - c.x[i] * th + c.y[i] * ph));
+        let rate = each(|i| y[DOF + 3 + i] - (vz - c.x[i] * vth + c.y[i] * vph));
+        let pen = each(|i| c.tire_preload_deflection[i] + road[i].z - y[3 + i]);
+        let tire = each(|i| {
+            let pushing = (c.k_t[i] * pen[i] + c.c_t[i] * (road[i].dz - y[DOF + 3 + i])).max(0.0);
+            if pen[i] > 0.0 {
+                pushing
+            } else {
+                0.0
+            }
+        });
+        // Horizontal wheel force of a tire on a slope, smoothed at the crest (|s| → √(s²+ε²) − ε).
+        let level = each(|i| {
+            let slope = road[i].slope;
+            let raised = c.friction[i] + c.friction_gain[i] * tire[i] * (sqrt(slope * slope + 1e-6) - 1e-3);
+            if c.friction_gain[i] == 0.0 {
+                c.friction[i]
+            } else {
+                raised
+            }
+        });
+        let direction = each(|i| branch[i].direction);
+        let arg = each(|i| -direction[i] * (defl[i] - branch[i].d_r) * c.inv_presliding[i]);
+        // Far along the branch the state has saturated (exp would return 0 at 1e-16 relative anyway).
+        let saturated = |i: usize| arg[i] < -37.0;
+        let mut decay = [0.0; 4];
         for i in 0..4 {
-            let c = &self.corners[i];
-            defl[i] = y[3 + i] - (z - c.x * th + c.y * ph);
-            rate[i] = y[DOF + 3 + i] - (vz - c.x * vth + c.y * vph);
+            if !saturated(i) {
+                decay[i] = exp(arg[i]);
+            }
         }
+        let zeta = each(|i| {
+            let s = direction[i];
+            let z = (s + (branch[i].zeta_r - s) * decay[i]).clamp(-1.0, 1.0);
+            if saturated(i) {
+                s
+            } else {
+                z
+            }
+        });
+        let friction = each(|i| level[i] * zeta[i]);
+        let spring = each(|i| {
+            let d = defl[i];
+            let f = c.preload[i] + c.k[i] * d * (1.0 + c.prog[i] * d * d);
+            let e = d - c.bump_clear[i];
+            let f = if e > 0.0 { f + c.stop_c3[i] * e * e * e } else { f };
+            let e = -d - c.rebound_clear[i];
+            if e > 0.0 {
+                f - c.stop_c3[i] * e * e * e
+            } else {
+                f
+            }
+        });
+        let damper = each(|i| {
+            let v = rate[i];
+            let compression = v >= 0.0;
+            let (c0, knee, inv_knee, beta) = if compression {
+                (c.compression_c0[i], c.comp_knee[i], c.inv_comp_knee[i], c.comp_beta[i])
+            } else {
+                (c.rebound_c0[i], c.reb_knee[i], c.inv_reb_knee[i], c.reb_beta[i])
+            };
+            c0 * degressive_fast(v, knee, inv_knee, beta)
+        });
+        let force = each(|i| spring[i] + damper[i] + friction[i] + c.k_arb[i] * (defl[i] - defl[i ^ 1]));
         let mut heave = 0.0;
         let mut pitch = 0.0;
         let mut roll = 0.0;
         for i in 0..4 {
-            let c = &self.corners[i];
-            let pen = c.tire_preload_deflection + road[i].z - y[3 + i];
-            let tire = if pen > 0.0 { (c.k_t * pen + c.c_t * (road[i].dz - y[DOF + 3 + i])).max(0.0) } else { 0.0 };
-            let mut level = c.friction;
-            if c.friction_gain != 0.0 {
-                // Horizontal wheel force of a tire on a slope, smoothed at the crest (|s| → √(s²+ε²) − ε).
-                let slope = road[i].slope;
-                level += c.friction_gain * tire * (sqrt(slope * slope + 1e-6) - 1e-3);
-            }
-            let friction = level * branch[i].zeta_scaled(defl[i], c.inv_presliding);
-            let arb = c.k_arb * (defl[i] - defl[i ^ 1]);
-            let f = Self::spring(c, defl[i]) + Self::damper(c, self.damper_state[i], rate[i]) + friction + arb;
-            heave += f;
-            pitch -= c.x * f;
-            roll += c.y * f;
+            heave += force[i];
+            pitch -= c.x[i] * force[i];
+            roll += c.y[i] * force[i];
             dy[3 + i] = y[DOF + 3 + i];
-            dy[DOF + 3 + i] = (tire - f) * c.inv_m_u - G;
-            if RECORD {
-                out.tire[i] = tire;
-                out.suspension[i] = f;
-                out.friction[i] = friction;
-            }
+            dy[DOF + 3 + i] = (tire[i] - force[i]) * c.inv_m_u[i] - G;
         }
         dy[0] = vz;
         dy[1] = vth;
@@ -392,13 +484,16 @@ impl Model {
         dy[DOF + 1] = pitch * self.inv_i_pitch;
         dy[DOF + 2] = roll * self.inv_i_roll;
         if RECORD {
+            out.tire = tire;
+            out.suspension = force;
+            out.friction = friction;
             out.deflection = defl;
             out.deflection_rate = rate;
         }
     }
 
     /// Suspension deflection acceleration of every corner from a state derivative.
-    #[inline]
+    #[inline(always)]
     pub fn deflection_acceleration(&self, dy: &[f64; STATE]) -> [f64; 4] {
         core::array::from_fn(|i| {
             let c = &self.corners[i];
@@ -407,7 +502,7 @@ impl Model {
     }
 
     /// Suspension deflections and deflection rates of a state.
-    #[inline]
+    #[inline(always)]
     pub fn deflections(&self, y: &[f64; STATE]) -> ([f64; 4], [f64; 4]) {
         let d = core::array::from_fn(|i| {
             let c = &self.corners[i];
@@ -454,13 +549,11 @@ impl Model {
     pub fn equilibrium(&self) -> Result<[f64; STATE]> {
         let road = [RoadInput::default(); 4];
         let relaxed = [FrictionBranch { direction: 1.0, d_r: 0.0, zeta_r: 0.0 }; 4];
-        let no_friction = Self {
-            corners: self.corners.map(|mut c| {
-                c.friction = 0.0;
-                c
-            }),
-            ..self.clone()
-        };
+        let corners = self.corners.map(|mut c| {
+            c.friction = 0.0;
+            c
+        });
+        let no_friction = Self { corners, lanes: Lanes::of(&corners, self.damper_state), ..self.clone() };
         let residual = |q: &[f64; DOF]| -> [f64; DOF] {
             let mut y = [0.0; STATE];
             y[..DOF].copy_from_slice(q);
@@ -589,4 +682,105 @@ pub(crate) fn solve_rows<const N: usize>(a: &mut [[f64; N]], mut b: [f64; N]) ->
         x[row] = s / a[row][row];
     }
     Some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The derivative corner by corner, each force law a scalar function with its branches: the reference
+    /// the lanes must reproduce bit for bit.
+    fn scalar_derivative(
+        model: &Model,
+        y: &[f64; STATE],
+        road: &[RoadInput; 4],
+        branch: &[FrictionBranch; 4],
+    ) -> [f64; STATE] {
+        let spring = |c: &Corner, d: f64| {
+            let mut f = c.preload + c.k * d * (1.0 + c.prog * d * d);
+            let e = d - c.bump_clear;
+            if e > 0.0 {
+                f += c.stop_c3 * e * e * e;
+            }
+            let e = -d - c.rebound_clear;
+            if e > 0.0 {
+                f -= c.stop_c3 * e * e * e;
+            }
+            f
+        };
+        let damper = |c: &Corner, state: f64, v: f64| {
+            if v >= 0.0 {
+                state * c.c0 * degressive_fast(v, c.comp_knee, c.inv_comp_knee, c.comp_beta)
+            } else {
+                state * c.c0 * c.reb_gain * degressive_fast(v, c.reb_knee, c.inv_reb_knee, c.reb_beta)
+            }
+        };
+        let (defl, rate) = model.deflections(y);
+        let mut dy = [0.0; STATE];
+        let (mut heave, mut pitch, mut roll) = (0.0, 0.0, 0.0);
+        for i in 0..4 {
+            let c = &model.corners[i];
+            let pen = c.tire_preload_deflection + road[i].z - y[3 + i];
+            let tire = if pen > 0.0 { (c.k_t * pen + c.c_t * (road[i].dz - y[DOF + 3 + i])).max(0.0) } else { 0.0 };
+            let mut level = c.friction;
+            if c.friction_gain != 0.0 {
+                let slope = road[i].slope;
+                level += c.friction_gain * tire * (sqrt(slope * slope + 1e-6) - 1e-3);
+            }
+            let friction = level * branch[i].zeta_scaled(defl[i], c.inv_presliding);
+            let arb = c.k_arb * (defl[i] - defl[i ^ 1]);
+            let f = spring(c, defl[i]) + damper(c, model.damper_state[i], rate[i]) + friction + arb;
+            heave += f;
+            pitch -= c.x * f;
+            roll += c.y * f;
+            dy[3 + i] = y[DOF + 3 + i];
+            dy[DOF + 3 + i] = (tire - f) * c.inv_m_u - G;
+        }
+        dy[..3].copy_from_slice(&y[DOF..DOF + 3]);
+        dy[DOF] = heave * model.inv_mass - G;
+        dy[DOF + 1] = pitch * model.inv_i_pitch;
+        dy[DOF + 2] = roll * model.inv_i_roll;
+        dy
+    }
+
+    proptest::proptest! {
+        /// Every branch of the force laws (stops, lift-off, compression and rebound, a saturated or a fresh
+        /// friction branch, partial and oil-empty dampers, with and without the slope's friction) in lanes
+        /// gives the scalar bits.
+        #[test]
+        fn the_lanes_give_the_scalar_derivative_bit_for_bit(
+            states in proptest::array::uniform4(0.0..1.2f64),
+            coordinates in proptest::array::uniform7(-0.12..0.12f64),
+            velocities in proptest::array::uniform7(-1.5..1.5f64),
+            heights in proptest::array::uniform4(-0.02..0.08f64),
+            slopes in proptest::array::uniform4(-0.6..0.6f64),
+            reversal in proptest::array::uniform4(-0.025..0.025f64),
+            memory in proptest::array::uniform4(-1.0..1.0f64),
+            directions in proptest::array::uniform4(proptest::bool::ANY),
+            slope_friction in proptest::bool::ANY,
+        ) {
+            let mut vehicle = crate::estimate::passat_b8();
+            if slope_friction {
+                vehicle.front.friction_horizontal_gain = 0.05;
+            }
+            let model = Model::new(&vehicle, states).unwrap();
+            let mut y = [0.0; STATE];
+            y[..DOF].copy_from_slice(&coordinates);
+            y[DOF..].copy_from_slice(&velocities);
+            let road: [RoadInput; 4] =
+                core::array::from_fn(|i| RoadInput { z: heights[i], dz: slopes[i] * 2.4, slope: slopes[i] });
+            let (defl, _) = model.deflections(&y);
+            let branch: [FrictionBranch; 4] = core::array::from_fn(|i| FrictionBranch {
+                direction: if directions[i] { 1.0 } else { -1.0 },
+                // Half the corners within a few pre-sliding lengths of their reversal, where the state still
+                // moves, the others far along their branch, where it has saturated.
+                d_r: defl[i] + if i % 2 == 0 { reversal[i] * 0.1 } else { reversal[i] },
+                zeta_r: memory[i],
+            });
+            let want = scalar_derivative(&model, &y, &road, &branch);
+            let mut got = [0.0; STATE];
+            model.derivative_only(&y, &road, &branch, &mut got);
+            proptest::prop_assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+        }
+    }
 }

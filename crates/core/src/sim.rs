@@ -327,7 +327,7 @@ impl Simulation {
     }
 
     /// Road input at time `t` for every corner.
-    #[inline]
+    #[inline(always)]
     fn road(&self, t: f64) -> [RoadInput; 4] {
         let mut input = [RoadInput::default(); 4];
         for (i, r) in input.iter_mut().enumerate() {
@@ -360,7 +360,7 @@ impl Simulation {
             }
             for s in 0..self.substeps {
                 let t_end = n as f64 * dt_sample + (s + 1) as f64 * self.step;
-                forces = self.advance(&mut t, t_end, &mut y, &mut k1, &mut branches);
+                forces = advance_in_vectors(self, &mut t, t_end, &mut y, &mut k1, &mut branches);
                 if !y.iter().all(|v| v.is_finite()) {
                     return Err(Error::Diverged { t });
                 }
@@ -370,7 +370,7 @@ impl Simulation {
     }
 
     /// One RK4 step of length `h` from `(t, y)` with `k1 = f(t, y)` given.
-    #[inline]
+    #[inline(always)]
     fn rk4(&self, t: f64, y: &[f64; STATE], h: f64, k1: &[f64; STATE], br: &[FrictionBranch; 4]) -> [f64; STATE] {
         let model = &self.model;
         let mut tmp = [0.0; STATE];
@@ -398,6 +398,7 @@ impl Simulation {
     }
 
     /// Advances `(t, y)` to `t_end`, splitting at friction reversals; keeps `k1 = f(t, y)` current.
+    #[inline(always)]
     fn advance(
         &self,
         t: &mut f64,
@@ -480,6 +481,20 @@ impl Simulation {
     }
 }
 
+crate::vector::dispatch! {
+    /// [`Simulation::advance`], compiled for the processor's vector width (the same bits on either path).
+    fn advance_in_vectors(
+        simulation: &Simulation,
+        t: &mut f64,
+        t_end: f64,
+        y: &mut [f64; STATE],
+        k1: &mut [f64; STATE],
+        branches: &mut [FrictionBranch; 4],
+    ) -> CornerForces {
+        simulation.advance(t, t_end, y, k1, branches)
+    }
+}
+
 /// Cubic Hermite basis at fraction `u`: weights of `v0`, `h·a0`, `v1`, `h·a1`.
 #[inline]
 fn hermite_weights(u: f64) -> (f64, f64, f64, f64) {
@@ -558,4 +573,35 @@ pub fn simulated_log(
         ("truth_rear_axle_at_bump_s".into(), alloc::format!("{:.4}", truth.rear_axle_at_bump_s)),
     ];
     log
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_vector_widths_simulate_with_the_same_bits() {
+        let vehicle = crate::estimate::passat_b8();
+        let cases = [
+            Scenario::default(),
+            Scenario { damper_state: [0.0, 0.0, 1.0, 1.0], speed_kmh: 14.0, ..Scenario::default() },
+            Scenario { damper_state: [1.0, 0.4, 0.0, 1.0], angle_deg: 80.0, speed_kmh: 5.0, ..Scenario::default() },
+            Scenario {
+                bump: Bump { height_m: 0.12, ..Bump::default() },
+                damper_state: [0.0; 4],
+                ..Scenario::default()
+            },
+        ];
+        for (i, scenario) in cases.iter().enumerate() {
+            let sim = Simulation::new(&vehicle, scenario, &SensorModel::envelope(i as u64)).unwrap();
+            let run = |baseline_only: bool| {
+                crate::vector::set_baseline_only(baseline_only);
+                let samples = sim.run_to_vec().unwrap();
+                crate::vector::set_baseline_only(false);
+                samples.iter().flat_map(Sample::channels).map(f64::to_bits).collect::<Vec<u64>>()
+            };
+            // (On a processor without AVX2 both runs take the baseline path.)
+            assert_eq!(run(true), run(false), "case {i}");
+        }
+    }
 }
