@@ -212,9 +212,11 @@ impl RingEnvelope {
         let top = profile.iter().copied().fold(0.0_f64, f64::max);
         let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
         let reach_steps = (reach / fine) as usize + 1;
-        let lift: Vec<f64> = (0..=reach_steps)
+        // The lift by signed offset −reach_steps..=reach_steps, so that both sides of a centre line read it
+        // forwards.
+        let lift: Vec<f64> = (0..=2 * reach_steps)
             .map(|k| {
-                let u = (k as f64 * fine).min(radius_m);
+                let u = (k.abs_diff(reach_steps) as f64 * fine).min(radius_m);
                 radius_m - sqrt(radius_m * radius_m - u * u)
             })
             .collect();
@@ -224,17 +226,37 @@ impl RingEnvelope {
             let centre = 2 * i as isize - 2 * margin_steps as isize;
             let lo = (centre - reach_steps as isize).max(0);
             let hi = (centre + reach_steps as isize).min(n_fine as isize - 1);
-            let mut best = 0.0_f64;
-            for j in lo..=hi {
-                let z = profile[j as usize];
-                if z > best {
-                    best = best.max(z - lift[(j - centre).unsigned_abs()]);
-                }
+            if lo > hi {
+                continue;
             }
-            *w = best;
+            let points = &profile[lo as usize..=hi as usize];
+            let offset = (lo - centre + reach_steps as isize) as usize;
+            *w = highest_contact(points, &lift[offset..offset + points.len()]);
         }
         Self { start_m: start, height, max_half_patch_m }
     }
+}
+
+/// The highest of `0` and every `points[j] − lift[j]` above it: the ring's height over the profile points
+/// `points`, each lifted by its offset's `lift`. A maximum is exact whatever the order it is taken in, so four
+/// running maxima side by side (vector instructions) give the bits of one running maximum; a candidate is taken
+/// only where it is greater, so `−0.0` never replaces the start's `0.0`.
+#[inline]
+fn highest_contact(points: &[f64], lift: &[f64]) -> f64 {
+    let mut best = [0.0_f64; 4];
+    let mut pairs = points.chunks_exact(4).zip(lift.chunks_exact(4));
+    for (z, l) in &mut pairs {
+        for k in 0..4 {
+            let candidate = z[k] - l[k];
+            best[k] = if candidate > best[k] { candidate } else { best[k] };
+        }
+    }
+    let rest = points.len() - points.len() % 4;
+    for (z, l) in points[rest..].iter().zip(&lift[rest..]) {
+        let candidate = z - l;
+        best[0] = if candidate > best[0] { candidate } else { best[0] };
+    }
+    best.into_iter().fold(0.0, |a, b| if b > a { b } else { a })
 }
 
 impl EffectiveRoad {
@@ -261,16 +283,20 @@ impl EffectiveRoad {
             })
             .collect();
         let norm: f64 = weights.iter().sum();
+        // Each node's weighted sum is taken tap by tap in order, but the nodes side by side: tap `k` is added to
+        // every node before tap `k + 1`, which the compiler runs in vector instructions with each node's sum
+        // keeping its order, so its bits. Beyond the ends the ring is zero-padded: adding `w·0 = +0` to a sum of
+        // non-negative heights changes no bit, as leaving the tap out did.
+        let mut padded = alloc::vec![0.0_f64; n + 2 * taps];
+        padded[taps..taps + n].copy_from_slice(ring);
         let mut height = alloc::vec![0.0_f64; n];
-        for (i, h) in height.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for (k, w) in weights.iter().enumerate() {
-                let j = i as isize + k as isize - taps as isize;
-                if j >= 0 && (j as usize) < n {
-                    acc += w * ring[j as usize];
-                }
+        for (k, w) in weights.iter().enumerate() {
+            for (h, r) in height.iter_mut().zip(&padded[k..k + n]) {
+                *h += w * r;
             }
-            *h = acc / norm;
+        }
+        for h in &mut height {
+            *h /= norm;
         }
         let mut slope = alloc::vec![0.0_f64; n];
         for i in 1..n - 1 {
@@ -338,6 +364,89 @@ impl EffectiveRoad {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The ring's envelope and the patch average node by node, tap by tap, as plain loops: the reference the
+    /// tabulation must reproduce bit for bit.
+    fn reference_road(bump: &Bump, radius_m: f64, angle_deg: f64, contact_length_m: f64) -> (Vec<f64>, Vec<f64>) {
+        let max_half_patch_m = (contact_length_m / 2.0).max(RING_HALF_PATCH_M);
+        let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
+        let span = bump.span_m() * stretch;
+        let fine = GRID_M / 2.0;
+        let n_fine = (span / fine) as usize + 2;
+        let profile: Vec<f64> = (0..n_fine).map(|j| bump.height_at(j as f64 * fine / stretch)).collect();
+        let margin_steps = crate::math::ceil((radius_m + max_half_patch_m) / GRID_M) as usize + 4;
+        let n = ((span + 2.0 * margin_steps as f64 * GRID_M) / GRID_M) as usize + 2;
+        let top = profile.iter().copied().fold(0.0_f64, f64::max);
+        let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
+        let reach_steps = (reach / fine) as usize + 1;
+        let lift = |k: usize| {
+            let u = (k as f64 * fine).min(radius_m);
+            radius_m - sqrt(radius_m * radius_m - u * u)
+        };
+        let ring: Vec<f64> = (0..n)
+            .map(|i| {
+                let centre = 2 * i as isize - 2 * margin_steps as isize;
+                let lo = (centre - reach_steps as isize).max(0);
+                let hi = (centre + reach_steps as isize).min(n_fine as isize - 1);
+                let mut best = 0.0_f64;
+                for j in lo..=hi {
+                    let z = profile[j as usize];
+                    if z > best {
+                        best = best.max(z - lift((j - centre).unsigned_abs()));
+                    }
+                }
+                best
+            })
+            .collect();
+        let half_patch = (contact_length_m / 2.0).max(GRID_M).min(max_half_patch_m);
+        let taps = crate::math::round(half_patch / GRID_M) as usize;
+        let weights: Vec<f64> = (0..=2 * taps)
+            .map(|k| 1.0 + cos(core::f64::consts::PI * ((k as f64 - taps as f64) / (taps as f64 + 1.0))))
+            .collect();
+        let norm: f64 = weights.iter().sum();
+        let height = (0..n)
+            .map(|i| {
+                let mut acc = 0.0;
+                for (k, w) in weights.iter().enumerate() {
+                    let j = i as isize + k as isize - taps as isize;
+                    if j >= 0 && (j as usize) < n {
+                        acc += w * ring[j as usize];
+                    }
+                }
+                acc / norm
+            })
+            .collect();
+        (ring, height)
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_tabulated_road_has_the_reference_bits(
+            shape in 0..4u32,
+            height_m in 0.0..0.12f64,
+            length_m in 0.1..0.9f64,
+            radius_m in 0.25..0.40f64,
+            angle_deg in 60.0..=90.0f64,
+            contact_length_m in 0.05..0.4f64,
+            dip in -0.01..0.0f64,
+        ) {
+            let shape = match shape {
+                0 => BumpShape::CircularSegment,
+                1 => BumpShape::Trapezoid { ramp_m: length_m * 0.3 },
+                2 => BumpShape::Cosine,
+                // A table that dips below the road before it rises.
+                _ => BumpShape::Table { points: alloc::vec![[0.0, 0.0], [0.05, dip], [0.1, 0.0], [0.1 + length_m / 2.0, height_m], [0.1 + length_m, 0.0]] },
+            };
+            let bump = Bump { shape, height_m, length_m };
+            proptest::prop_assume!(bump.validate().is_ok());
+            let ring = RingEnvelope::new(&bump, radius_m, angle_deg, contact_length_m / 2.0);
+            let road = EffectiveRoad::from_ring(&ring, contact_length_m);
+            let (want_ring, want_height) = reference_road(&bump, radius_m, angle_deg, contact_length_m);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+            proptest::prop_assert_eq!(bits(&ring.height), bits(&want_ring));
+            proptest::prop_assert_eq!(bits(&road.height), bits(&want_height));
+        }
+    }
 
     #[test]
     fn standard_bump_profile() {
