@@ -120,8 +120,17 @@ pub struct SensorState {
     phase: f64,
 }
 
+crate::vector::dispatch! {
+    /// [`SensorState::apply`], compiled for the processor's vector width: there, rounding to the converter's
+    /// resolution is an instruction, not a call (the same bits on either path).
+    pub(crate) fn apply_in_vectors(state: &mut SensorState, s: &Sample) -> Sample {
+        state.apply(s)
+    }
+}
+
 impl SensorState {
     /// Distorts one true sample.
+    #[inline(always)]
     pub fn apply(&mut self, s: &Sample) -> Sample {
         let m = &self.model;
         let rotate = |v: [f64; 3], r: &[[f64; 3]; 3]| -> [f64; 3] {
@@ -150,6 +159,7 @@ impl SensorState {
 }
 
 /// Clips to `±range` and rounds to the resolution of a `bits`-bit converter.
+#[inline(always)]
 fn quantise(v: f64, range: f64, bits: u32) -> f64 {
     let v = v.clamp(-range, range);
     if bits == 0 {

@@ -353,7 +353,7 @@ impl Simulation {
         let mut forces = model.derivative(&y, &self.road(t), &branches, &mut k1);
         let dt_sample = 1.0 / SAMPLE_RATE_HZ;
         for n in 0..self.samples {
-            let sample = sensor.apply(&self.measure(n as f64 * dt_sample, &y, &k1));
+            let sample = crate::sensor::apply_in_vectors(&mut sensor, &self.measure(n as f64 * dt_sample, &y, &k1));
             observe(&Observation { sample, state: &y, forces: &forces, branches: &branches });
             if n + 1 == self.samples {
                 break;
