@@ -312,8 +312,10 @@ impl EffectiveRoad {
         if !(u >= 0.0) {
             return (0.0, 0.0);
         }
-        // u >= 0 here, so truncation is floor (and avoids a libm call without SSE4.1).
-        let idx = u as usize;
+        // u >= 0 here, so truncation is floor (and avoids a libm call without SSE4.1). Through i64, the
+        // conversion is one instruction, and a u beyond i64's range saturates to an index past the table's end
+        // (a usize's saturation to usize::MAX would overflow the `+ 1` below).
+        let idx = u as i64 as usize;
         let i = idx as f64;
         if idx + 1 >= self.height.len() {
             return (0.0, 0.0);
@@ -417,6 +419,14 @@ mod tests {
             })
             .collect();
         (ring, height)
+    }
+
+    #[test]
+    fn the_road_is_flat_far_beyond_its_table_and_at_nan() {
+        let road = EffectiveRoad::new(&Bump::default(), 0.3, 0.12, 90.0);
+        for s in [-1e300, 50.0, 1e19, 1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            assert_eq!(road.sample(s), (0.0, 0.0), "at {s}");
+        }
     }
 
     proptest::proptest! {
