@@ -1,4 +1,4 @@
-//! The processor's vector width for the hot loops of training and evaluation, chosen at run time.
+//! The processor's vector width for the hot loops of simulation, training and evaluation, chosen at run time.
 //!
 //! A hot loop is written once, as an `#[inline(always)]` function, and compiled twice: for the baseline
 //! (SSE2 on x86-64, two f64 per register) and, inside a `#[target_feature(enable = "avx2")]` function, for
