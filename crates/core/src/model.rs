@@ -397,9 +397,9 @@ impl Model {
         dy: &mut [f64; STATE],
         out: &mut CornerForces,
     ) {
-        // Corner by corner in lanes, branch-free: each lane takes the operations of the scalar force laws
-        // (`spring`, `damper`, `FrictionBranch::zeta`) in their order, a select standing for each branch, so
-        // the bits are the scalar ones.
+        // Corner by corner in lanes, branch-free: each lane takes the operations of the scalar force laws (the
+        // tests' `scalar_derivative`, and `FrictionBranch::zeta`) in their order, a select standing for each
+        // branch, so the bits are the scalar ones.
         let c = &self.lanes;
         let (z, th, ph) = (y[0], y[1], y[2]);
         let (vz, vth, vph) = (y[DOF], y[DOF + 1], y[DOF + 2]);
