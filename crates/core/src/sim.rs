@@ -372,6 +372,20 @@ impl Simulation {
     /// One RK4 step of length `h` from `(t, y)` with `k1 = f(t, y)` given.
     #[inline(always)]
     fn rk4(&self, t: f64, y: &[f64; STATE], h: f64, k1: &[f64; STATE], br: &[FrictionBranch; 4]) -> [f64; STATE] {
+        self.rk4_to(t, y, h, k1, br, &self.road(t + h))
+    }
+
+    /// [`Simulation::rk4`] with the road at `t + h` given.
+    #[inline(always)]
+    fn rk4_to(
+        &self,
+        t: f64,
+        y: &[f64; STATE],
+        h: f64,
+        k1: &[f64; STATE],
+        br: &[FrictionBranch; 4],
+        road_at_end: &[RoadInput; 4],
+    ) -> [f64; STATE] {
         let model = &self.model;
         let mut tmp = [0.0; STATE];
         let mut k2 = [0.0; STATE];
@@ -389,7 +403,7 @@ impl Simulation {
         for i in 0..STATE {
             tmp[i] = y[i] + h * k3[i];
         }
-        model.derivative_only(&tmp, &self.road(t + h), br, &mut k4);
+        model.derivative_only(&tmp, road_at_end, br, &mut k4);
         let mut out = [0.0; STATE];
         for i in 0..STATE {
             out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
@@ -410,9 +424,12 @@ impl Simulation {
         let model = &self.model;
         for _attempt in 0..16 {
             let h = t_end - *t;
-            let y1 = self.rk4(*t, y, h, k1, br);
+            // The step's end as RK4 reaches it, t + h, is t_end itself but for rounding (almost always): then
+            // the road there is read once.
+            let at_end = self.road(t_end);
+            let y1 = if *t + h == t_end { self.rk4_to(*t, y, h, k1, br, &at_end) } else { self.rk4(*t, y, h, k1, br) };
             let mut k_end = [0.0; STATE];
-            let forces = model.derivative(&y1, &self.road(t_end), br, &mut k_end);
+            let forces = model.derivative(&y1, &at_end, br, &mut k_end);
             // Earliest corner whose deflection rate changed sign against its friction branch.
             let (_, v0) = model.deflections(y);
             let a0 = model.deflection_acceleration(k1);
@@ -434,12 +451,16 @@ impl Simulation {
                 *k1 = k_end;
                 return forces;
             };
-            if tau * h > 1e-9 {
+            let road_now = if tau * h > 1e-9 {
                 // Re-integrate up to the reversal on the old branch: interpolating the rejected step instead
                 // would carry the wrong branch's force beyond the reversal and cost a whole order.
-                *y = self.rk4(*t, y, tau * h, k1, br);
+                let at_reversal = self.road(*t + tau * h);
+                *y = self.rk4_to(*t, y, tau * h, k1, br, &at_reversal);
                 *t += tau * h;
-            }
+                at_reversal
+            } else {
+                self.road(*t)
+            };
             let (d, _) = model.deflections(y);
             let c = &model.corners[corner];
             br[corner] = FrictionBranch {
@@ -447,7 +468,7 @@ impl Simulation {
                 d_r: d[corner],
                 zeta_r: br[corner].zeta(d[corner], c.presliding),
             };
-            model.derivative_only(y, &self.road(*t), br, k1);
+            model.derivative_only(y, &road_now, br, k1);
         }
         // Pathological chatter: accept the step as it is.
         let h = t_end - *t;
