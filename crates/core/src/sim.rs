@@ -369,15 +369,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// One RK4 step of length `h` from `(t, y)` with `k1 = f(t, y)` given.
+    /// One RK4 step of length `h` from `(t, y)` with `k1 = f(t, y)` and the road at `t + h` given.
     #[inline(always)]
-    fn rk4(&self, t: f64, y: &[f64; STATE], h: f64, k1: &[f64; STATE], br: &[FrictionBranch; 4]) -> [f64; STATE] {
-        self.rk4_to(t, y, h, k1, br, &self.road(t + h))
-    }
-
-    /// [`Simulation::rk4`] with the road at `t + h` given.
-    #[inline(always)]
-    fn rk4_to(
+    fn rk4(
         &self,
         t: f64,
         y: &[f64; STATE],
@@ -427,7 +421,11 @@ impl Simulation {
             // The step's end as RK4 reaches it, t + h, is t_end itself but for rounding (almost always): then
             // the road there is read once.
             let at_end = self.road(t_end);
-            let y1 = if *t + h == t_end { self.rk4_to(*t, y, h, k1, br, &at_end) } else { self.rk4(*t, y, h, k1, br) };
+            let y1 = if *t + h == t_end {
+                self.rk4(*t, y, h, k1, br, &at_end)
+            } else {
+                self.rk4(*t, y, h, k1, br, &self.road(*t + h))
+            };
             let mut k_end = [0.0; STATE];
             let forces = model.derivative(&y1, &at_end, br, &mut k_end);
             // Earliest corner whose deflection rate changed sign against its friction branch.
@@ -455,7 +453,7 @@ impl Simulation {
                 // Re-integrate up to the reversal on the old branch: interpolating the rejected step instead
                 // would carry the wrong branch's force beyond the reversal and cost a whole order.
                 let at_reversal = self.road(*t + tau * h);
-                *y = self.rk4_to(*t, y, tau * h, k1, br, &at_reversal);
+                *y = self.rk4(*t, y, tau * h, k1, br, &at_reversal);
                 *t += tau * h;
                 at_reversal
             } else {
@@ -472,7 +470,7 @@ impl Simulation {
         }
         // Pathological chatter: accept the step as it is.
         let h = t_end - *t;
-        *y = self.rk4(*t, y, h, k1, br);
+        *y = self.rk4(*t, y, h, k1, br, &self.road(*t + h));
         *t = t_end;
         model.derivative(y, &self.road(*t), br, k1)
     }
