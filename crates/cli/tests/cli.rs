@@ -914,10 +914,10 @@ fn check_writes_an_inspection_report_per_log() {
         "class=\"verdict fail\"",
         "The front axle's dampers are worn",
         "verdict <code>front_degraded</code>",
-        "Score <b>10.34</b> against the threshold <b>0</b>",
+        "Score <b>11.05</b> against the threshold <b>0</b>",
         "intact cars of the sweep",
         "oil-empty cars of the sweep",
-        "this car: 10.3",
+        "this car: 11.1",
         "front excitation",
     ] {
         assert!(page.contains(needle), "no {needle:?} in the report");

@@ -491,6 +491,47 @@ fn the_rear_arrival_is_where_the_front_passages_kicks_recur() {
     }
 }
 
+/// Case `index` of set 91 (`vdamp simulate --random 400 --seed 91 --mix axle_pairs`) driven at `kmh` (the speeds
+/// `speed_envelope_study` drew for it), with room
+/// for the rear axle and its oscillation range, and how it is judged.
+fn driven_at(index: u64, kmh: f64) -> Result<Evaluation, Refusal> {
+    let mut case = vdamp_core::validation::random_case(91, index);
+    case.scenario.speed_kmh = kmh;
+    case.scenario.duration_s = case.scenario.approach_s + (case.vehicle.wheelbase_m + 1.0) / (kmh / 3.6) + 3.5;
+    let sim = Simulation::new(&case.vehicle, &case.scenario, &case.sensor).unwrap();
+    evaluator().evaluate(&sim.run_to_vec().unwrap(), case.vehicle.wheelbase_m)
+}
+
+#[test]
+fn crossings_outside_the_range_are_refused_at_their_own_speed() {
+    // Too fast: the rear wheels climbed before the pitch rate's swing back, where the rear search once started,
+    // and the crossings were judged at 7.8–8.7 km/h from a later kick.
+    for (index, kmh) in [
+        (58, 18.806_751_718_766_904),
+        (95, 17.900_654_945_573_46),
+        (167, 18.388_197_677_594_118),
+        (311, 18.526_587_759_600_602),
+    ] {
+        match driven_at(index, kmh) {
+            Err(Refusal::SpeedOutOfRange { speed_kmh, max_kmh, .. }) if speed_kmh > max_kmh => {}
+            other => panic!("case {index} at {kmh} km/h: {:?}", other.map(|e| e.speed_mps * 3.6)),
+        }
+    }
+    // Too slow: oil-empty bodies swinging after the front passage, once paired with a swing 1.5–3 s before the
+    // rear wheels' climb and judged at 9–15 km/h.
+    for (index, kmh) in [
+        (59, 3.472_638_514_266_131),
+        (163, 2.862_952_718_922_980_6),
+        (185, 3.520_429_001_610_366),
+        (292, 2.950_253_309_573_868),
+    ] {
+        match driven_at(index, kmh) {
+            Err(Refusal::SpeedOutOfRange { speed_kmh, min_kmh, .. }) if speed_kmh < min_kmh => {}
+            other => panic!("case {index} at {kmh} km/h: {:?}", other.map(|e| e.speed_mps * 3.6)),
+        }
+    }
+}
+
 /// Suspension friction per corner, N, and bump height, m: a light friction, and the envelope's strongest on
 /// a low bump, where it holds the suspension for most of the crossing.
 const FRICTION_AND_BUMP: [(f64, f64); 2] = [(80.0, 0.05), (250.0, 0.04)];

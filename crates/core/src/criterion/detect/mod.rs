@@ -47,6 +47,17 @@ const REAR_RISE_LEVER_SHARE: f64 = 0.65;
 /// two oil-empty axles the true climb failed the test.
 const REAR_END_JERK_SHARE: f64 = 0.8;
 
+/// The window's strongest climb score is the rear wheels' climb or its aftermath: their landing (the bump's
+/// passage, at most 0.6 m at 5 km/h, 0.43 s) and the body's bounces on the rear (one period of the slowest
+/// body mode, about 1 s). So the rear climb is looked for at most this long before the strongest, s; an earlier
+/// kick belongs to the front passage (the body's free swing behind oil-empty dampers, or a slow crossing's
+/// front wheels). Rear arrivals misplaced by more than 0.1 s and refusals, on the development sets
+/// (`--mix axle_pairs` seeds 77 / 99 / 555 / 7002 with 800 / 600 / 1000 / 1000 logs, `--mix service` seeds
+/// 7001 / 93 with 2000 / 1000), summed: without this bound 84 and 67, at 1.2 / 1.5 s 81 and 70, 86 and 62;
+/// crossings at 2.5–4.5 km/h judged at a speed inside the range (`speed_envelope_study`) 42 of 400, then 17
+/// and 20.
+const REAR_AFTERMATH_S: f64 = 1.5;
+
 /// The rear search starts at the time the wheelbase takes at this multiple of the fastest accepted speed:
 /// a crossing up to that fast is still found, and refused as too fast, while the front wheels' own kicks at
 /// an oblique crossing (the second wheel's climb and landing) stay out of the window.
@@ -120,7 +131,7 @@ pub(super) struct Detection {
 struct Front {
     /// First sample of the sustained nose-up excursion.
     cross: usize,
-    /// The excursion's nose-up peak and the swing back after it.
+    /// The excursion's nose-up peak and the swing back after it (where the rear search without `az` starts).
     peak: usize,
     swing: usize,
     /// [`rear_lag_window_s`].
@@ -149,9 +160,9 @@ impl Stages {
         let threshold = excursion_threshold(|i| smooth[i], quiet);
         let cross = first_excursion(smooth, quiet, threshold)?;
         let peak = first_extremum(smooth, cross, -1.0, FRONT_PEAK_SEARCH.0);
-        // The rear search starts once the front wheels are off the bump (the pitch rate's swing back after the
-        // nose-up peak) and allows speeds well above the accepted range, so that a too-fast crossing is found
-        // and refused as such instead of being mistaken for a slower one.
+        // Without `az`, the rear search starts once the front wheels are off the bump (the pitch rate's swing
+        // back after the nose-up peak). Both searches allow speeds well above the accepted range, so that a
+        // too-fast crossing is found and refused as such instead of being mistaken for a slower one.
         let swing = first_extremum(smooth, peak, 1.0, FRONT_PEAK_SEARCH.1);
         let front = Front { cross, peak, swing, lag_s: rear_lag_window_s(&cfg, wheelbase_m) };
         let has_az = samples.iter().all(|s| s.az.is_finite());
@@ -219,7 +230,10 @@ impl Stages {
         moving_average(&self.jerk[..n], &mut self.az_smooth[..n]);
         let jerk_noise = jerk_of(&self.az_smooth[..n], &mut self.jerk[..n], quiet);
         let front_kick = self.front_kick(n, quiet, front.cross, jerk_noise);
-        let lo = ((front_kick + front.lag_s.0 / DT) as usize).max(front.swing);
+        // The window opens at the fastest speed found, not at the pitch rate's swing back: above 15 km/h the
+        // rear wheels can climb before the swing, and a window that opened there paired the front with a later
+        // kick and judged the crossing at a speed inside the range.
+        let lo = (front_kick + front.lag_s.0 / DT) as usize;
         let hi = ((front_kick + front.lag_s.1 / DT) as usize).min(n.saturating_sub(3));
         let rest = self.az_smooth[..quiet].iter().sum::<f64>() / quiet as f64;
         // The rear wheels' kick is looked for in the jerk above the body modes: behind a badly damped
@@ -306,8 +320,9 @@ impl Stages {
     /// is taken, or an earlier one that repeats the front passage ([`FrontPassage::recurs_at`]): that skips
     /// the kick of the rear wheels landing behind the bump and the bounces after it (stronger with a worn
     /// rear) and the kicks of a badly damped front's wheels and free oscillation (they jerk the front end,
-    /// and its pitching does not lift the rear). Without such a peak, the strongest. Only one axle is found when
-    /// the floor's jerk at the strongest does not count.
+    /// and its pitching does not lift the rear). Peaks more than [`REAR_AFTERMATH_S`] before the strongest are
+    /// not the rear's. Without such a peak, the strongest. Only one axle is found when the floor's jerk at the
+    /// strongest does not count.
     fn rear_kick(
         &self,
         n: usize,
@@ -348,7 +363,8 @@ impl Stages {
         }
         let passage = FrontPassage::of(kick, front_kick);
         let repeats_front = |i: usize| passage.is_some_and(|p| p.recurs_at(kick, kick_near(i).0));
-        let first = (lo.max(1)..hi).find(|&i| {
+        let from = lo.max(1).max(at.saturating_sub((REAR_AFTERMATH_S / DT) as usize));
+        let first = (from..hi).find(|&i| {
             score[i] > 0.0
                 && score[i] >= score[i - 1]
                 && score[i] >= score[i + 1]
