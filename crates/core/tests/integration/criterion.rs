@@ -505,29 +505,27 @@ fn driven_at(index: u64, kmh: f64) -> Result<Evaluation, Refusal> {
 #[test]
 fn crossings_outside_the_range_are_refused_at_their_own_speed() {
     // Too fast: the rear wheels climbed before the pitch rate's swing back, where the rear search once started,
-    // and the crossings were judged at 7.8–8.7 km/h from a later kick.
-    for (index, kmh) in [
+    // and the crossings were judged at 7.8–8.7 km/h from a later kick. Too slow: oil-empty bodies swinging after
+    // the front passage, once paired with a swing 1.5–3 s before the rear wheels' climb and judged at 9–15 km/h.
+    let too_fast = [
         (58, 18.806_751_718_766_904),
         (95, 17.900_654_945_573_46),
         (167, 18.388_197_677_594_118),
         (311, 18.526_587_759_600_602),
-    ] {
-        match driven_at(index, kmh) {
-            Err(Refusal::SpeedOutOfRange { speed_kmh, max_kmh, .. }) if speed_kmh > max_kmh => {}
-            other => panic!("case {index} at {kmh} km/h: {:?}", other.map(|e| e.speed_mps * 3.6)),
-        }
-    }
-    // Too slow: oil-empty bodies swinging after the front passage, once paired with a swing 1.5–3 s before the
-    // rear wheels' climb and judged at 9–15 km/h.
-    for (index, kmh) in [
+    ];
+    let too_slow = [
         (59, 3.472_638_514_266_131),
         (163, 2.862_952_718_922_980_6),
         (185, 3.520_429_001_610_366),
         (292, 2.950_253_309_573_868),
-    ] {
-        match driven_at(index, kmh) {
-            Err(Refusal::SpeedOutOfRange { speed_kmh, min_kmh, .. }) if speed_kmh < min_kmh => {}
-            other => panic!("case {index} at {kmh} km/h: {:?}", other.map(|e| e.speed_mps * 3.6)),
+    ];
+    for (fast, cases) in [(true, too_fast), (false, too_slow)] {
+        for (index, kmh) in cases {
+            match driven_at(index, kmh) {
+                Err(Refusal::SpeedOutOfRange { speed_kmh, min_kmh, max_kmh })
+                    if (fast && speed_kmh > max_kmh) || (!fast && speed_kmh < min_kmh) => {}
+                other => panic!("case {index} at {kmh} km/h: {:?}", other.map(|e| e.speed_mps * 3.6)),
+            }
         }
     }
 }
