@@ -12,6 +12,7 @@ fn main() {
     let mut r = Rng::new(91);
     for (name, speeds) in [("too slow", (2.5, 4.5)), ("too fast", (15.5, 19.0))] {
         let (mut refused_right, mut judged, mut other) = (0, 0, 0);
+        let mut reasons = std::collections::BTreeMap::<&str, usize>::new();
         for i in 0..400 {
             let mut case = random_case(91, i);
             let kmh = r.range(speeds.0, speeds.1);
@@ -32,10 +33,11 @@ fn main() {
                 }
                 Err(e) => {
                     other += 1;
+                    *reasons.entry(vdamp_core::validation::report::refusal_kind(&e)).or_default() += 1;
                     println!("{name} case {i}: {kmh:.1} km/h refused: {e}");
                 }
             }
         }
-        println!("{name}: refused as {name} {refused_right}, judged {judged}, refused otherwise {other} (of 400)");
+        println!("{name}: refused as {name} {refused_right}, judged {judged}, refused otherwise {other} {reasons:?} (of 400)");
     }
 }
