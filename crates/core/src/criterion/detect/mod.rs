@@ -50,8 +50,8 @@ const REAR_END_JERK_SHARE: f64 = 0.8;
 /// The window's strongest climb score is the rear wheels' climb or its aftermath: their landing (the bump's
 /// passage, at most 0.6 m at 5 km/h, 0.43 s) and the body's bounces on the rear (one period of the slowest
 /// body mode, about 1 s). So the rear climb is looked for at most this long before the strongest, s; an earlier
-/// kick belongs to the front passage (the body's free swing behind oil-empty dampers, or a slow crossing's
-/// front wheels). Rear arrivals misplaced by more than 0.1 s and refusals, on the development sets
+/// kick belongs to the front passage (mostly the body's free swing after it, behind oil-empty dampers). Rear
+/// arrivals misplaced by more than 0.1 s and refusals, on the development sets
 /// (`--mix axle_pairs` seeds 77 / 99 / 555 / 7002 with 800 / 600 / 1000 / 1000 logs, `--mix service` seeds
 /// 7001 / 93 with 2000 / 1000), summed: without this bound 84 and 67, at 1.2 / 1.5 s 81 and 70, 86 and 62;
 /// crossings at 2.5–4.5 km/h judged at a speed inside the range (`speed_envelope_study`) 42 of 400, then 17
