@@ -195,37 +195,19 @@ impl RingEnvelope {
     /// for a contact patch of half-length up to `max_half_patch_m` (at least 0.15 m).
     pub fn new(bump: &Bump, radius_m: f64, angle_deg: f64, max_half_patch_m: f64) -> Self {
         let max_half_patch_m = max_half_patch_m.max(RING_HALF_PATCH_M);
-        let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
-        let span = bump.span_m() * stretch;
-        // The bump sampled along the path every half grid step, from the leading edge (s = 0).
-        let fine = GRID_M / 2.0;
-        let n_fine = (span / fine) as usize + 2;
-        let profile: Vec<f64> = (0..n_fine).map(|j| bump.height_at(j as f64 * fine / stretch)).collect();
-        // The grid starts a whole number of grid steps before the leading edge, so that every offset between
-        // a grid node and a profile point is a whole number of half steps.
-        let margin_steps = crate::math::ceil((radius_m + max_half_patch_m) / GRID_M) as usize + 4;
-        let start = -(margin_steps as f64) * GRID_M;
-        let n = ((span + 2.0 * margin_steps as f64 * GRID_M) / GRID_M) as usize + 2;
-        // A profile point further than `reach` from the ring's centre line is lifted by more than the bump's
-        // height and cannot touch the ring, so only the points within it are scanned; their lift is
-        // tabulated once by offset.
-        let top = profile.iter().copied().fold(0.0_f64, f64::max);
-        let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
-        let reach_steps = (reach / fine) as usize + 1;
+        let RingGrid { profile, margin_steps, nodes, reach_steps } =
+            RingGrid::new(bump, radius_m, angle_deg, max_half_patch_m);
         // The lift by signed offset −reach_steps..=reach_steps, so that both sides of a centre line read it
         // forwards.
         let lift: Vec<f64> = (0..=2 * reach_steps)
             .map(|k| {
-                let u = (k.abs_diff(reach_steps) as f64 * fine).min(radius_m);
+                let u = (k.abs_diff(reach_steps) as f64 * FINE_M).min(radius_m);
                 radius_m - sqrt(radius_m * radius_m - u * u)
             })
             .collect();
-        let mut height = alloc::vec![0.0_f64; n];
+        let mut height = alloc::vec![0.0_f64; nodes];
         for (i, w) in height.iter_mut().enumerate() {
-            // Profile index of this node's centre line: x = start + i·GRID = (2i − 2·margin_steps)·fine.
-            let centre = 2 * i as isize - 2 * margin_steps as isize;
-            let lo = (centre - reach_steps as isize).max(0);
-            let hi = (centre + reach_steps as isize).min(n_fine as isize - 1);
+            let (lo, hi, centre) = RingGrid::scanned(i, margin_steps, reach_steps, profile.len());
             if lo > hi {
                 continue;
             }
@@ -233,8 +215,63 @@ impl RingEnvelope {
             let offset = (lo - centre + reach_steps as isize) as usize;
             *w = highest_contact(points, &lift[offset..offset + points.len()]);
         }
-        Self { start_m: start, height, max_half_patch_m }
+        Self { start_m: -(margin_steps as f64) * GRID_M, height, max_half_patch_m }
     }
+}
+
+/// The profile points a ring envelope is taken over, every half grid step.
+const FINE_M: f64 = GRID_M / 2.0;
+
+/// The geometry of a ring envelope's table: the bump's profile along the path and the grid's nodes.
+struct RingGrid {
+    /// The bump sampled along the path every [`FINE_M`], from the leading edge (s = 0).
+    profile: Vec<f64>,
+    /// Grid steps before the leading edge where the grid starts: a whole number, so that every offset between a
+    /// grid node and a profile point is a whole number of half steps.
+    margin_steps: usize,
+    /// Grid nodes.
+    nodes: usize,
+    /// Profile points each side of a node's centre line that can touch the ring: one further than `reach` is
+    /// lifted by more than the bump's height.
+    reach_steps: usize,
+}
+
+impl RingGrid {
+    fn new(bump: &Bump, radius_m: f64, angle_deg: f64, max_half_patch_m: f64) -> Self {
+        let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
+        let span = bump.span_m() * stretch;
+        let n_fine = (span / FINE_M) as usize + 2;
+        let profile: Vec<f64> = (0..n_fine).map(|j| bump.height_at(j as f64 * FINE_M / stretch)).collect();
+        let margin_steps = crate::math::ceil((radius_m + max_half_patch_m) / GRID_M) as usize + 4;
+        let nodes = ((span + 2.0 * margin_steps as f64 * GRID_M) / GRID_M) as usize + 2;
+        let top = profile.iter().copied().fold(0.0_f64, f64::max);
+        let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
+        let reach_steps = (reach / FINE_M) as usize + 1;
+        Self { profile, margin_steps, nodes, reach_steps }
+    }
+
+    /// The profile indices `lo..=hi` scanned for node `i` and the index of its centre line,
+    /// x = start + i·GRID = (2i − 2·margin_steps)·fine (`lo > hi` when none is).
+    fn scanned(i: usize, margin_steps: usize, reach_steps: usize, profile_len: usize) -> (isize, isize, isize) {
+        let centre = 2 * i as isize - 2 * margin_steps as isize;
+        let lo = (centre - reach_steps as isize).max(0);
+        let hi = (centre + reach_steps as isize).min(profile_len as isize - 1);
+        (lo, hi, centre)
+    }
+}
+
+/// The contact patch's raised-cosine weights for a half-length of `half_patch` m, one per grid node across it,
+/// and their sum.
+fn patch_weights(half_patch: f64) -> (Vec<f64>, f64) {
+    let taps = crate::math::round(half_patch / GRID_M) as usize;
+    let weights: Vec<f64> = (0..=2 * taps)
+        .map(|k| {
+            let u = (k as f64 - taps as f64) / (taps as f64 + 1.0);
+            1.0 + cos(core::f64::consts::PI * u)
+        })
+        .collect();
+    let norm = weights.iter().sum();
+    (weights, norm)
 }
 
 /// The highest of `0` and every `points[j] − lift[j]` above it: the ring's height over the profile points
@@ -275,14 +312,8 @@ impl EffectiveRoad {
         let start = ring_envelope.start_m;
 
         // Contact-patch average with a raised-cosine weight.
-        let taps = crate::math::round(half_patch / GRID_M) as usize;
-        let weights: Vec<f64> = (0..=2 * taps)
-            .map(|k| {
-                let u = (k as f64 - taps as f64) / (taps as f64 + 1.0);
-                1.0 + cos(core::f64::consts::PI * u)
-            })
-            .collect();
-        let norm: f64 = weights.iter().sum();
+        let (weights, norm) = patch_weights(half_patch);
+        let taps = weights.len() / 2;
         // Each node's weighted sum is taken tap by tap in order, but the nodes side by side: tap `k` is added to
         // every node before tap `k + 1`, which the compiler runs in vector instructions with each node's sum
         // keeping its order, so its bits. Beyond the ends the ring is zero-padded: adding `w·0 = +0` to a sum of
@@ -367,29 +398,19 @@ impl EffectiveRoad {
 mod tests {
     use super::*;
 
-    /// The ring's envelope and the patch average node by node, tap by tap, as plain loops: the reference the
-    /// tabulation must reproduce bit for bit.
+    /// The ring's envelope and the patch average node by node, tap by tap, as plain loops over the same grid and
+    /// weights: the reference the tabulation must reproduce bit for bit.
     fn reference_road(bump: &Bump, radius_m: f64, angle_deg: f64, contact_length_m: f64) -> (Vec<f64>, Vec<f64>) {
         let max_half_patch_m = (contact_length_m / 2.0).max(RING_HALF_PATCH_M);
-        let stretch = 1.0 / crate::math::sin(angle_deg.to_radians());
-        let span = bump.span_m() * stretch;
-        let fine = GRID_M / 2.0;
-        let n_fine = (span / fine) as usize + 2;
-        let profile: Vec<f64> = (0..n_fine).map(|j| bump.height_at(j as f64 * fine / stretch)).collect();
-        let margin_steps = crate::math::ceil((radius_m + max_half_patch_m) / GRID_M) as usize + 4;
-        let n = ((span + 2.0 * margin_steps as f64 * GRID_M) / GRID_M) as usize + 2;
-        let top = profile.iter().copied().fold(0.0_f64, f64::max);
-        let reach = if top < radius_m { sqrt(top * (2.0 * radius_m - top)) } else { radius_m };
-        let reach_steps = (reach / fine) as usize + 1;
+        let RingGrid { profile, margin_steps, nodes, reach_steps } =
+            RingGrid::new(bump, radius_m, angle_deg, max_half_patch_m);
         let lift = |k: usize| {
-            let u = (k as f64 * fine).min(radius_m);
+            let u = (k as f64 * FINE_M).min(radius_m);
             radius_m - sqrt(radius_m * radius_m - u * u)
         };
-        let ring: Vec<f64> = (0..n)
+        let ring: Vec<f64> = (0..nodes)
             .map(|i| {
-                let centre = 2 * i as isize - 2 * margin_steps as isize;
-                let lo = (centre - reach_steps as isize).max(0);
-                let hi = (centre + reach_steps as isize).min(n_fine as isize - 1);
+                let (lo, hi, centre) = RingGrid::scanned(i, margin_steps, reach_steps, profile.len());
                 let mut best = 0.0_f64;
                 for j in lo..=hi {
                     let z = profile[j as usize];
@@ -400,18 +421,14 @@ mod tests {
                 best
             })
             .collect();
-        let half_patch = (contact_length_m / 2.0).max(GRID_M).min(max_half_patch_m);
-        let taps = crate::math::round(half_patch / GRID_M) as usize;
-        let weights: Vec<f64> = (0..=2 * taps)
-            .map(|k| 1.0 + cos(core::f64::consts::PI * ((k as f64 - taps as f64) / (taps as f64 + 1.0))))
-            .collect();
-        let norm: f64 = weights.iter().sum();
-        let height = (0..n)
+        let (weights, norm) = patch_weights((contact_length_m / 2.0).max(GRID_M).min(max_half_patch_m));
+        let taps = weights.len() / 2;
+        let height = (0..nodes)
             .map(|i| {
                 let mut acc = 0.0;
                 for (k, w) in weights.iter().enumerate() {
                     let j = i as isize + k as isize - taps as isize;
-                    if j >= 0 && (j as usize) < n {
+                    if j >= 0 && (j as usize) < nodes {
                         acc += w * ring[j as usize];
                     }
                 }
